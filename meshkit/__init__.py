@@ -1,0 +1,21 @@
+"""meshkit: half-edge geometry processing.
+
+The public API (see docs/ and DESIGN): :class:`Mesh`, :func:`read` / :func:`write`, and the
+algorithm families (subdivision, simplification, remeshing). Heavy dependencies (numba kernels,
+pyvista, pymeshlab, igl, trimesh) are imported lazily where used.
+"""
+
+from .errors import (InvalidInputError, MeshIOError, MeshkitError, NonManifoldError,
+                     TopologyError)
+from .mesh import AttributeTable, Mesh, Topology
+from . import geometry, shapes
+from .io import read, write
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Mesh", "AttributeTable", "Topology",
+    "read", "write",
+    "geometry", "shapes",
+    "MeshkitError", "InvalidInputError", "TopologyError", "NonManifoldError", "MeshIOError",
+]

@@ -1,0 +1,310 @@
+"""Kernels that build half-edge connectivity from a flat face list.
+
+The face list is ``corners`` (all face vertex indices, face after face) and ``face_start``
+(offsets, ``n_faces + 1`` long). A *corner* ``i`` is also the directed edge from ``corners[i]`` to
+the next corner of its face; it becomes one face halfedge.
+"""
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def face_corners(corners, face_start, nxt, prv, flags):
+    """Next and previous corner of every corner inside its face, and per face a flag:
+    0 fine, 1 fewer than 3 corners, 2 a vertex repeated in the face.
+
+    Returns the number of flagged faces.
+    """
+    n_faces = face_start.size - 1
+    n_bad = 0
+    for f in range(n_faces):
+        a = face_start[f]
+        b = face_start[f + 1]
+        flag = 0
+        if b - a < 3:
+            flag = 1
+        for i in range(a, b):
+            nxt[i] = i + 1
+            prv[i] = i - 1
+            ci = corners[i]
+            for j in range(i + 1, b):
+                if corners[j] == ci:
+                    flag = 2
+        if b > a:
+            nxt[b - 1] = a
+            prv[a] = b - 1
+        flags[f] = flag
+        if flag:
+            n_bad += 1
+    return n_bad
+
+
+@njit(cache=True)
+def clean_faces(corners, face_start):
+    """Drop cyclically repeated consecutive vertices; drop faces left degenerate.
+
+    Returns (new_corners, new_face_start, kept_corner_index, kept_face_index).
+    """
+    n_faces = face_start.size - 1
+    out = np.empty(corners.size, np.int32)
+    kept_c = np.empty(corners.size, np.int64)
+    starts = np.empty(n_faces + 1, np.int64)
+    kept_f = np.empty(n_faces, np.int64)
+    nc = 0
+    nf = 0
+    starts[0] = 0
+    for f in range(n_faces):
+        a = face_start[f]
+        b = face_start[f + 1]
+        begin = nc
+        for i in range(a, b):
+            prev_i = i - 1 if i > a else b - 1
+            if corners[i] != corners[prev_i] or b - a == 1:
+                out[nc] = corners[i]
+                kept_c[nc] = i
+                nc += 1
+        ok = nc - begin >= 3
+        if ok:
+            for i in range(begin, nc):
+                for j in range(i + 1, nc):
+                    if out[i] == out[j]:
+                        ok = False
+                        break
+                if not ok:
+                    break
+        if ok:
+            kept_f[nf] = f
+            nf += 1
+            starts[nf] = nc
+        else:
+            nc = begin
+    return out[:nc].copy(), starts[: nf + 1].copy(), kept_c[:nc].copy(), kept_f[:nf].copy()
+
+
+@njit(cache=True)
+def pair_halfedges(corners, nxt, n_vertices, twin, problems):
+    """Match each directed edge u->v (corner i, v = corners[nxt[i]]) with one v->u.
+
+    An undirected edge is manifold when it carries at most one u->v and at most one v->u. For a
+    non-manifold one, its lowest corner is written to ``problems`` and none of its halfedges is
+    paired (they become boundary: the surface is cut open along that edge).
+
+    Directed edges are bucketed by their lower vertex with a counting sort, so both directions of
+    an edge land in the same small, contiguous bucket. Returns the number of problems found.
+    """
+    nc = corners.size
+    start = np.zeros(n_vertices + 1, np.int32)
+    for i in range(nc):
+        u = corners[i]
+        v = corners[nxt[i]]
+        start[min(u, v) + 1] += 1
+    for v in range(n_vertices):
+        start[v + 1] += start[v]
+    pos = start[:-1].copy()
+    order = np.empty(nc, np.int32)
+    other = np.empty(nc, np.int32)   # the higher vertex w, or -w - 1 for the w -> lower direction
+    for i in range(nc):
+        u = corners[i]
+        v = corners[nxt[i]]
+        if u < v:
+            k = pos[u]
+            pos[u] = k + 1
+            other[k] = v
+        else:
+            k = pos[v]
+            pos[v] = k + 1
+            other[k] = -u - 1
+        order[k] = i
+        twin[i] = -1
+    done = -n_vertices - 2  # marks entries already handled as part of an earlier group
+    n_problems = 0
+    for m in range(n_vertices):
+        s = start[m]
+        e = start[m + 1]
+        for k in range(s, e):
+            o = other[k]
+            if o == done:
+                continue
+            w = o if o >= 0 else -o - 1
+            n_fwd = 0
+            n_bwd = 0
+            fwd = -1
+            bwd = -1
+            for k2 in range(k, e):
+                o2 = other[k2]
+                if o2 == w:
+                    n_fwd += 1
+                    fwd = order[k2]
+                elif o2 == -w - 1:
+                    n_bwd += 1
+                    bwd = order[k2]
+                else:
+                    continue
+                other[k2] = done
+            if n_fwd > 1 or n_bwd > 1:
+                # entries of a bucket are in corner order: order[k] is the group's lowest corner
+                problems[n_problems] = order[k]
+                n_problems += 1
+            elif n_fwd == 1 and n_bwd == 1:
+                twin[fwd] = bwd
+                twin[bwd] = fwd
+    return n_problems
+
+
+@njit(inline="always")
+def _find(parent, i):
+    while parent[i] != i:
+        parent[i] = parent[parent[i]]
+        i = parent[i]
+    return i
+
+
+@njit(cache=True)
+def vertex_fans(corners, prv, twin, n_vertices, fan_vertex):
+    """Group the corners around each vertex into fans (edge-connected sets of faces).
+
+    Corner i joins corner twin[prv[i]] (the next face around the same vertex). The first fan of
+    each vertex keeps the vertex index, every further fan gets a new index n_vertices,
+    n_vertices + 1, ... written to ``fan_vertex``. Returns the origin vertex of every new index.
+    """
+    nc = corners.size
+    parent = np.arange(nc).astype(np.int32)
+    for i in range(nc):
+        j = twin[prv[i]]
+        if j != -1:
+            r1 = _find(parent, i)
+            r2 = _find(parent, j)
+            if r1 != r2:
+                if r1 < r2:
+                    parent[r2] = r1
+                else:
+                    parent[r1] = r2
+    root_vertex = np.full(nc, -1, np.int32)
+    claimed = np.zeros(n_vertices, np.bool_)
+    extra = np.empty(nc, np.int32)
+    n_extra = 0
+    for i in range(nc):
+        r = _find(parent, i)
+        if root_vertex[r] == -1:
+            v = corners[i]
+            if not claimed[v]:
+                claimed[v] = True
+                root_vertex[r] = v
+            else:
+                root_vertex[r] = n_vertices + n_extra
+                extra[n_extra] = v
+                n_extra += 1
+        fan_vertex[i] = root_vertex[r]
+    return extra[:n_extra].copy()
+
+
+@njit(cache=True)
+def assemble(tail, face_start, twin, n_vertices,
+             he_next, he_prev, he_tail, he_face, v_he, f_he, corner_he):
+    """Write the half-edge arrays; return the number of vertices with more than one boundary
+    halfedge leaving them (0 for a manifold input; the arrays are then complete and valid up to
+    closed extra fans, see :func:`count_bad_fans`).
+
+    Edges are numbered in order of first corner; the face halfedge of corner i is 2e (or 2e+1
+    for the second face of an edge); an unpaired corner's twin 2e+1 is a boundary halfedge.
+    ``v_he`` must come in filled with -1.
+    """
+    nc = tail.size
+    n_faces = face_start.size - 1
+    e = 0
+    n_unpaired = 0
+    for i in range(nc):
+        j = twin[i]
+        if j == -1:
+            corner_he[i] = 2 * e
+            e += 1
+            n_unpaired += 1
+        elif i < j:
+            corner_he[i] = 2 * e
+            corner_he[j] = 2 * e + 1
+            e += 1
+    for f in range(n_faces):
+        a = face_start[f]
+        b = face_start[f + 1]
+        first = corner_he[a]
+        f_he[f] = first
+        prev_h = corner_he[b - 1]
+        h = first
+        for i in range(a, b):
+            nh = corner_he[i + 1] if i + 1 < b else first
+            he_tail[h] = tail[i]
+            he_face[h] = f
+            he_next[h] = nh
+            he_prev[h] = prev_h
+            v_he[tail[i]] = h
+            prev_h = h
+            h = nh
+    if n_unpaired == 0:
+        return 0
+    n_bnd = np.zeros(n_vertices, np.int32)
+    for f in range(n_faces):
+        a = face_start[f]
+        b = face_start[f + 1]
+        for i in range(a, b):
+            if twin[i] == -1:
+                bh = corner_he[i] ^ 1
+                t = tail[i + 1] if i + 1 < b else tail[a]
+                he_tail[bh] = t
+                he_face[bh] = -1
+                v_he[t] = bh
+                n_bnd[t] += 1
+    for v in range(n_vertices):
+        if n_bnd[v] > 1:
+            return np.count_nonzero(n_bnd > 1)
+    for i in range(nc):
+        if twin[i] == -1:
+            bh = corner_he[i] ^ 1
+            nb = v_he[tail[i]]
+            he_next[bh] = nb
+            he_prev[nb] = bh
+    return 0
+
+
+@njit(cache=True)
+def count_bad_fans(he_next, he_tail, v_he):
+    """Vertices whose rotation from v_he does not visit all their outgoing halfedges (their
+    faces form several fans). Returns the number of such vertices."""
+    n_out = np.zeros(v_he.size, np.int32)
+    for h in range(he_tail.size):
+        n_out[he_tail[h]] += 1
+    n_bad = 0
+    for v in range(v_he.size):
+        h0 = v_he[v]
+        if h0 < 0:
+            continue
+        k = 0
+        h = h0
+        while True:
+            k += 1
+            h = he_next[h ^ 1]
+            if h == h0 or k > n_out[v]:
+                break
+        if k != n_out[v]:
+            n_bad += 1
+    return n_bad
+
+
+@njit(cache=True)
+def find_halfedges(he_next, he_tail, v_he, us, vs, out):
+    """out[k] = the halfedge from us[k] to vs[k], or -1."""
+    for k in range(us.size):
+        u = us[k]
+        v = vs[k]
+        out[k] = -1
+        h0 = v_he[u]
+        if h0 < 0:
+            continue
+        h = h0
+        while True:
+            if he_tail[h ^ 1] == v:
+                out[k] = h
+                break
+            h = he_next[h ^ 1]
+            if h == h0:
+                break

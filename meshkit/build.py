@@ -1,0 +1,270 @@
+"""Construction of a half-edge :class:`~meshkit.mesh.Mesh` from faces.
+
+The work is done by numba kernels in :mod:`meshkit._kernels.build`: directed edges are bucketed by
+tail vertex with a counting sort and each one finds its twin in its head's bucket, corners are
+grouped into fans around each vertex with a union-find, and the arrays are written in one pass.
+Nothing loops over faces in Python.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import InvalidInputError, NonManifoldError
+
+__all__ = ["build_mesh", "BuildInfo", "flatten_faces"]
+
+INDEX = np.int32
+
+
+@dataclass
+class BuildInfo:
+    """What ``Mesh.from_faces(..., repair=True)`` changed.
+
+    Attributes
+    ----------
+    dropped_faces : (k,) int
+        Input faces removed for having fewer than 3 distinct vertices.
+    cut_edges : list of (int, int)
+        Input vertex pairs of edges the surface was cut open along (non-manifold or
+        inconsistently oriented edges, and edges that would otherwise be doubled).
+    vertex_origin : (n_vertices,) int
+        Input vertex of each mesh vertex: identity, then the copies made by splitting
+        non-manifold vertices.
+    face_origin : (n_faces,) int
+        Input face of each mesh face.
+    corner_origin : (n_corners,) int
+        Input corner (flat face-order index) of each kept corner.
+    """
+
+    dropped_faces: np.ndarray
+    cut_edges: list
+    vertex_origin: np.ndarray
+    face_origin: np.ndarray
+    corner_origin: np.ndarray
+    messages: list = field(default_factory=list)
+
+    @property
+    def changed(self):
+        return bool(self.messages)
+
+    def __str__(self):
+        return "; ".join(self.messages) if self.messages else "no repairs needed"
+
+
+def flatten_faces(faces, n_vertices):
+    """Faces as (corners, face_start): int32 flat vertex indices and int64 offsets.
+
+    Raises InvalidInputError for bad shapes and out-of-range indices.
+    """
+    if isinstance(faces, np.ndarray) and faces.dtype != object:
+        if faces.size == 0:
+            return np.empty(0, INDEX), np.zeros(1, np.int64)
+        if faces.ndim != 2:
+            raise InvalidInputError(f"faces must be an (n_faces, k) array or a list of index "
+                                    f"sequences; got an array of shape {faces.shape}")
+        if not np.issubdtype(faces.dtype, np.integer):
+            if not np.all(np.mod(faces, 1) == 0):
+                raise InvalidInputError("faces must hold integer vertex indices")
+        n, k = faces.shape
+        corners = faces.ravel()
+        face_start = np.arange(n + 1, dtype=np.int64) * k
+    else:
+        faces = list(faces)
+        sizes = np.fromiter((len(f) for f in faces), dtype=np.int64, count=len(faces))
+        face_start = np.zeros(len(faces) + 1, np.int64)
+        np.cumsum(sizes, out=face_start[1:])
+        if len(faces) == 0:
+            return np.empty(0, INDEX), face_start
+        try:
+            corners = np.concatenate([np.asarray(f).ravel() for f in faces])
+        except ValueError as exc:
+            raise InvalidInputError(f"faces must be sequences of vertex indices ({exc})") from None
+        if corners.size and not np.issubdtype(corners.dtype, np.integer):
+            if not np.all(np.mod(corners, 1) == 0):
+                raise InvalidInputError("faces must hold integer vertex indices")
+    if corners.size:
+        lo, hi = int(corners.min()), int(corners.max())
+        if lo < 0 or hi >= n_vertices:
+            bad = int(np.flatnonzero((corners < 0) | (corners >= n_vertices))[0])
+            f = int(np.searchsorted(face_start, bad, side="right") - 1)
+            raise InvalidInputError(
+                f"face {f} refers to vertex {int(corners[bad])}, but there are {n_vertices} "
+                f"vertices (indices 0..{n_vertices - 1})")
+    return np.ascontiguousarray(corners, dtype=INDEX), face_start
+
+
+def _positions(vertices):
+    v = np.asarray(vertices, dtype=np.float64)
+    if v.ndim != 2 or v.shape[1] not in (2, 3):
+        if v.size == 0:
+            return np.zeros((0, 3))
+        raise InvalidInputError(f"vertices must be an (n, 3) array, got shape {v.shape}")
+    if v.shape[1] == 2:
+        v = np.column_stack([v, np.zeros(len(v))])
+    if not np.isfinite(v).all():
+        bad = int(np.flatnonzero(~np.isfinite(v).all(axis=1))[0])
+        raise InvalidInputError(f"vertex {bad} has a non-finite coordinate {v[bad].tolist()}")
+    return np.ascontiguousarray(v)
+
+
+def _edge_problem_message(tail, head, problems):
+    parts = []
+    for i in problems[:3]:
+        u, v = int(tail[i]), int(head[i])
+        same = int(np.count_nonzero((tail == u) & (head == v)))
+        opp = int(np.count_nonzero((tail == v) & (head == u)))
+        if same + opp > 2:
+            parts.append(f"edge ({u}, {v}) is shared by {same + opp} faces")
+        else:
+            parts.append(f"edge ({u}, {v}) is used twice in the same direction "
+                         f"(inconsistent orientation)")
+    n = len(problems)
+    more = f" (and {n - 3} more)" if n > 3 else ""
+    return (f"non-manifold input: {n} bad edge{'s' if n > 1 else ''}: "
+            + "; ".join(parts) + more + ". Load with repair=True (CLI: --repair) to cut the surface "
+            "open there.")
+
+
+def _repair_fans(kb, corners, nxt, prv, twin, n_in_vertices, messages):
+    """Split vertices into one copy per fan, re-pairing edges between the copies, until the
+    pairing and the fans agree.
+
+    Each round pairs directed edges by their current (fan) vertices, leaving every non-manifold
+    group unpaired, then regroups corners into fans. New pairs join corners of one fan only and
+    dropped pairs can only split fans, so the fan partition refines monotonically and the loop
+    ends; at its fixed point every vertex is a single fan and no two edges join the same pair
+    of vertices (two unpaired halfedges u->v at u would be two outgoing fan ends of one fan).
+    """
+    n_corners = len(corners)
+    fan_vertex = np.empty(n_corners, INDEX)
+    scratch = np.empty(n_corners, INDEX)
+    extra = kb.vertex_fans(corners, prv, twin, n_in_vertices, fan_vertex)
+    n_fans = n_in_vertices + len(extra)
+    while True:
+        kb.pair_halfedges(fan_vertex, nxt, n_fans, twin, scratch)
+        extra = kb.vertex_fans(corners, prv, twin, n_in_vertices, fan_vertex)
+        if n_in_vertices + len(extra) == n_fans:
+            break
+        n_fans = n_in_vertices + len(extra)
+    if len(extra):
+        messages.append(f"split {len(np.unique(extra))} non-manifold vertex(es) into "
+                        f"{len(extra)} extra vertex copies")
+    return fan_vertex, extra
+
+
+def build_mesh(cls, vertices, faces, *, repair=False, vertex_data=None, face_data=None,
+               corner_data=None):
+    """Implementation of :meth:`Mesh.from_faces` (see there)."""
+    from ._kernels import build as kb
+
+    positions = _positions(vertices)
+    n_in_vertices = len(positions)
+    corners, face_start = flatten_faces(faces, n_in_vertices)
+    n_in_faces = len(face_start) - 1
+    n_in_corners = len(corners)
+    messages = []
+    kept_faces = np.arange(n_in_faces)
+    kept_corners = np.arange(n_in_corners)
+    dropped = np.empty(0, np.int64)
+
+    flags = np.empty(n_in_faces, np.int8)
+    nxt = np.empty(n_in_corners, INDEX)
+    prv = np.empty(n_in_corners, INDEX)
+    n_bad = kb.face_corners(corners, face_start, nxt, prv, flags)
+    if n_bad:
+        if not repair:
+            f = int(np.flatnonzero(flags)[0])
+            verts = corners[face_start[f]:face_start[f + 1]].tolist()
+            why = "has fewer than 3 vertices" if flags[f] == 1 else "repeats a vertex"
+            raise NonManifoldError(
+                f"face {f} {why} ({verts}); {n_bad} such face{'s' if n_bad > 1 else ''} in all. "
+                f"Load with repair=True (CLI: --repair) to drop them.", vertices=verts)
+        corners, face_start, kept_corners, kept_faces = kb.clean_faces(corners, face_start)
+        nxt = np.empty(len(corners), INDEX)
+        prv = np.empty(len(corners), INDEX)
+        kb.face_corners(corners, face_start, nxt, prv, np.empty(len(face_start) - 1, np.int8))
+        dropped = np.setdiff1d(np.arange(n_in_faces), kept_faces)
+        if len(dropped):
+            messages.append(f"dropped {len(dropped)} degenerate face(s)")
+        if n_bad > len(dropped):
+            messages.append(f"removed repeated vertices from {n_bad - len(dropped)} face(s)")
+
+    n_corners = len(corners)
+    twin = np.empty(n_corners, INDEX)
+    problems = np.empty(n_corners, INDEX)
+    n_problems = kb.pair_halfedges(corners, nxt, n_in_vertices, twin, problems)
+    cut = []
+    if n_problems:
+        problems = problems[:n_problems]
+        head = corners[nxt]
+        if not repair:
+            raise NonManifoldError(_edge_problem_message(corners, head, problems),
+                                   edges=[(int(corners[i]), int(head[i])) for i in problems[:10]])
+        cut = [(int(corners[i]), int(head[i])) for i in problems]
+        messages.append(f"cut the surface open along {n_problems} non-manifold edge(s)")
+
+    if repair:
+        tail, extra = _repair_fans(kb, corners, nxt, prv, twin, n_in_vertices, messages)
+    else:
+        tail, extra = corners, np.empty(0, INDEX)
+    vertex_origin = np.concatenate([np.arange(n_in_vertices), extra]).astype(np.int64)
+    n_vertices = len(vertex_origin)
+
+    n_unpaired = int(np.count_nonzero(twin < 0))
+    n_edges = (n_corners + n_unpaired) // 2
+    n_faces = len(face_start) - 1
+    he_next = np.empty(2 * n_edges, INDEX)
+    he_prev = np.empty(2 * n_edges, INDEX)
+    he_tail = np.empty(2 * n_edges, INDEX)
+    he_face = np.empty(2 * n_edges, INDEX)
+    v_he = np.full(n_vertices, -1, INDEX)
+    f_he = np.empty(n_faces, INDEX)
+    corner_he = np.empty(n_corners, INDEX)
+    n_bad = kb.assemble(tail, face_start, twin, n_vertices, he_next, he_prev, he_tail, he_face,
+                        v_he, f_he, corner_he)
+    if n_bad == 0 and not repair:
+        n_bad = kb.count_bad_fans(he_next, he_tail, v_he)
+    if n_bad:
+        # only reachable without repair (repair splits every vertex into single fans)
+        fan_vertex = np.empty(n_corners, INDEX)
+        extra = kb.vertex_fans(corners, prv, twin, n_in_vertices, fan_vertex)
+        vs = np.unique(extra)
+        raise NonManifoldError(
+            f"non-manifold input: {len(vs)} vertex(es) where faces meet in several fans, e.g. "
+            f"vertex {', '.join(map(str, vs[:5].tolist()))}. Load with repair=True (CLI: --repair) to split them.",
+            vertices=vs[:10].tolist())
+    if len(extra):
+        positions = positions[vertex_origin]
+    mesh = cls._from_arrays(positions, he_next, he_prev, he_tail, he_face, v_he,
+                            f_he)
+    if vertex_data:
+        for name, arr in vertex_data.items():
+            arr = np.asarray(arr)
+            if len(arr) != n_in_vertices:
+                raise InvalidInputError(f"vertex attribute {name!r} has {len(arr)} rows for "
+                                        f"{n_in_vertices} vertices")
+            mesh.vertex_data[name] = arr[vertex_origin]
+    if face_data:
+        for name, arr in face_data.items():
+            arr = np.asarray(arr)
+            if len(arr) != n_in_faces:
+                raise InvalidInputError(f"face attribute {name!r} has {len(arr)} rows for "
+                                        f"{n_in_faces} faces")
+            mesh.face_data[name] = arr[kept_faces]
+    if corner_data:
+        for name, arr in corner_data.items():
+            arr = np.asarray(arr)
+            if len(arr) != n_in_corners:
+                raise InvalidInputError(f"corner attribute {name!r} has {len(arr)} rows for "
+                                        f"{n_in_corners} face corners")
+            full = np.zeros((2 * n_edges,) + arr.shape[1:], dtype=arr.dtype)
+            full[corner_he] = arr[kept_corners]
+            mesh.corner_data[name] = full
+    if repair:
+        mesh.build_info = BuildInfo(dropped_faces=dropped, cut_edges=cut,
+                                    vertex_origin=vertex_origin,
+                                    face_origin=np.asarray(kept_faces, np.int64),
+                                    corner_origin=np.asarray(kept_corners, np.int64),
+                                    messages=messages)
+    return mesh
