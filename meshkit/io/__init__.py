@@ -1,0 +1,135 @@
+"""Reading and writing meshes: OBJ, OFF, PLY, STL, dispatched by file extension.
+
+``mk.read(path)`` returns a :class:`~meshkit.mesh.Mesh`; ``mk.write(mesh, path)`` writes
+atomically (a temporary file in the same directory, renamed into place), so an interrupted or
+failed write never leaves a half-written file behind.
+
+What each format carries:
+
+===== ======================================================================================
+OBJ   polygons, ``vt`` texture coordinates kept per corner (seams survive), ``vn`` per corner,
+      OpenSubdiv tags ``t crease 2/1/0 v0 v1 s`` and ``t corner 1/1/0 v s`` (0-based vertex
+      indices) into ``edge_data["crease"]`` / ``vertex_data["corner"]``, written back
+OFF   polygons, ASCII (OFF, COFF, NOFF, ...) and binary
+PLY   polygons and triangle strips, ASCII and binary (via plyfile); per-vertex or per-face
+      texture coordinates become corner UVs
+STL   triangles, ASCII and binary; identical positions are welded into shared vertices
+===== ======================================================================================
+"""
+
+import os
+import tempfile
+from pathlib import Path
+
+from ..errors import MeshIOError, NonManifoldError
+
+__all__ = ["read", "write", "FORMATS"]
+
+FORMATS = ("obj", "off", "ply", "stl")
+
+
+def _format_of(path, format):
+    fmt = (format or Path(path).suffix.lstrip(".")).lower()
+    if fmt not in FORMATS:
+        raise MeshIOError(f"{path}: unknown mesh format {fmt!r}; meshkit reads and writes "
+                          f"{', '.join('.' + f for f in FORMATS)}")
+    return fmt
+
+
+def _module(fmt):
+    if fmt == "obj":
+        from . import obj as m
+    elif fmt == "off":
+        from . import off as m
+    elif fmt == "ply":
+        from . import ply as m
+    else:
+        from . import stl as m
+    return m
+
+
+def _umask():
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def read(path, *, format=None, repair=False):
+    """Read a mesh file.
+
+    Parameters
+    ----------
+    path : str or Path
+    format : {"obj", "off", "ply", "stl"}, optional
+        Overrides the file extension.
+    repair : bool
+        Passed to :meth:`Mesh.from_faces`: cut open non-manifold edges and split non-manifold
+        vertices instead of raising.
+
+    Returns
+    -------
+    Mesh
+
+    Raises
+    ------
+    MeshIOError
+        Missing file, unknown format, malformed content (the message names the file and the
+        line or element).
+    NonManifoldError
+        The file's faces do not form an oriented manifold and ``repair`` is False.
+    """
+    path = os.fspath(path)
+    fmt = _format_of(path, format)
+    if not os.path.exists(path):
+        raise MeshIOError(f"{path}: no such file")
+    if os.path.isdir(path):
+        raise MeshIOError(f"{path}: is a directory, not a mesh file")
+    try:
+        return _module(fmt).read(path, repair=repair)
+    except NonManifoldError as exc:
+        raise NonManifoldError(f"{path}: {exc}", exc.edges, exc.vertices) from None
+    except UnicodeDecodeError as exc:
+        raise MeshIOError(f"{path}: not a text {fmt.upper()} file ({exc.reason})") from None
+    except MemoryError:
+        raise MeshIOError(f"{path}: header announces more data than fits in memory") from None
+
+
+def write(mesh, path, *, format=None, **options):
+    """Write a mesh file atomically.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    path : str or Path
+    format : {"obj", "off", "ply", "stl"}, optional
+        Overrides the file extension.
+    **options
+        Format options: ``binary`` (PLY, STL, OFF; default True for PLY and STL, False for OFF),
+        ``precision`` (OBJ/OFF/ASCII digits, default 17: exact round trips).
+
+    Notes
+    -----
+    The data is written to a temporary file in the target directory and renamed into place
+    (``os.replace``), so readers never see a partial file and a failure leaves any previous
+    file untouched. STL stores triangles only; polygons are fan-triangulated when written.
+    """
+    path = os.fspath(path)
+    fmt = _format_of(path, format)
+    directory = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(directory):
+        raise MeshIOError(f"{path}: directory {directory} does not exist")
+    data = _module(fmt).dumps(mesh, **options)
+    fd, tmp = tempfile.mkstemp(dir=directory, prefix="." + os.path.basename(path) + ".",
+                               suffix=".tmp")
+    try:
+        os.chmod(tmp, 0o666 & ~_umask())
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path

@@ -1,0 +1,316 @@
+"""Wavefront OBJ with per-corner texture coordinates and OpenSubdiv crease tags.
+
+Hand-written because no maintained Python reader keeps what meshkit needs: polygons as they are
+(trimesh triangulates and splits vertices at UV seams), ``vt`` indices per corner and the
+OpenSubdiv ``t crease`` / ``t corner`` tags.
+
+Supported: ``v x y z [w]`` (extra values such as vertex colours are ignored), ``vt u v [w]``,
+``vn``, ``f`` with ``v``, ``v/vt``, ``v//vn``, ``v/vt/vn`` tokens and negative (relative)
+indices, ``t crease n/1/0 v0 v1 ... s`` (a chain of edges, 0-based vertex indices, as OpenSubdiv
+writes them) and ``t corner n/1/0 v ... s``. Groups, materials, smoothing groups, lines and other
+tags are skipped.
+"""
+
+import numpy as np
+
+from ..errors import MeshIOError
+
+INF_SHARPNESS = 10.0
+
+
+def _floats(rows, what, path, linenos, width):
+    try:
+        arr = np.array(rows, dtype=np.float64)
+        if arr.ndim == 2 and arr.shape[1] == width:
+            return arr
+    except ValueError:
+        pass
+    for row, ln in zip(rows, linenos):
+        if len(row) < width:
+            raise MeshIOError(f"{path}:{ln}: {what} needs {width} numbers, got {len(row)}")
+        try:
+            [float(x) for x in row]
+        except ValueError:
+            raise MeshIOError(f"{path}:{ln}: {what} has a value that is not a number: "
+                              f"{' '.join(row)}") from None
+    raise MeshIOError(f"{path}: could not parse the {what} records")  # pragma: no cover
+
+
+def _resolve(tok, n_at_line, what, path, ln):
+    """OBJ index strings -> 0-based int64 (negative ones relative to the count at the line)."""
+    try:
+        i = np.array(tok, dtype=np.int64)
+    except ValueError:
+        for t, l in zip(tok, ln):
+            try:
+                int(t)
+            except ValueError:
+                raise MeshIOError(f"{path}:{l}: {what} index {t!r} is not an integer") from None
+        raise  # pragma: no cover
+    if np.any(i == 0):
+        k = int(np.flatnonzero(i == 0)[0])
+        raise MeshIOError(f"{path}:{ln[k]}: {what} index 0 (OBJ indices start at 1)")
+    out = np.where(i > 0, i - 1, n_at_line + i)
+    bad = (out < 0) | (out >= n_at_line)
+    if bad.any():
+        k = int(np.flatnonzero(bad)[0])
+        raise MeshIOError(f"{path}:{ln[k]}: {what} index {tok[k]} refers to a {what} not defined "
+                          f"before this line ({int(n_at_line[k])} so far)")
+    return out
+
+
+def parse(text, path="<string>"):
+    """Parse OBJ text into a dict of arrays (positions, corners, face_start, uv, normal, tags)."""
+    if "\\\n" in text:
+        text = text.replace("\\\n", " ")
+    v_rows, v_ln = [], []
+    vt_rows, vt_ln = [], []
+    vn_rows, vn_ln = [], []
+    f_tok, f_size, f_ln, f_nv, f_nvt, f_nvn = [], [], [], [], [], []
+    tags = []
+    for ln, line in enumerate(text.split("\n"), 1):
+        if not line:
+            continue
+        c = line[0]
+        if c == " " or c == "\t":
+            line = line.lstrip()
+            if not line:
+                continue
+            c = line[0]
+        if c == "v":
+            c1 = line[1:2]
+            if c1 == " " or c1 == "\t":
+                v_rows.append(line.split()[1:4])
+                v_ln.append(ln)
+            elif c1 == "t":
+                vt_rows.append(line.split()[1:3])
+                vt_ln.append(ln)
+            elif c1 == "n":
+                vn_rows.append(line.split()[1:4])
+                vn_ln.append(ln)
+        elif c == "f":
+            parts = line.split()
+            if parts[0] != "f":
+                continue
+            toks = parts[1:]
+            f_tok.extend(toks)
+            f_size.append(len(toks))
+            f_ln.append(ln)
+            f_nv.append(len(v_rows))
+            f_nvt.append(len(vt_rows))
+            f_nvn.append(len(vn_rows))
+        elif c == "t" and line[1:2] in (" ", "\t"):
+            tags.append((ln, line.split()[1:]))
+    if not v_rows and f_tok:
+        raise MeshIOError(f"{path}: faces but no vertices")
+    positions = _floats(v_rows, "vertex", path, v_ln, 3) if v_rows else np.zeros((0, 3))
+    if len(vt_rows):
+        vt_rows = [r if len(r) >= 2 else r + ["0"] for r in vt_rows]
+    uvs = _floats(vt_rows, "texture coordinate", path, vt_ln, 2) if vt_rows else None
+    normals = _floats(vn_rows, "normal", path, vn_ln, 3) if vn_rows else None
+
+    sizes = np.array(f_size, dtype=np.int64)
+    face_start = np.zeros(len(sizes) + 1, np.int64)
+    np.cumsum(sizes, out=face_start[1:])
+    small = np.flatnonzero(sizes < 3)
+    if len(small):
+        raise MeshIOError(f"{path}:{f_ln[small[0]]}: a face needs at least 3 vertices, got "
+                          f"{int(sizes[small[0]])}")
+    corner_ln = np.repeat(np.array(f_ln, dtype=np.int64), sizes)
+    rep = lambda a: np.repeat(np.array(a, dtype=np.int64), sizes)  # noqa: E731
+    has_slash = any("/" in t for t in f_tok)
+    vt_idx = vn_idx = None
+    if not has_slash:
+        corners = _resolve(f_tok, rep(f_nv), "vertex", path, corner_ln)
+    else:
+        split = [t.split("/") for t in f_tok]
+        corners = _resolve([s[0] for s in split], rep(f_nv), "vertex", path, corner_ln)
+        vt_tok = [s[1] if len(s) > 1 else "" for s in split]
+        vn_tok = [s[2] if len(s) > 2 else "" for s in split]
+        if any(vt_tok):
+            have = np.array([bool(t) for t in vt_tok])
+            vt_idx = np.full(len(split), -1, np.int64)
+            if uvs is None:
+                raise MeshIOError(f"{path}:{corner_ln[np.argmax(have)]}: face refers to texture "
+                                  f"coordinates but the file has no vt records")
+            vt_idx[have] = _resolve([t for t in vt_tok if t], rep(f_nvt)[have],
+                                    "texture coordinate", path, corner_ln[have])
+        if any(vn_tok):
+            have = np.array([bool(t) for t in vn_tok])
+            vn_idx = np.full(len(split), -1, np.int64)
+            if normals is None:
+                raise MeshIOError(f"{path}:{corner_ln[np.argmax(have)]}: face refers to normals "
+                                  f"but the file has no vn records")
+            vn_idx[have] = _resolve([t for t in vn_tok if t], rep(f_nvn)[have], "normal", path,
+                                    corner_ln[have])
+    corner_uv = corner_normal = None
+    if vt_idx is not None:
+        corner_uv = np.where(vt_idx[:, None] >= 0, uvs[np.maximum(vt_idx, 0)], np.nan)
+    if vn_idx is not None:
+        corner_normal = np.where(vn_idx[:, None] >= 0, normals[np.maximum(vn_idx, 0)], np.nan)
+    creases, corner_tags = _parse_tags(tags, len(positions), path)
+    return {"positions": positions, "corners": corners, "face_start": face_start,
+            "uv": corner_uv, "normal": corner_normal, "creases": creases,
+            "corner_sharpness": corner_tags, "tags": tags}
+
+
+def _parse_tags(tags, n_vertices, path):
+    creases = []   # (ln, u, v, s)
+    corners = []   # (ln, v, s)
+    for ln, parts in tags:
+        name = parts[0] if parts else ""
+        if name not in ("crease", "corner"):
+            continue
+        try:
+            ni, nf, ns = (int(x) for x in parts[1].split("/"))
+            ints = [int(x) for x in parts[2:2 + ni]]
+            floats = [float(x) for x in parts[2 + ni:2 + ni + nf]]
+        except (IndexError, ValueError):
+            raise MeshIOError(f"{path}:{ln}: malformed tag; expected e.g. 't {name} "
+                              f"{'2/1/0 v0 v1 s' if name == 'crease' else '1/1/0 v s'}'") from None
+        if len(ints) != ni or len(floats) != nf or nf < 1:
+            raise MeshIOError(f"{path}:{ln}: tag announces {ni} integers and {nf} floats but has "
+                              f"fewer")
+        bad = [i for i in ints if not 0 <= i < n_vertices]
+        if bad:
+            raise MeshIOError(f"{path}:{ln}: tag refers to vertex {bad[0]} (0-based), but there "
+                              f"are {n_vertices} vertices")
+        if name == "crease":
+            if ni < 2:
+                raise MeshIOError(f"{path}:{ln}: crease tag needs at least two vertices")
+            n_edges = ni - 1
+            if nf not in (1, n_edges):
+                raise MeshIOError(f"{path}:{ln}: crease tag over {n_edges} edges needs 1 or "
+                                  f"{n_edges} sharpness values, got {nf}")
+            for k in range(n_edges):
+                creases.append((ln, ints[k], ints[k + 1], floats[k if nf > 1 else 0]))
+        else:
+            if nf not in (1, ni):
+                raise MeshIOError(f"{path}:{ln}: corner tag over {ni} vertices needs 1 or {ni} "
+                                  f"sharpness values, got {nf}")
+            for k in range(ni):
+                corners.append((ln, ints[k], floats[k if nf > 1 else 0]))
+    return creases, corners
+
+
+def read(path, *, repair=False):
+    with open(path, "rb") as fh:
+        raw = fh.read()
+    if b"\0" in raw[:65536]:
+        raise MeshIOError(f"{path}: binary data, not an OBJ text file")
+    # latin-1 never fails; the records themselves are ASCII, comments may be anything
+    return from_parsed(parse(raw.decode("latin-1"), path), path, repair=repair)
+
+
+def from_parsed(d, path, repair=False):
+    from ..mesh import Mesh
+
+    corners, face_start = d["corners"], d["face_start"]
+    if len(d["positions"]) == 0:
+        raise MeshIOError(f"{path}: no vertices (v records) in the file")
+    faces_flat = np.split(corners, face_start[1:-1]) if len(face_start) > 1 else []
+    sizes = np.diff(face_start)
+    if len(sizes) and sizes.min() == sizes.max():
+        faces = corners.reshape(len(sizes), int(sizes[0]))
+    else:
+        faces = faces_flat
+    corner_data = {}
+    if d["uv"] is not None:
+        corner_data["uv"] = d["uv"]
+    if d["normal"] is not None:
+        corner_data["normal"] = d["normal"]
+    mesh = Mesh.from_faces(d["positions"], faces, repair=repair, corner_data=corner_data or None)
+    apply_tags(mesh, d["creases"], d["corner_sharpness"], path)
+    return mesh
+
+
+def apply_tags(mesh, creases, corners, path):
+    """Store crease / corner tags in ``edge_data["crease"]`` / ``vertex_data["corner"]``."""
+    origin = mesh.build_info.vertex_origin if mesh.build_info is not None else None
+    if creases:
+        sharp = np.zeros(mesh.n_edge_slots)
+        arr = np.array([(u, v) for _, u, v, _ in creases], dtype=np.int64)
+        e = np.asarray(mesh.find_edge(arr[:, 0], arr[:, 1]))
+        missing = np.flatnonzero(e < 0)
+        if len(missing) and origin is not None:
+            # vertex splitting in repair mode moved some edges to copies of the vertices
+            for k in missing:
+                cu = np.flatnonzero(origin == arr[k, 0])
+                cv = np.flatnonzero(origin == arr[k, 1])
+                for a in cu:
+                    for b in cv:
+                        ee = mesh.find_edge(int(a), int(b))
+                        if ee >= 0:
+                            sharp[ee] = creases[k][3]
+                            e[k] = ee
+            missing = np.flatnonzero(e < 0)
+        if len(missing):
+            ln, u, v, _ = creases[missing[0]]
+            raise MeshIOError(f"{path}:{ln}: crease tag on ({u}, {v}), which is not an edge of "
+                              f"the mesh")
+        sharp[e] = [c[3] for c in creases]
+        mesh.edge_data["crease"] = sharp
+    if corners:
+        sharp = np.zeros(mesh.n_vertex_slots)
+        for _, v, s in corners:
+            if origin is not None:
+                sharp[origin == v] = s
+            else:
+                sharp[v] = s
+        mesh.vertex_data["corner"] = sharp
+
+
+def _fmt(x, precision):
+    return f"%.{precision}g" % x
+
+
+def dumps(mesh, *, precision=17, **options):
+    """OBJ text (bytes) of a mesh: v, vt (deduplicated corner UVs), vn (corner normals), f, and
+    crease / corner tags for non-zero sharpness (infinite sharpness is written as 10)."""
+    if options:
+        raise TypeError(f"OBJ writer got unexpected options {sorted(options)}")
+    verts, faces = mesh.to_faces()
+    _, offsets, hes = mesh.face_loops()
+    nv = mesh.n_vertex_slots
+    vmap = np.cumsum(~mesh.v_dead) - 1
+    out = ["# written by meshkit"]
+    fv = "v " + " ".join([f"%.{precision}g"] * 3)
+    out.extend(fv % tuple(r) for r in verts.tolist())
+    corner_v = vmap[mesh.he_tail[hes]] + 1
+    cols = [corner_v.astype(str)]
+    sep = "/"
+    if "uv" in mesh.corner_data:
+        uv = mesh.corner_data["uv"][hes]
+        uniq, inv = np.unique(uv, axis=0, return_inverse=True)
+        fvt = "vt " + " ".join([f"%.{precision}g"] * 2)
+        out.extend(fvt % tuple(r) for r in uniq.tolist())
+        cols.append((inv.ravel() + 1).astype(str))
+    if "normal" in mesh.corner_data:
+        nrm = mesh.corner_data["normal"][hes]
+        uniq, inv = np.unique(nrm, axis=0, return_inverse=True)
+        fvn = "vn " + " ".join([f"%.{precision}g"] * 3)
+        out.extend(fvn % tuple(r) for r in uniq.tolist())
+        if len(cols) == 1:
+            cols.append(np.full(len(hes), "", dtype=object))
+        cols.append((inv.ravel() + 1).astype(str))
+    if len(cols) == 1:
+        tokens = cols[0]
+    else:
+        tokens = cols[0].astype(object)
+        for c in cols[1:]:
+            tokens = tokens + sep + c.astype(object)
+    tokens = list(tokens)
+    for a, b in zip(offsets[:-1].tolist(), offsets[1:].tolist()):
+        out.append("f " + " ".join(tokens[a:b]))
+    if "crease" in mesh.edge_data:
+        s = mesh.edge_data["crease"]
+        e = np.flatnonzero((s > 0) & ~mesh.e_dead)
+        ev = vmap[mesh.edge_vertices()[e]]
+        for (u, v), val in zip(ev.tolist(), s[e].tolist()):
+            out.append(f"t crease 2/1/0 {u} {v} {_fmt(min(val, INF_SHARPNESS), precision)}")
+    if "corner" in mesh.vertex_data:
+        s = mesh.vertex_data["corner"]
+        vs = np.flatnonzero((s[:nv] > 0) & ~mesh.v_dead)
+        for v, val in zip(vmap[vs].tolist(), s[vs].tolist()):
+            out.append(f"t corner 1/1/0 {v} {_fmt(min(val, INF_SHARPNESS), precision)}")
+    return ("\n".join(out) + "\n").encode("ascii")
