@@ -1,0 +1,33 @@
+"""meshkit convert: read a mesh in one format and write it in another."""
+
+from ._common import add_repair, read_mesh
+
+HELP = "convert between OBJ, OFF, PLY and STL"
+DESCRIPTION = ("Read IN and write OUT, choosing both formats by file extension. Corner UVs, "
+               "crease and corner tags survive OBJ -> OBJ; PLY keeps UVs; OFF and STL keep "
+               "geometry and faces only (STL triangulates).")
+EXAMPLES = """examples:
+  meshkit convert bunny.off bunny.obj
+  meshkit convert scan.ply scan.stl --ascii
+  meshkit convert soup.obj clean.ply --repair
+"""
+
+
+def add_arguments(p):
+    p.add_argument("input", metavar="IN", help="input mesh (.obj, .off, .ply, .stl)")
+    p.add_argument("output", metavar="OUT", help="output mesh (.obj, .off, .ply, .stl)")
+    p.add_argument("--ascii", action="store_true", help="write ASCII PLY / STL / OFF")
+    add_repair(p)
+
+
+def run(args):
+    import meshkit as mk
+
+    mesh = read_mesh(args.input, repair=args.repair)
+    fmt = args.output.rsplit(".", 1)[-1].lower()
+    options = {}
+    if fmt in ("ply", "stl", "off"):
+        options["binary"] = not args.ascii if fmt != "off" else False
+    mk.write(mesh, args.output, **options)
+    print(f"wrote {args.output}: {mesh.n_vertices} vertices, {mesh.n_faces} faces")
+    return 0
