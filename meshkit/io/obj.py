@@ -11,6 +11,8 @@ writes them) and ``t corner n/1/0 v ... s``. Groups, materials, smoothing groups
 tags are skipped.
 """
 
+import warnings
+
 import numpy as np
 
 from ..errors import MeshIOError
@@ -59,8 +61,134 @@ def _resolve(tok, n_at_line, what, path, ln):
     return out
 
 
-def parse(text, path="<string>"):
-    """Parse OBJ text into a dict of arrays (positions, corners, face_start, uv, normal, tags)."""
+
+
+
+def _bulk_numbers(chunk, dtype):
+    """All numbers of a bytes chunk (keywords and slashes already blanked), or None."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        try:
+            return np.fromstring(chunk, dtype=dtype, sep=" ")
+        except (ValueError, DeprecationWarning):
+            return None
+
+
+def _parse_fast(raw):
+    """Parse well-formed OBJ bytes with bulk numpy conversion (no Python loop over lines).
+
+    Lines are classified by their first two bytes; each record kind is cut out as one chunk
+    and converted by numpy. Returns None whenever the file needs the careful line-by-line
+    parser: relative (negative) indices, tabs, indented records, line continuations, mixed face
+    token styles, rows of varying width, or anything malformed (the careful parser then
+    reports the line).
+    """
+    if b"\\\n" in raw or b"\t" in raw or b"\n " in raw or raw.startswith(b" "):
+        return None
+    a = np.frombuffer(raw, np.uint8)
+    nl = np.flatnonzero(a == 10)
+    starts = np.concatenate([[0], nl + 1])
+    ends = np.concatenate([nl, [len(a)]])
+    keep = starts < ends
+    starts, ends = starts[keep], ends[keep]
+    pad = np.concatenate([a, [0, 0]])
+    c0, c1, c2 = pad[starts], pad[starts + 1], pad[np.minimum(starts + 2, len(a))]
+    sp = ord(" ")
+
+    def chunk(mask):
+        idx = np.flatnonzero(mask)
+        if len(idx) == 0:
+            return b"", 0
+        if idx[-1] - idx[0] + 1 == len(idx):
+            return raw[starts[idx[0]]:ends[idx[-1]]], len(idx)
+        return b"\n".join(raw[s:e] for s, e in zip(starts[idx].tolist(), ends[idx].tolist())), len(idx)
+
+    def table(mask, keyword, min_width, width):
+        text, n = chunk(mask)
+        if n == 0:
+            return None
+        vals = _bulk_numbers(text.replace(keyword, b" "), np.float64)
+        if vals is None or len(vals) % n or len(vals) // n < min_width:
+            return False
+        return vals.reshape(n, -1)[:, :width].copy() if len(vals) // n >= width else np.column_stack(
+            [vals.reshape(n, -1), np.zeros((n, width - len(vals) // n))])
+
+    v, vt, vn = ord("v"), ord("t"), ord("n")
+    positions = table((c0 == v) & (c1 == sp), b"v", 3, 3)
+    uvs = table((c0 == v) & (c1 == vt) & (c2 == sp), b"vt", 1, 2)
+    normals = table((c0 == v) & (c1 == vn) & (c2 == sp), b"vn", 3, 3)
+    if positions is None or positions is False or uvs is False or normals is False:
+        return None
+    ftext, nf = chunk((c0 == ord("f")) & (c1 == sp))
+    b = np.frombuffer(ftext, np.uint8)
+    if nf and not np.isin(np.unique(b), np.frombuffer(b"0123456789 /f\r\n", np.uint8)).all():
+        return None  # signs (relative indices) or junk
+    # tokens per line: starts of non-blank runs, minus the keyword
+    blank = (b == sp) | (b == 10) | (b == 13)
+    tok_start = ~blank & np.concatenate([[True], blank[:-1]])
+    line_of = np.cumsum(b == 10)
+    sizes = np.bincount(line_of[tok_start], minlength=nf)[:nf] - 1
+    if nf and sizes.min() < 3:
+        return None
+    # every index token must have the same number of slashes (one style for the whole file)
+    tok_id = np.cumsum(tok_start) - 1
+    n_all = int(tok_start.sum())
+    per_tok = np.bincount(tok_id[b == ord("/")], minlength=n_all)
+    is_kw = b[tok_start] == ord("f")
+    k = per_tok[~is_kw]
+    if len(k) and (k.min() != k.max() or per_tok[is_kw].any()):
+        return None
+    doubles = ftext.count(b"//")
+    n_slash = int(k[0]) if len(k) else 0
+    if n_slash == 0:
+        per, slots = 1, (0,)
+    elif n_slash == 1:
+        per, slots = 2, (0, 1)
+    elif doubles == 0:
+        per, slots = 3, (0, 1, 2)
+    elif doubles == len(k):
+        per, slots = 2, (0, 2)
+    else:
+        return None
+    n_tok = int(sizes.sum())
+    idx = _bulk_numbers(ftext.replace(b"f", b" ").replace(b"/", b" "), np.int64)
+    if idx is None or idx.size != per * n_tok:
+        return None
+    idx = idx.reshape(n_tok, per) - 1
+    counts = {0: len(positions), 1: 0 if uvs is None else len(uvs),
+              2: 0 if normals is None else len(normals)}
+    if idx.size and (idx.min() < 0 or any(idx[:, k].max() >= counts[s]
+                                          for k, s in enumerate(slots))):
+        return None
+    face_start = np.zeros(nf + 1, np.int64)
+    np.cumsum(sizes, out=face_start[1:])
+    by_slot = dict(zip(slots, idx.T))
+    tag_lines = np.flatnonzero((c0 == ord("t")) & (c1 == sp))
+    # line number of a line = newlines before its start + 1
+    tags = [(int(np.searchsorted(nl, starts[i])) + 1,
+             raw[starts[i]:ends[i]].decode("latin-1").split()[1:]) for i in tag_lines]
+    creases, corner_tags = _parse_tags(tags, len(positions), "<obj>") if tags else ([], [])
+    return {"positions": positions, "corners": np.ascontiguousarray(by_slot[0]),
+            "face_start": face_start,
+            "uv": uvs[by_slot[1]] if 1 in by_slot else None,
+            "normal": normals[by_slot[2]] if 2 in by_slot else None,
+            "creases": creases, "corner_sharpness": corner_tags, "tags": tags}
+
+
+def parse(raw, path="<string>"):
+    """Parse OBJ bytes into a dict of arrays (positions, corners, face_start, uv, normal, tags):
+    the bulk parser when it can, else the careful line-by-line one (which names bad lines)."""
+    try:
+        fast = _parse_fast(raw)
+    except MeshIOError:
+        fast = None
+    if fast is not None:
+        return fast
+    # latin-1 never fails; the records themselves are ASCII, comments may be anything
+    return _parse_careful(raw.decode("latin-1"), path)
+
+
+def _parse_careful(text, path):
     if "\\\n" in text:
         text = text.replace("\\\n", " ")
     v_rows, v_ln = [], []
@@ -198,8 +326,7 @@ def read(path, *, repair=False):
         raw = fh.read()
     if b"\0" in raw[:65536]:
         raise MeshIOError(f"{path}: binary data, not an OBJ text file")
-    # latin-1 never fails; the records themselves are ASCII, comments may be anything
-    return from_parsed(parse(raw.decode("latin-1"), path), path, repair=repair)
+    return from_parsed(parse(raw, path), path, repair=repair)
 
 
 def from_parsed(d, path, repair=False):
@@ -208,12 +335,11 @@ def from_parsed(d, path, repair=False):
     corners, face_start = d["corners"], d["face_start"]
     if len(d["positions"]) == 0:
         raise MeshIOError(f"{path}: no vertices (v records) in the file")
-    faces_flat = np.split(corners, face_start[1:-1]) if len(face_start) > 1 else []
     sizes = np.diff(face_start)
     if len(sizes) and sizes.min() == sizes.max():
         faces = corners.reshape(len(sizes), int(sizes[0]))
     else:
-        faces = faces_flat
+        faces = np.split(corners, face_start[1:-1]) if len(face_start) > 1 else []
     corner_data = {}
     if d["uv"] is not None:
         corner_data["uv"] = d["uv"]

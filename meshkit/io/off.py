@@ -7,6 +7,7 @@ first three vertex coordinates are kept, per-vertex and per-face colours are ski
 """
 
 import re
+import warnings
 
 import numpy as np
 
@@ -40,12 +41,46 @@ def read(path, *, repair=False):
     if m.group(6):
         positions, faces = _read_binary(raw, m.end(), path)
     else:
-        positions, faces = _read_ascii(raw[skip:].decode("latin-1"), path)
+        plain = not any(m.group(i) for i in range(1, 6))
+        fast = _read_ascii_fast(raw[m.end():]) if plain else None
+        positions, faces = fast or _read_ascii(raw[skip:].decode("latin-1"), path)
     if len(positions) == 0:
         raise MeshIOError(f"{path}: no vertices")
     from ..mesh import Mesh
 
     return Mesh.from_faces(positions, faces, repair=repair)
+
+
+def _read_ascii_fast(body):
+    """Plain OFF without comments, parsed as one stream of numbers; None if the layout does not
+    check out (the careful parser then names the bad line)."""
+    if b"#" in body:
+        return None
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        try:
+            nums = np.fromstring(body, dtype=np.float64, sep=" ")
+        except (ValueError, DeprecationWarning):
+            return None
+    if len(nums) < 3:
+        return None
+    nv, nf = int(nums[0]), int(nums[1])
+    if nv < 0 or nf < 0 or nums[0] != nv or nums[1] != nf or len(nums) < 3 + 3 * nv:
+        return None
+    positions = nums[3:3 + 3 * nv].reshape(nv, 3)
+    rest = nums[3 + 3 * nv:]
+    if nf == 0 or len(rest) == 0:
+        return (positions, np.zeros((0, 3), np.int64)) if nf == 0 and len(rest) == 0 else None
+    k = int(rest[0])
+    if k < 3 or len(rest) != nf * (k + 1):
+        return None
+    table = rest.reshape(nf, k + 1)
+    if not (table[:, 0] == k).all():
+        return None
+    faces = table[:, 1:].astype(np.int64)
+    if not np.array_equal(faces, table[:, 1:]):
+        return None
+    return positions.copy(), faces
 
 
 def _read_ascii(text, path):

@@ -151,3 +151,28 @@ def test_normals_are_corner_data(tmp_path):
     r = mk.read(out)
     _, _, h = m.face_loops()
     assert np.allclose(r.corner_data["normal"][r.face_loops()[2]], m.corner_data["normal"][h])
+
+
+@pytest.mark.parametrize("rel", ["keenan/spot_quadrangulated.obj", "keenan/spot_control_mesh.obj",
+                                 "uv/fuze.obj", "scans/armadillo.obj", "pmp/suzanne.obj"])
+def test_fast_and_careful_parsers_agree(rel):
+    from meshkit.io import obj
+
+    raw = shared_file(rel).read_bytes()
+    fast = obj._parse_fast(raw)
+    careful = obj._parse_careful(raw.decode("latin-1"), rel)
+    assert fast is not None
+    for key in ("positions", "corners", "face_start", "uv", "normal"):
+        a, b = fast[key], careful[key]
+        assert (a is None and b is None) or np.array_equal(a, b, equal_nan=True), key
+
+
+def test_fast_parser_defers_on_relative_indices_and_mixed_styles():
+    from meshkit.io import obj
+
+    base = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\n"
+    assert obj._parse_fast(base + b"f -3 -2 -1\n") is None
+    assert obj._parse_fast(base + b"f 1/1 2 3\n") is None
+    assert obj._parse_fast(base + b"f 1/1/1 2 3/1\n") is None
+    ok = obj._parse_fast(base + b"f 1 2 3\nt crease 2/1/0 0 1 2.5\n")
+    assert ok is not None and ok["creases"] == [(6, 0, 1, 2.5)]
