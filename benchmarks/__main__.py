@@ -5,10 +5,10 @@ import platform
 import sys
 import time
 
-from . import bench_core
+from . import bench_core, bench_operators
 from ._harness import print_groups
 
-FAMILIES = {"core": bench_core}
+FAMILIES = {"core": bench_core, "operators": bench_operators}
 
 
 def main(argv=None):

@@ -8,7 +8,7 @@ pyvista, pymeshlab, igl, trimesh) are imported lazily where used.
 from .errors import (InvalidInputError, MeshIOError, MeshkitError, NonManifoldError,
                      TopologyError)
 from .mesh import AttributeTable, Mesh, Topology
-from . import geometry, shapes
+from . import geometry, shapes, viz
 from .io import read, write
 
 __version__ = "0.1.0"
@@ -16,6 +16,6 @@ __version__ = "0.1.0"
 __all__ = [
     "Mesh", "AttributeTable", "Topology",
     "read", "write",
-    "geometry", "shapes",
+    "geometry", "shapes", "viz",
     "MeshkitError", "InvalidInputError", "TopologyError", "NonManifoldError", "MeshIOError",
 ]

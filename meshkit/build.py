@@ -268,3 +268,107 @@ def build_mesh(cls, vertices, faces, *, repair=False, vertex_data=None, face_dat
                                     corner_origin=np.asarray(kept_corners, np.int64),
                                     messages=messages)
     return mesh
+
+
+def _ear_clip(p):
+    """Triangulate one polygon (k, 3) by ear clipping, always cutting the shortest diagonal
+    among the valid ears. Returns (k - 2, 3) local corner indices."""
+    k = len(p)
+    # project onto the polygon's Newell plane
+    c = p.mean(axis=0)
+    n = 0.5 * np.cross(p - c, np.roll(p, -1, axis=0) - c).sum(axis=0)
+    nn = np.linalg.norm(n)
+    n = n / nn if nn > 0 else np.array([0.0, 0.0, 1.0])
+    u = np.cross(n, [1.0, 0, 0] if abs(n[0]) < 0.9 else [0, 1.0, 0])
+    u /= np.linalg.norm(u)
+    w = np.cross(n, u)
+    q = np.stack([(p - c) @ u, (p - c) @ w], axis=1)
+    idx = list(range(k))
+    tris = []
+
+    def cross2(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    while len(idx) > 3:
+        best, best_len = None, np.inf
+        m = len(idx)
+        for j in range(m):
+            i0, i1, i2 = idx[j - 1], idx[j], idx[(j + 1) % m]
+            if cross2(q[i0], q[i1], q[i2]) <= 0:
+                continue  # reflex or flat corner: not an ear
+            inside = False
+            for o in idx:
+                if o in (i0, i1, i2):
+                    continue
+                if (cross2(q[i0], q[i1], q[o]) >= 0 and cross2(q[i1], q[i2], q[o]) >= 0
+                        and cross2(q[i2], q[i0], q[o]) >= 0):
+                    inside = True
+                    break
+            if inside:
+                continue
+            d = np.linalg.norm(p[i2] - p[i0])
+            if d < best_len:
+                best, best_len = j, d
+        if best is None:  # degenerate polygon: cut the shortest diagonal anyway
+            best = int(np.argmin([np.linalg.norm(p[idx[(j + 1) % m]] - p[idx[j - 1]])
+                                  for j in range(m)]))
+        tris.append((idx[best - 1], idx[best], idx[(best + 1) % len(idx)]))
+        idx.pop(best)
+    tris.append(tuple(idx))
+    return np.array(tris, dtype=np.int64)
+
+
+def triangulate_mesh(mesh):
+    """Implementation of :meth:`Mesh.triangulate`."""
+    from .mesh import Mesh
+
+    face_ids, offsets, hes = mesh.face_loops()
+    deg = np.diff(offsets)
+    pos = mesh.positions
+    tri_corners = []   # (n, 3) halfedges (corners) of the output triangles
+    parents = []
+    t = deg == 3
+    if t.any():
+        s = offsets[:-1][t]
+        tri_corners.append(np.stack([hes[s], hes[s + 1], hes[s + 2]], axis=1))
+        parents.append(face_ids[t])
+    q = deg == 4
+    if q.any():
+        s = offsets[:-1][q]
+        c = np.stack([hes[s + i] for i in range(4)], axis=1)
+        p = pos[mesh.he_tail[c]]
+        d02 = np.linalg.norm(p[:, 0] - p[:, 2], axis=1)
+        d13 = np.linalg.norm(p[:, 1] - p[:, 3], axis=1)
+        r = np.where((d02 <= d13)[:, None], c, np.roll(c, -1, axis=1))
+        tri_corners.append(np.concatenate([r[:, [0, 1, 2]], r[:, [0, 2, 3]]]))
+        parents.append(np.concatenate([face_ids[q], face_ids[q]]))
+    for i in np.flatnonzero(deg > 4):
+        c = hes[offsets[i]:offsets[i + 1]]
+        local = _ear_clip(pos[mesh.he_tail[c]])
+        tri_corners.append(c[local])
+        parents.append(np.full(len(local), face_ids[i]))
+    if not tri_corners:
+        return mesh.compacted()
+    corners = np.concatenate(tri_corners)
+    parent = np.concatenate(parents)
+    order = np.argsort(parent, kind="stable")   # keep the input face order
+    corners, parent = corners[order], parent[order]
+    nv = mesh.n_vertex_slots
+    v_live = ~mesh.v_dead
+    vmap = np.cumsum(v_live) - 1
+    faces = vmap[mesh.he_tail[corners]]
+    flat = corners.ravel()
+    out = Mesh.from_faces(
+        pos[v_live], faces,
+        vertex_data={k: v[:nv][v_live] for k, v in mesh.vertex_data.items() if k != "position"},
+        face_data={k: v[parent] for k, v in mesh.face_data.items()},
+        corner_data={k: v[flat] for k, v in mesh.corner_data.items()})
+    if len(mesh.edge_data):
+        ev = mesh.edge_vertices()
+        live = np.flatnonzero(~mesh.e_dead)
+        ne = out.find_edge(vmap[ev[live, 0]], vmap[ev[live, 1]])
+        for name, arr in mesh.edge_data.items():
+            new = np.zeros((out.n_edge_slots,) + arr.shape[1:], dtype=arr.dtype)
+            new[ne] = arr[live]
+            out.edge_data[name] = new
+    return out

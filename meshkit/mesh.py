@@ -706,6 +706,288 @@ class Mesh:
             euler_characteristic=int(chi), genus=int(genus2 // 2),
             face_degrees={int(s): int(c) for s, c in zip(sizes, counts)})
 
+    # -- local operators (in place) ----------------------------------------------------------
+    def _op_args(self):
+        return self._kernel_args() + (self._counts,)
+
+    def can_flip_edge(self, e):
+        """True if :meth:`flip_edge` would succeed on edge e."""
+        from ._kernels import topology as kt
+
+        return bool(kt.can_flip_edge(*self._op_args(), int(e)))
+
+    def flip_edge(self, e):
+        """Flip edge e, in place: the diagonal a-b of the two triangles (a, b, c) and (b, a, d)
+        becomes c-d.
+
+        Afterwards halfedge 2e runs d -> c and 2e + 1 runs c -> d. Corner attributes stay with
+        their vertex: the new corners of d and c (halfedges 2e and 2e + 1) take the values d
+        and c had in the other triangle, which is right unless the edge is an attribute seam
+        (algorithms do not flip seams). Edge attributes stay with the edge index.
+
+        Raises
+        ------
+        TopologyError
+            If e is a boundary edge, a side is not a triangle, the edge c-d already exists, or
+            an endpoint would drop below valence 3 (interior) / 2 (boundary); the mesh is then
+            unchanged (see :meth:`can_flip_edge`).
+        """
+        from ._kernels import topology as kt
+
+        self._check_edge(e)
+        h, t = 2 * e, 2 * e + 1
+        hp, tp = int(self._he_prev[h]), int(self._he_prev[t])
+        if kt.flip_edge(*self._op_args(), int(e)) != Status.OK:
+            raise TopologyError(f"cannot flip edge {e}: {self._flip_refusal(e)}")
+        for arr in self.corner_data._data.values():
+            arr[h], arr[t] = arr[tp].copy(), arr[hp].copy()
+        self._touch()
+
+    def _flip_refusal(self, e):
+        h, t = 2 * e, 2 * e + 1
+        if self._he_face[h] < 0 or self._he_face[t] < 0:
+            return "it is a boundary edge"
+        if len(self.face_halfedges(self._he_face[h])) != 3 or \
+                len(self.face_halfedges(self._he_face[t])) != 3:
+            return "flips need a triangle on both sides"
+        c, d = self._he_tail[self._he_prev[h]], self._he_tail[self._he_prev[t]]
+        if self.find_halfedge(int(c), int(d)) >= 0:
+            return f"vertices {c} and {d} are already joined by an edge"
+        return "an endpoint would drop below valence 3 (2 on the boundary)"
+
+    def can_split_edge(self, e):
+        """True if :meth:`split_edge` would succeed: every live edge except the middle edge of
+        a two-triangle pillow (both sides triangles with the same third vertex)."""
+        from ._kernels import topology as kt
+
+        return bool(kt.can_split_edge(*self._op_args(), int(e)))
+
+    def split_edge(self, e, t=0.5):
+        """Insert a vertex on edge e at ``(1 - t) * tail + t * tip`` of halfedge 2e, in place.
+
+        A triangle on either side is split into two by an edge to its opposite vertex; a larger
+        polygon simply gains the vertex; a boundary side just gets a longer boundary loop.
+        Vertex attributes are interpolated linearly (non-float ones copied from the nearer
+        endpoint; vertex sharpness ``"corner"`` is 0 on the new vertex), corner attributes are
+        interpolated within each face (so UVs on both sides of a seam stay separate), both
+        halves of the edge keep its edge attributes (crease sharpness), new faces copy their
+        parent face's attributes and new diagonal edges get zeros.
+
+        Returns
+        -------
+        int
+            The new vertex. Halfedge 2e then runs tail -> new vertex.
+
+        Raises
+        ------
+        TopologyError
+            On the middle edge of a two-triangle pillow (see :meth:`can_split_edge`).
+        """
+        from ._kernels import topology as kt
+
+        self._check_edge(e)
+        if not self.can_split_edge(e):
+            raise TopologyError(f"cannot split edge {e}: both sides are triangles with the same "
+                                f"third vertex, so the two new edges would coincide")
+        t = float(t)
+        if not 0.0 <= t <= 1.0:
+            raise InvalidInputError(f"split parameter t must lie in [0, 1], got {t}")
+        self.reserve(self.n_vertex_slots + 1, self.n_edge_slots + 3, self.n_face_slots + 2)
+        h, tw = 2 * e, 2 * e + 1
+        old = {"hn": int(self._he_next[h]), "hp": int(self._he_prev[h]),
+               "tn": int(self._he_next[tw]), "tp": int(self._he_prev[tw])}
+        a, b = int(self._he_tail[h]), int(self._he_tail[tw])
+        f1, f2 = int(self._he_face[h]), int(self._he_face[tw])
+        corner_old = {name: arr[[h, tw, old["hn"], old["hp"], old["tn"], old["tp"]]].copy()
+                      for name, arr in self.corner_data._data.items()}
+        out = np.full(6, -1, np.int64)
+        status = kt.split_edge(*self._op_args(), int(e), out)
+        if status != Status.OK:  # pragma: no cover - capacity was reserved above
+            raise TopologyError(f"cannot split edge {e} ({Status(status).name})")
+        m, e1, e2, e3, g1, g2 = (int(x) for x in out)
+        for name, arr in self.vertex_data._data.items():
+            if name == "corner":
+                arr[m] = 0.0
+            elif np.issubdtype(arr.dtype, np.floating):
+                arr[m] = (1.0 - t) * arr[a] + t * arr[b]
+            else:
+                arr[m] = arr[a] if t < 0.5 else arr[b]
+        for name, arr in self.edge_data._data.items():
+            arr[e1] = arr[e]
+            for k in (e2, e3):
+                if k >= 0:
+                    arr[k] = 0
+        for name, arr in self.face_data._data.items():
+            if g1 >= 0:
+                arr[g1] = arr[f1]
+            if g2 >= 0:
+                arr[g2] = arr[f2]
+        h1, t1 = 2 * e1, 2 * e1 + 1
+        for name, arr in self.corner_data._data.items():
+            c_h, c_t, c_hn, c_hp, c_tn, c_tp = corner_old[name]
+            lerp = np.issubdtype(arr.dtype, np.floating)
+            if f1 >= 0:
+                mid = (1.0 - t) * c_h + t * c_hn if lerp else (c_h if t < 0.5 else c_hn)
+                arr[h1] = mid
+                if e2 >= 0:
+                    arr[2 * e2] = c_hp          # corner of the opposite vertex in the new face
+                    arr[2 * e2 + 1] = mid       # corner of the new vertex in the kept face
+            if f2 >= 0:
+                mid = (1.0 - t) * c_tn + t * c_t if lerp else (c_tn if t < 0.5 else c_t)
+                arr[t1] = c_t                   # the old corner of b moved to t1
+                arr[tw] = mid                   # 2e + 1 is now the corner of the new vertex
+                if e3 >= 0:
+                    arr[2 * e3] = c_tp
+                    arr[2 * e3 + 1] = mid
+        self._touch()
+        return m
+
+    def can_collapse_edge(self, h):
+        """True if :meth:`collapse_edge` would succeed on halfedge h."""
+        from ._kernels import topology as kt
+
+        return bool(kt.can_collapse_edge(*self._op_args(), int(h)))
+
+    def collapse_edge(self, h, position=None):
+        """Collapse halfedge h, in place: its tail moves into its tip and disappears.
+
+        A triangle on either side of the edge is removed and its two other edges merge into
+        the one at the tip; a larger polygon loses the corner; a boundary loop loses the edge.
+        The surviving vertex is moved to ``position`` if given (else it stays where the tip
+        was).
+
+        Attributes: the tip keeps its vertex attributes (sharpness ``"corner"`` becomes the
+        larger of the two); a merged edge keeps the surviving edge's attributes, with crease
+        sharpness the larger of the two. Corners of the removed vertex take the value of the
+        tip's corner in the removed face they connect to without crossing an attribute seam
+        (so a UV chart stays continuous), and keep their own value across a seam.
+
+        Returns
+        -------
+        int
+            The surviving vertex (the tip of h).
+
+        Raises
+        ------
+        TopologyError
+            If the collapse would break the mesh (see :meth:`can_collapse_edge`: link
+            condition, boundary rules); the mesh is then unchanged.
+        """
+        from ._kernels import topology as kt
+
+        self._check_halfedge(h)
+        if position is not None:
+            position = np.asarray(position, np.float64)
+            if position.shape != (3,) or not np.isfinite(position).all():
+                raise InvalidInputError("position must be 3 finite coordinates")
+        a, b = int(self._he_tail[h]), int(self._he_tail[h ^ 1])
+        if not self.can_collapse_edge(h):
+            raise TopologyError(
+                f"cannot collapse halfedge {h} (vertex {a} into {b}): the link condition or "
+                f"a boundary rule fails (the endpoints share another neighbour, the edge joins "
+                f"two boundary vertices through the interior, or a face would degenerate)")
+        corner_updates = self._collapse_corner_values(h)
+        pre_edges = (int(self._he_next[h]) >> 1, int(self._he_prev[h]) >> 1,
+                     int(self._he_prev[h ^ 1]) >> 1, int(self._he_next[h ^ 1]) >> 1)
+        out = np.full(5, -1, np.int64)
+        kt.collapse_edge(*self._op_args(), int(h), out)
+        _, gone1, gone2, _, _ = (int(x) for x in out)
+        if "crease" in self.edge_data:
+            cr = self.edge_data._data["crease"]
+            if gone1 >= 0:  # edge of prev(h) merged into the edge of next(h)
+                cr[pre_edges[0]] = max(cr[pre_edges[0]], cr[pre_edges[1]])
+            if gone2 >= 0:  # edge of next(twin) merged into the edge of prev(twin)
+                cr[pre_edges[2]] = max(cr[pre_edges[2]], cr[pre_edges[3]])
+        if "corner" in self.vertex_data:
+            vc = self.vertex_data._data["corner"]
+            vc[b] = max(vc[a], vc[b])
+        for name, (idx, vals) in corner_updates.items():
+            self.corner_data._data[name][idx] = vals
+        if position is not None:
+            self.vertex_data._data["position"][b] = position
+        self._touch()
+        return b
+
+    def _collapse_corner_values(self, h):
+        """New values of the corners of tail(h) for every corner attribute (see
+        :meth:`collapse_edge`).
+
+        Walking around the tail from each face of the edge while the attribute is continuous
+        across edges, the tail's corners take the tip's value in that face. Corners behind a
+        seam (another chart) are shifted by the tip-minus-tail difference of the first face, the
+        best estimate of where the tip lies in their chart (non-float attributes keep theirs).
+        """
+        if not len(self.corner_data):
+            return {}
+        t = h ^ 1
+        nxt, prv, face = self._he_next, self._he_prev, self._he_face
+        sources = []
+        if face[t] >= 0:   # twin's face: a-corner next(t), b-corner t; walk clockwise
+            sources.append((int(nxt[t]), int(t), lambda g: int(nxt[g ^ 1])))
+        if face[h] >= 0:   # h's face: a-corner h, b-corner next(h); walk counter-clockwise
+            sources.append((int(h), int(nxt[h]), lambda g: int(prv[g]) ^ 1))
+        # corners of a in faces that survive (the faces of h and t excluded)
+        ring = []
+        g = int(nxt[t])
+        while True:
+            g = int(nxt[g ^ 1])
+            if g == int(nxt[t]):
+                break
+            if g != h and face[g] >= 0:
+                ring.append(g)
+        # a polygon on the twin's side keeps its corner next(t), which now sits at the tip and
+        # must take the tip's value there (the tip's own corner t leaves the loop)
+        shrink2 = face[t] >= 0 and int(nxt[nxt[nxt[t]]]) != t
+        # a removed triangle's kept inner halfedge takes the place of the outer one in the
+        # neighbouring face (see the collapse kernel), so it takes that corner's value too
+        tri1 = face[h] >= 0 and int(nxt[nxt[nxt[h]]]) == h
+        tri2 = face[t] >= 0 and not shrink2
+        moves = []
+        if tri1:
+            moves.append((int(prv[h]) ^ 1, int(nxt[h])))      # a -> c replaced by b -> c
+        if tri2:
+            moves.append((int(nxt[t]) ^ 1, int(prv[t])))      # d -> a replaced by d -> b
+        updates = {}
+        for name, arr in self.corner_data._data.items():
+            new = {}
+            if shrink2:
+                new[int(nxt[t])] = arr[t].copy()
+            for a_corner, b_corner, step in sources:
+                value_a = arr[a_corner]
+                g = step(a_corner)
+                while g != h and g != int(nxt[t]) and face[g] >= 0 and g not in new:
+                    if not np.array_equal(arr[g], value_a):
+                        break
+                    new[g] = arr[b_corner].copy()
+                    g = step(g)
+            if sources and np.issubdtype(arr.dtype, np.floating):
+                a_corner, b_corner, _ = sources[0]
+                delta = arr[b_corner] - arr[a_corner]
+                for g in ring:
+                    if g not in new:
+                        new[g] = arr[g] + delta
+            for outer, keep in moves:
+                new[keep] = new.pop(outer, arr[outer].copy())
+            if new:
+                updates[name] = (np.array(list(new)), np.array(list(new.values())))
+        return updates
+
+    def triangulate(self):
+        """A new mesh with every polygon split into triangles (triangles are kept as they are).
+
+        Each polygon is cut by ear clipping that always takes the shortest available diagonal
+        (a quad is split along its shorter diagonal). Corner, vertex and face attributes are
+        carried (new triangles copy their polygon's face attributes); edges of the input keep
+        their edge attributes, new diagonals get zeros.
+
+        Returns
+        -------
+        Mesh
+        """
+        from .build import triangulate_mesh
+
+        return triangulate_mesh(self)
+
     # -- export ---------------------------------------------------------------------------------
     def to_faces(self):
         """Positions and faces of the live elements, renumbered compactly.

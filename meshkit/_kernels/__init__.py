@@ -9,6 +9,13 @@ small output array; the Python wrapper turns it into a typed exception.
 
 from enum import IntEnum
 
+#: Options of hot kernels that allocate nothing (``@njit(**NOALLOC)``): cached, and with numba's
+#: reference counting switched off. With it on, every inlined helper that receives arrays inside
+#: a branch costs a few atomic increments and decrements per call; measured here on a
+#: 328k-triangle mesh, that made a flip 3x slower (968 -> 308 ns) and a split 2.5x
+#: (1250 -> 508 ns). Such kernels take their scratch arrays from the caller.
+NOALLOC = {"cache": True, "_nrt": False}
+
 
 class Status(IntEnum):
     OK = 0

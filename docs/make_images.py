@@ -1,0 +1,51 @@
+"""Render the images of docs/ off-screen with PyVista (run: python docs/make_images.py)."""
+
+from pathlib import Path
+
+import numpy as np
+
+import meshkit as mk
+from meshkit import shapes, viz
+
+OUT = Path(__file__).resolve().parent / "images"
+
+
+def patch():
+    """A small triangulated hexagonal patch: a valence-6 vertex and its neighbours."""
+    ang = np.arange(6) * np.pi / 3
+    ring = np.c_[np.cos(ang), np.sin(ang), np.zeros(6)]
+    outer = np.c_[2 * np.cos(ang + np.pi / 6), 2 * np.sin(ang + np.pi / 6), np.zeros(6)]
+    v = np.vstack([[[0, 0, 0]], ring, outer * 0.95])
+    faces = [[0, 1 + i, 1 + (i + 1) % 6] for i in range(6)]
+    faces += [[1 + i, 7 + i, 1 + (i + 1) % 6] for i in range(6)]
+    return mk.Mesh.from_faces(v, faces)
+
+
+def main():
+    OUT.mkdir(exist_ok=True)
+    cam = "xy"
+    m = patch()
+    e = m.find_edge(0, 1)
+    after = m.copy()
+    after.flip_edge(e)
+    viz.compare(m, after, OUT / "flip.png", titles=("flip_edge(e): before", "after"),
+                camera=cam, options_a={"highlight_edges": [e]},
+                options_b={"highlight_edges": [e]})
+    after = m.copy()
+    v = after.split_edge(e, 0.5)
+    new = [after.find_edge(v, int(w)) for w in after.vertex_neighbors(v)]
+    viz.compare(m, after, OUT / "split.png", titles=("split_edge(e): before", "after"),
+                camera=cam, options_a={"highlight_edges": [e]},
+                options_b={"highlight_edges": new, "highlight_vertices": [v]})
+    h = m.find_halfedge(1, 0)
+    after = m.copy()
+    b = after.collapse_edge(h)
+    viz.compare(m, after, OUT / "collapse.png",
+                titles=("collapse_edge(h), h = 1 -> 0: before", "after"),
+                camera=cam, options_a={"highlight_edges": [h >> 1], "highlight_vertices": [1]},
+                options_b={"highlight_vertices": [b]})
+    print("wrote", sorted(p.name for p in OUT.glob("*.png")))
+
+
+if __name__ == "__main__":
+    main()
