@@ -5,10 +5,11 @@ import platform
 import sys
 import time
 
-from . import bench_core, bench_operators
+from . import bench_core, bench_operators, bench_subdivision
 from ._harness import print_groups
 
-FAMILIES = {"core": bench_core, "operators": bench_operators}
+FAMILIES = {"core": bench_core, "operators": bench_operators,
+            "subdivision": bench_subdivision}
 
 
 def main(argv=None):

@@ -1,5 +1,6 @@
 """Timing, peak memory and table printing for the benchmarks."""
 
+import contextlib
 import gc
 import os
 import statistics
@@ -11,6 +12,20 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = Path(os.environ.get("MESHKIT_SHARED", ROOT.parent / "shared"))
 DATA = SHARED / "data"
+
+
+@contextlib.contextmanager
+def quiet_stdout():
+    """Silence output written straight to file descriptor 1 (C++ libraries)."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    with open(os.devnull, "w") as null:
+        os.dup2(null.fileno(), 1)
+        try:
+            yield
+        finally:
+            os.dup2(saved, 1)
+            os.close(saved)
 
 
 def _status(key):
@@ -51,16 +66,18 @@ def probe_memory(module, function, args):
         return float("nan")
 
 
-def median_time(fn, repeat=5, warmup=1):
-    for _ in range(warmup):
-        fn()
-    times = []
-    for _ in range(repeat):
+def median_time(fn, repeat=5, warmup=1, setup=None):
+    """Median wall time of ``fn()`` (or ``fn(setup())`` with the setup not timed)."""
+    def once():
+        arg = setup() if setup is not None else None
         gc.collect()
         t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+        fn(arg) if setup is not None else fn()
+        return time.perf_counter() - t0
+
+    for _ in range(warmup):
+        once()
+    return statistics.median(once() for _ in range(repeat))
 
 
 @dataclass
@@ -80,10 +97,11 @@ class Group:
     rows: list = field(default_factory=list)
     targets: list = field(default_factory=list)
 
-    def add(self, impl, fn, repeat=5, memory=None, note=""):
-        """Time ``fn``; ``memory`` = (module, function, args) of a probe for
-        :mod:`benchmarks._memprobe` to measure peak memory in a fresh process."""
-        t = median_time(fn, repeat=repeat)
+    def add(self, impl, fn, repeat=5, memory=None, note="", setup=None):
+        """Time ``fn`` (called as ``fn(setup())`` when a setup is given, setup untimed);
+        ``memory`` = (module, function, args) of a probe for :mod:`benchmarks._memprobe` to
+        measure peak memory in a fresh process."""
+        t = median_time(fn, repeat=repeat, setup=setup)
         mem = probe_memory(*memory) if memory else float("nan")
         self.rows.append(Row(self.case, impl, t, mem, note))
         return t

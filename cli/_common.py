@@ -52,8 +52,8 @@ def debug():
 
 
 def progress(total, desc, enabled=True):
-    """A tqdm progress bar on stderr (disabled when stderr is not a terminal unless forced)."""
+    """A tqdm progress bar on stderr; silent when stderr is not a terminal (logs, pipes)."""
     from tqdm import tqdm
 
-    return tqdm(total=total, desc=desc, file=sys.stderr, disable=not enabled, leave=False,
-                dynamic_ncols=True)
+    return tqdm(total=total, desc=desc, file=sys.stderr, disable=None if enabled else True,
+                leave=False, dynamic_ncols=True)

@@ -7,12 +7,13 @@ Set ``MESHKIT_DEBUG=1`` to see the traceback of an unexpected error.
 import argparse
 import sys
 
-from . import convert, info
+from . import convert, info, subdivide
 from ._common import UsageError, debug
 
 COMMANDS = {
     "info": info,
     "convert": convert,
+    "subdivide": subdivide,
 }
 
 
@@ -32,7 +33,7 @@ def build_parser():
                            epilog=module.EXAMPLES,
                            formatter_class=argparse.RawDescriptionHelpFormatter)
         module.add_arguments(p)
-        p.set_defaults(run=module.run)
+        p.set_defaults(run=module.run, parser=p)
     return parser
 
 
@@ -42,7 +43,7 @@ def main(argv=None):
     try:
         return int(args.run(args) or 0)
     except UsageError as exc:
-        parser.error(str(exc))
+        args.parser.error(str(exc))
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
         return 130

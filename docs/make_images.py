@@ -44,6 +44,19 @@ def main():
                 titles=("collapse_edge(h), h = 1 -> 0: before", "after"),
                 camera=cam, options_a={"highlight_edges": [h >> 1], "highlight_vertices": [1]},
                 options_b={"highlight_vertices": [b]})
+    cage = mk.read(Path(__file__).resolve().parents[1] / "data" / "cube_creases.obj")
+    levels = [cage] + [mk.subdivide(cage, "catmull-clark", k) for k in (1, 3)]
+    import pyvista as pv
+
+    p = pv.Plotter(shape=(1, 3), off_screen=True, window_size=[1500, 520])
+    titles = ["cage: 4 edges sharpness 2, one edge infinite, one corner 3", "1 level", "3 levels"]
+    for k, (m, title) in enumerate(zip(levels, titles)):
+        p.subplot(0, k)
+        sharp = np.flatnonzero(m.edge_data["crease"] > 0) if "crease" in m.edge_data else []
+        viz._add(p, m, highlight_edges=sharp, title=title)
+        p.camera_position = "iso"
+    p.link_views()
+    viz._save(p, OUT / "catmull_clark_creases.png", None)
     print("wrote", sorted(p.name for p in OUT.glob("*.png")))
 
 

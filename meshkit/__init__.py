@@ -10,12 +10,13 @@ from .errors import (InvalidInputError, MeshIOError, MeshkitError, NonManifoldEr
 from .mesh import AttributeTable, Mesh, Topology
 from . import geometry, shapes, viz
 from .io import read, write
+from .subdivision import subdivide
 
 __version__ = "0.1.0"
 
 __all__ = [
     "Mesh", "AttributeTable", "Topology",
-    "read", "write",
+    "read", "write", "subdivide",
     "geometry", "shapes", "viz",
     "MeshkitError", "InvalidInputError", "TopologyError", "NonManifoldError", "MeshIOError",
 ]

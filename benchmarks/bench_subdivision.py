@@ -1,0 +1,79 @@
+"""Subdivision side by side: Loop against igl.loop, pymeshlab and trimesh; Catmull-Clark
+against pymeshlab. meshkit's time includes building the output as a valid half-edge Mesh."""
+
+import numpy as np
+
+from ._harness import Group, quiet_stdout
+
+
+def _icosphere(sub):
+    import trimesh
+
+    t = trimesh.creation.icosphere(sub)
+    return np.asarray(t.vertices, np.float64), np.asarray(t.faces, np.int32)
+
+
+def _pymeshlab_set(v, faces, polygons=False):
+    import pymeshlab
+
+    ms = pymeshlab.MeshSet()
+    with quiet_stdout():  # pymeshlab's polygon constructor prints a line from C++
+        if polygons:
+            ms.add_mesh(pymeshlab.Mesh(vertex_matrix=v, face_list_of_indices=[
+                np.asarray(f, np.uint32) for f in faces]))
+        else:
+            ms.add_mesh(pymeshlab.Mesh(v, faces))
+    return ms
+
+
+def loop_groups(quick):
+    import igl
+    import pymeshlab
+    import trimesh
+
+    import meshkit as mk
+
+    mk.subdivide(mk.shapes.icosphere(1), "loop")
+    cases = [(6, 1), (7, 1), (6, 2)] if not quick else [(5, 1), (6, 1)]
+    groups = []
+    for sub, levels in cases:
+        v, f = _icosphere(sub)
+        mesh = mk.Mesh.from_faces(v, f)
+        g = Group(f"loop x{levels} {len(f) // 1000}k tri")
+        rep = 3
+        g.add("meshkit", lambda: mk.subdivide(mesh, "loop", levels), repeat=rep)
+        g.add("igl.loop", lambda: igl.loop(v, f, levels), repeat=rep)
+        g.add("pymeshlab (threshold 0)", lambda ms: ms.meshing_surface_subdivision_loop(
+            loopweight="Loop", iterations=levels, threshold=pymeshlab.PureValue(0)),
+            repeat=rep, setup=lambda: _pymeshlab_set(v, f))
+        g.add("trimesh.subdivide_loop", lambda: trimesh.remesh.subdivide_loop(v, f, levels),
+              repeat=1)
+        if (sub, levels) == (7, 1):
+            g.targets.append(("igl.loop", 0.7))
+        for anchor in ("igl.loop", "pymeshlab (threshold 0)", "trimesh.subdivide_loop"):
+            g.targets.append((anchor, 1.0))
+        groups.append(g)
+    return groups
+
+
+def catmull_clark_groups(quick):
+    import meshkit as mk
+
+    mk.subdivide(mk.shapes.cube(), "catmull-clark")
+    n_major, n_minor = (200, 125) if quick else (400, 250)
+    mesh = mk.shapes.torus(1.0, 0.3, n_major, n_minor, quads=True)
+    v, f = mesh.to_faces()
+    groups = []
+    for levels in (1, 2):
+        g = Group(f"catmull-clark x{levels} {len(f) // 1000}k quads")
+        g.add("meshkit", lambda: mk.subdivide(mesh, "catmull-clark", levels), repeat=3)
+        g.add("pymeshlab", lambda ms: ms.meshing_surface_subdivision_catmull_clark(
+            iterations=levels), repeat=3, setup=lambda: _pymeshlab_set(v, f, polygons=True))
+        if levels == 1:
+            g.targets.append(("pymeshlab", 0.2))
+        groups.append(g)
+    return groups
+
+
+def groups(quick):
+    return loop_groups(quick) + catmull_clark_groups(quick)

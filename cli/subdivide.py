@@ -1,0 +1,56 @@
+"""meshkit subdivide: Loop or Catmull-Clark subdivision with creases, boundaries and UVs."""
+
+from ._common import add_repair, progress, read_mesh, timed
+
+HELP = "Loop or Catmull-Clark subdivision (OpenSubdiv rules: creases, corners, boundaries, UVs)"
+DESCRIPTION = (
+    "Subdivide IN and write OUT. Edge and vertex sharpness come from OpenSubdiv-style OBJ tags "
+    "('t crease 2/1/0 v0 v1 s', 't corner 1/1/0 v s'); the subdivided mesh is written with the "
+    "decremented child sharpness, so subdividing the output again equals subdividing once "
+    "with more levels. Corner UVs are interpolated linearly inside each face.")
+EXAMPLES = """examples:
+  meshkit subdivide data/cube_creases.obj cube_smooth.obj --scheme catmull-clark --levels 3
+  meshkit subdivide data/sphere_uv.obj sphere4.obj --scheme loop --levels 2
+  meshkit subdivide scan.ply scan_loop.ply --scheme loop --weights warren   # like igl.loop
+  meshkit subdivide quads.obj tris.obj --scheme loop --triangulate
+"""
+
+
+def add_arguments(p):
+    p.add_argument("input", metavar="IN", help="input mesh")
+    p.add_argument("output", metavar="OUT", help="output mesh (OBJ keeps UVs and crease tags)")
+    p.add_argument("--scheme", choices=["loop", "catmull-clark"], default="catmull-clark",
+                   help="subdivision scheme (default: catmull-clark)")
+    p.add_argument("--levels", type=int, default=1, help="refinement levels (default: 1)")
+    p.add_argument("--weights", choices=["loop", "warren"], default="loop",
+                   help="Loop smooth-vertex weights: loop (OpenSubdiv, pymeshlab) or warren "
+                        "(libigl)")
+    p.add_argument("--boundary", choices=["edge_only", "edge_and_corner"], default="edge_only",
+                   help="boundary interpolation (edge_and_corner pins corners of one face)")
+    p.add_argument("--crease-rule", choices=["uniform", "chaikin"], default="uniform",
+                   help="how sharpness decays per level")
+    p.add_argument("--triangulate", action="store_true",
+                   help="triangulate polygons first (Loop needs triangles)")
+    add_repair(p)
+
+
+def run(args):
+    import meshkit as mk
+
+    from ._common import UsageError
+
+    if args.levels < 0:
+        raise UsageError("--levels must be >= 0")
+    if args.scheme == "catmull-clark" and args.weights != "loop":
+        raise UsageError("--weights applies to --scheme loop only")
+    mesh = read_mesh(args.input, repair=args.repair)
+    if args.triangulate:
+        mesh = mesh.triangulate()
+    with timed() as t, progress(args.levels, f"{args.scheme} levels") as bar:
+        out = mk.subdivide(mesh, args.scheme, args.levels, weights=args.weights,
+                           boundary=args.boundary, crease_rule=args.crease_rule,
+                           progress=lambda level, total: bar.update(1))
+    mk.write(out, args.output)
+    print(f"{args.scheme} x{args.levels}: {mesh.n_faces:,} -> {out.n_faces:,} faces, "
+          f"{out.n_vertices:,} vertices in {t['seconds']:.2f} s; wrote {args.output}")
+    return 0
