@@ -402,11 +402,22 @@ def _collapse_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dea
     removed face on h's side, on the twin's side] (-1 where none). Positions are the caller's.
     Returns REFUSED (and changes nothing) unless can_collapse_edge.
     """
-    for k in range(5):
-        out[k] = -1
     if not _can_collapse_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead,
                              f_dead, counts, h):
+        for k in range(5):
+            out[k] = -1
         return REFUSED
+    return _collapse_edge_unchecked(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead,
+                                    e_dead, f_dead, counts, h, out)
+
+
+@njit(inline="always")
+def _collapse_edge_unchecked(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead,
+                             f_dead, counts, h, out):
+    """:func:`_collapse_edge` for a caller that has already checked
+    :func:`_can_collapse_edge` (the bulk kernels check first, then geometry, then collapse)."""
+    for k in range(5):
+        out[k] = -1
     t = h ^ 1
     a = he_tail[h]
     b = he_tail[t]

@@ -1,0 +1,350 @@
+"""Quadric-error (Garland-Heckbert) simplification that keeps the mesh a valid manifold.
+
+``mk.simplify(mesh, ratio=0.1)`` collapses edges, cheapest first, until the face budget is met.
+Every collapse passes the link condition and boundary rules of
+:meth:`Mesh.can_collapse_edge`, must not turn any face by more than ``max_normal_deviation``,
+must not create a triangle of quality below ``min_quality`` (unless it improves on the worst
+one it replaces), and respects features: boundaries, creases and UV seams are feature lines
+whose vertices only slide along them, into existing feature vertices, and feature corners
+never move. So the output keeps genus, boundary loops, sharp edges and UV charts.
+"""
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import InvalidInputError
+
+__all__ = ["simplify", "SimplifyReport", "face_quadrics"]
+
+_PLACEMENTS = {"optimal": 0, "midpoint": 1, "endpoint": 2}
+# a collapse may not make two adjacent faces fold onto each other (normals at more than
+# ~154 degrees, the fold-over measure of the acceptance checks)
+_COS_FOLD = -0.9
+# two triangles this close to coplanar are one flat region for the final sliver flips
+_COS_FLAT = float(np.cos(np.radians(0.05)))
+
+
+@dataclass
+class SimplifyReport:
+    """What :func:`simplify` did (``return_report=True``)."""
+
+    faces_in: int
+    faces_out: int
+    target_faces: int
+    collapses: int
+    triangulated: bool
+    stopped: str          # "target", "max_error" or "no valid collapse left"
+    seconds: float
+    feature_edges: int
+
+    def __str__(self):
+        tri = " (polygons triangulated first)" if self.triangulated else ""
+        return (f"{self.faces_in:,} -> {self.faces_out:,} faces{tri} in {self.seconds:.2f} s, "
+                f"stopped: {self.stopped}")
+
+
+def face_quadrics(positions, tris):
+    """Area-weighted plane quadrics of triangles: (n_tris, 10) upper-triangle coefficients of
+    area * [n; d][n; d]^T (n unit normal, d = -n . p), and the areas."""
+    p0, p1, p2 = positions[tris[:, 0]], positions[tris[:, 1]], positions[tris[:, 2]]
+    n = np.cross(p1 - p0, p2 - p0)
+    area2 = np.linalg.norm(n, axis=1)
+    ok = area2 > 0
+    n[ok] /= area2[ok, None]
+    d = -np.einsum("ij,ij->i", n, p0)
+    return _plane_quadrics(n, d, 0.5 * area2), 0.5 * area2
+
+
+def _plane_quadrics(n, d, w):
+    a, b, c = n[:, 0], n[:, 1], n[:, 2]
+    return w[:, None] * np.stack([a * a, a * b, a * c, a * d, b * b, b * c, b * d, c * c, c * d,
+                                  d * d], axis=1)
+
+
+# weight of the point quadric at every input vertex, relative to the vertex's face area
+_REGULARIZATION = 1e-4
+
+
+def _regularize(Q, p):
+    """Add a small isotropic point quadric w |x - p_v|^2 (w = 1e-4 of the vertex's area weight)
+    to each vertex. In flat and cylindrical regions the plane quadrics leave the optimum
+    undetermined along the valley, so numerical noise would decide where merged vertices go;
+    the point term keeps the 3x3 systems invertible and the optimum near the merged vertices
+    (the idea of Trettner and Kobbelt's probabilistic quadrics, 2020, in its simplest form).
+    It lowered the spread of the Hausdorff error on fandisk at 1% from 0.85-1.29x to
+    0.94-1.0x of pymeshlab's over perturbed copies, and changed nothing on smooth meshes."""
+    w = _REGULARIZATION * Q[:, 10]
+    Q[:, 0] += w
+    Q[:, 4] += w
+    Q[:, 7] += w
+    Q[:, 3] -= w * p[:, 0]
+    Q[:, 6] -= w * p[:, 1]
+    Q[:, 8] -= w * p[:, 2]
+    Q[:, 9] += w * np.einsum("ij,ij->i", p, p)
+
+
+def _scatter(target, index, values):
+    for k in range(values.shape[1]):
+        target[:, k] += np.bincount(index, weights=values[:, k], minlength=target.shape[0])
+
+
+def simplify(mesh, *, target_faces=None, ratio=None, max_error=None, preserve_boundary=True,
+             boundary_weight=10.0, preserve_creases=True, preserve_seams=True,
+             placement="optimal", max_normal_deviation=60.0, min_quality=0.15, progress=None,
+             return_report=False):
+    """Simplify a triangle mesh (polygons are triangulated first) by quadric-error edge
+    collapses; a new compact mesh is returned, the input is not changed.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    target_faces : int, optional
+        Face budget.
+    ratio : float in (0, 1], optional
+        Face budget as a fraction of the (triangulated) input.
+    max_error : float, optional
+        Largest error a collapse may have, in squared distance units of the positions: the
+        area-weighted mean squared distance from the new vertex to the planes of the faces
+        merged into it (Garland-Heckbert's quadric error divided by the quadric's area).
+        Alone, it simplifies as far as this error allows; with a face budget, whichever comes
+        first stops.
+    preserve_boundary : bool
+        Boundary edges are feature lines (boundary vertices stay on the input boundary
+        polyline, boundary loops are never closed) and get constraint quadrics on the planes
+        through them perpendicular to their face, weighted by ``boundary_weight`` times the
+        squared edge length.
+    preserve_creases : bool
+        Edges with ``edge_data["crease"] > 0`` are feature lines too (with constraint
+        quadrics on both sides), vertices with ``vertex_data["corner"] > 0`` are corners.
+    preserve_seams : bool
+        UV seams (edges whose two faces see different corner UVs) are feature lines, so a seam
+        vertex only moves along its seam and charts stay separate; elsewhere the survivor's
+        corner UVs are re-interpolated along the collapsed edge at the new position.
+    placement : {"optimal", "midpoint", "endpoint"}
+        Where a vertex merged from two smooth vertices goes: the quadric's minimizer (with a
+        condition-number guard and a fallback to the best of the endpoints and the midpoint),
+        the midpoint, or the better endpoint. Feature vertices always stay put.
+    max_normal_deviation : float
+        Degrees a face may turn in one collapse (prevents fold-overs).
+    min_quality : float in [0, 1)
+        Triangle quality 4 sqrt(3) area / (sum of squared edge lengths) (1 equilateral) below
+        which a collapse may not push a triangle, unless the triangle was already worse.
+    progress : callable, optional
+        ``progress(faces_now, target_faces)`` called periodically.
+    return_report : bool
+        Also return a :class:`SimplifyReport`.
+
+    Returns
+    -------
+    Mesh (and SimplifyReport)
+
+    Raises
+    ------
+    InvalidInputError
+        No budget given, or bad option values.
+
+    Notes
+    -----
+    Garland & Heckbert 1997, "Surface simplification using quadric error metrics"; the link
+    condition of Dey et al. 1999. The greedy loop runs in numba (meshkit/_kernels/qem.py)
+    with an indexed 4-ary heap; an edge whose collapse fails a check is set aside and tried
+    again when its neighbourhood changes or when no other collapse is left.
+    """
+    t_start = time.perf_counter()
+    if placement not in _PLACEMENTS:
+        raise InvalidInputError(f"placement must be one of {sorted(_PLACEMENTS)}, got "
+                                f"{placement!r}")
+    if target_faces is None and ratio is None and max_error is None:
+        raise InvalidInputError("give target_faces, ratio or max_error")
+    if target_faces is not None and ratio is not None:
+        raise InvalidInputError("give target_faces or ratio, not both")
+    if ratio is not None and not (0.0 < float(ratio) <= 1.0):
+        raise InvalidInputError(f"ratio must lie in (0, 1], got {ratio}")
+    if target_faces is not None and (int(target_faces) != target_faces or target_faces < 0):
+        raise InvalidInputError(f"target_faces must be a non-negative integer, got "
+                                f"{target_faces}")
+    if max_error is not None and not max_error >= 0:
+        raise InvalidInputError(f"max_error must be >= 0, got {max_error}")
+    if not 0.0 <= float(min_quality) < 1.0:
+        raise InvalidInputError(f"min_quality must lie in [0, 1), got {min_quality}")
+    if not 0.0 < float(max_normal_deviation) <= 180.0:
+        raise InvalidInputError("max_normal_deviation must lie in (0, 180] degrees")
+
+    work = mesh if mesh.is_compact else mesh.compacted()
+    triangulated = not work.is_triangle_mesh()
+    work = work.triangulate() if triangulated else work.copy()
+    faces_in = work.n_faces
+    if ratio is not None:
+        target = int(round(float(ratio) * faces_in))
+    elif target_faces is not None:
+        target = int(target_faces)
+    else:
+        target = 0
+    state = _State(work, preserve_boundary, boundary_weight, preserve_creases, preserve_seams,
+                   max_error)
+    stopped = state.run(target, _PLACEMENTS[placement],
+                        np.cos(np.radians(float(max_normal_deviation))), float(min_quality),
+                        progress)
+    out = state.finish()
+    report = SimplifyReport(faces_in=faces_in, faces_out=out.n_faces, target_faces=target,
+                            collapses=int(state.stats[0]), triangulated=triangulated,
+                            stopped=stopped, seconds=time.perf_counter() - t_start,
+                            feature_edges=int(np.count_nonzero(state.feat0)))
+    return (out, report) if return_report else out
+
+
+class _State:
+    """Arrays of one simplification run (normalized coordinates)."""
+
+    def __init__(self, mesh, preserve_boundary, boundary_weight, preserve_creases,
+                 preserve_seams, max_error):
+        from ._kernels import qem
+
+        self.mesh = mesh
+        nv, ne = mesh.n_vertices, mesh.n_edges
+        p = mesh.positions
+        lo, hi = p.min(axis=0), p.max(axis=0)
+        self.center = 0.5 * (lo + hi)
+        self.scale = float(np.linalg.norm(hi - lo)) or 1.0
+        # a vertex's position and quadric share one 128-byte row (two adjacent cache lines):
+        # the collapse loop reads both for every vertex it touches, at random places
+        self.vdata = np.zeros((nv, 16))
+        self.pos = self.vdata[:, 0:3]
+        self.pos[:] = (p - self.center) / self.scale
+        self.max_error = -1.0 if max_error is None else float(max_error) / self.scale ** 2
+        fm = mesh.face_corner_matrix()
+        tris = mesh.he_tail[fm]
+        Q = self.vdata[:, 3:14]
+        tris = np.ascontiguousarray(tris)
+        qem.accumulate_face_quadrics(self.pos, tris, Q)
+        self.fnormal = np.empty((len(tris), 3))
+        qem.face_normals_into(self.pos, tris, self.fnormal)
+        _regularize(Q, self.pos)
+        feat = np.zeros(ne, np.uint8)
+        hf = mesh.he_face.reshape(-1, 2)
+        boundary = (hf < 0).any(axis=1)
+        if preserve_boundary:
+            feat[boundary] |= qem.BOUNDARY
+        self.crease = np.zeros(ne)
+        if "crease" in mesh.edge_data:
+            self.crease[:] = mesh.edge_data["crease"]
+            if preserve_creases:
+                feat[self.crease > 0] |= qem.CREASE
+        self.has_uv = "uv" in mesh.corner_data
+        self.uv = (np.ascontiguousarray(mesh.corner_data["uv"]) if self.has_uv
+                   else np.zeros((1, 2)))
+        if self.has_uv and preserve_seams:
+            uv = self.uv
+            h = np.arange(0, 2 * ne, 2)
+            t = h + 1
+            inner = ~boundary
+            nxt = mesh.he_next
+            same = (np.all(uv[h] == uv[nxt[t]], axis=1) & np.all(uv[t] == uv[nxt[h]], axis=1))
+            feat[inner & ~same] |= qem.SEAM
+        # constraint planes through feature edges, perpendicular to their faces
+        constrained = (boundary & preserve_boundary) | ((feat & qem.CREASE) != 0)
+        if constrained.any():
+            self._add_constraints(Q, np.flatnonzero(constrained), boundary_weight)
+        self.Q = Q
+        self.feat = feat
+        self.feat0 = feat.copy()
+        self.sharp_vertex = np.zeros(nv, np.bool_)
+        if preserve_creases and "corner" in mesh.vertex_data:
+            self.sharp_vertex[:] = mesh.vertex_data["corner"] > 0
+        self.vclass = np.zeros(nv, np.int8)
+        qem.vertex_classes(mesh._he_next, mesh._v_he, mesh.v_dead, feat, self.sharp_vertex,
+                           self.vclass)
+        # per edge, one 64-byte row: cost, target xyz, halfedge, dropped, deferred, spare
+        self.plan = np.zeros((ne, 8))
+        self.valid = np.empty(ne, np.bool_)
+        self.soft_quality = 0.3
+        self.heap = np.empty((ne, 2))
+        self.hpos = np.empty(ne, np.int32)
+        self.hsize = np.zeros(1, np.int64)
+        self.stats = np.zeros(4, np.int64)
+        self.scratch_i = np.empty(8 + 1024, np.int64)
+        self.scratch_f = np.empty(32)
+
+    def _add_constraints(self, Q, edges, weight):
+        mesh = self.mesh
+        p = self.pos
+        for side in (0, 1):
+            h = 2 * edges + side
+            f_ok = mesh.he_face[h] >= 0
+            h = h[f_ok]
+            if len(h) == 0:
+                continue
+            a = mesh.he_tail[h]
+            b = mesh.he_tail[h ^ 1]
+            c = mesh.he_tail[mesh.he_prev[h]]
+            fn = np.cross(p[b] - p[a], p[c] - p[a])
+            ab = p[b] - p[a]
+            m = np.cross(ab, fn)
+            ln = np.linalg.norm(m, axis=1)
+            ok = ln > 0
+            m[ok] /= ln[ok, None]
+            d = -np.einsum("ij,ij->i", m, p[a])
+            w = weight * np.einsum("ij,ij->i", ab, ab)
+            cq = _plane_quadrics(m, d, w * ok)
+            cq = np.column_stack([cq, np.zeros(len(h))])
+            _scatter(Q, a, cq)
+            _scatter(Q, b, cq)
+
+    def run(self, target, placement, cos_max, min_quality, progress):
+        from ._kernels import qem
+
+        m = self.mesh
+        qem.init_costs(m._he_tail, m._e_dead[:m.n_edge_slots], self.pos, self.Q, self.vclass,
+                       self.feat, placement, self.max_error, self.plan, self.valid)
+        qem.heapify(self.heap, self.hpos, self.hsize, self.plan, self.valid)
+        # edges that may not collapse at all right now (features, max_error) wait as dropped
+        self.plan[:, 5] = ~self.valid & ~m._e_dead[:m.n_edge_slots]
+        budget = max(1000, m.n_faces // 50)
+        stopped = "target"
+        last_reinsert_faces = -1
+        while True:
+            status = qem.collapse_loop(
+                m._he_next, m._he_prev, m._he_tail, m._he_face, m._v_he, m._f_he, m._v_dead,
+                m._e_dead, m._f_dead, m._counts, self.pos, self.fnormal, self.Q, self.vclass,
+                self.feat,
+                self.crease, self.sharp_vertex, self.uv, self.has_uv, placement,
+                self.max_error, cos_max, min_quality, _COS_FOLD, self.soft_quality, target,
+                budget, self.heap, self.hpos, self.hsize, self.plan, self.scratch_i,
+                self.scratch_f, self.stats)
+            if progress is not None:
+                progress(m.n_faces, target)
+            if status == qem.DONE_TARGET:
+                break
+            if status == qem.DONE_EXHAUSTED:
+                # retry the set-aside edges once per stretch of progress
+                if m.n_faces == last_reinsert_faces:
+                    stopped = ("max_error" if self.max_error >= 0 else
+                               "no valid collapse left")
+                    break
+                last_reinsert_faces = m.n_faces
+                n = qem.reinsert_dropped(m._he_tail, m._e_dead[:m.n_edge_slots], self.pos,
+                                         self.Q, self.vclass, self.feat, placement, self.heap,
+                                         self.hpos, self.hsize, self.plan)
+                if n == 0:
+                    stopped = ("max_error" if self.max_error >= 0 else
+                               "no valid collapse left")
+                    break
+        # slivers left in flat regions: flip them into better triangles (the surface is the same)
+        self.n_flips = qem.flat_flips(m._he_next, m._he_prev, m._he_tail, m._he_face, m._v_he,
+                                      m._f_he, m._v_dead, m._e_dead, m._f_dead, m._counts,
+                                      self.pos, self.feat, self.uv, self.has_uv, _COS_FLAT, 5,
+                                      self.scratch_f)
+        m._touch()
+        return stopped
+
+    def finish(self):
+        m = self.mesh
+        m.positions[:] = self.pos * self.scale + self.center
+        if self.has_uv:
+            m.corner_data["uv"] = self.uv
+        if "crease" in m.edge_data:
+            m.edge_data["crease"] = self.crease
+        m.compact()
+        return m
