@@ -8,15 +8,16 @@ pyvista, pymeshlab, igl, trimesh) are imported lazily where used.
 from .errors import (InvalidInputError, MeshIOError, MeshkitError, NonManifoldError,
                      TopologyError)
 from .mesh import AttributeTable, Mesh, Topology
-from . import geometry, shapes, viz
+from . import crossval, geometry, shapes, viz
 from .io import read, write
 from .subdivision import subdivide
+from .simplify import simplify
 
 __version__ = "0.1.0"
 
 __all__ = [
     "Mesh", "AttributeTable", "Topology",
-    "read", "write", "subdivide",
-    "geometry", "shapes", "viz",
+    "read", "write", "subdivide", "simplify",
+    "crossval", "geometry", "shapes", "viz",
     "MeshkitError", "InvalidInputError", "TopologyError", "NonManifoldError", "MeshIOError",
 ]

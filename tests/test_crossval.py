@@ -1,0 +1,96 @@
+"""Cross-validation of mk.simplify against pymeshlab, fast-simplification and igl.qslim.
+
+The issue's acceptance bar, measured side by side on the same input: meshkit's mean Hausdorff
+distance at most 1.1x pymeshlab's, no non-manifold edge, fewer triangles under 10 degrees than
+fast-simplification (or none when it has none), and no fold-over.
+"""
+
+import numpy as np
+import pytest
+
+import meshkit as mk
+from meshkit import crossval, shapes
+
+from .conftest import shared_file
+
+
+def noisy_icosphere():
+    m = shapes.icosphere(6)                  # 81,920 triangles
+    rng = np.random.default_rng(0)
+    m.positions[:] *= (1.0 + 0.01 * rng.standard_normal(m.n_vertices))[:, None]
+    return m
+
+
+CASES = {
+    "bunny": lambda: mk.read(shared_file("pmp/bunny.off")),
+    "fandisk": lambda: mk.read(shared_file("cad/fandisk.obj")),
+    "noisy_icosphere": noisy_icosphere,
+}
+
+
+@pytest.mark.parametrize("ratio", [0.1, 0.01])
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_simplify_against_the_anchors(case, ratio):
+    mesh = CASES[case]()
+    c = crossval.compare(mesh, "simplify", against=("pymeshlab", "fast-simplification"),
+                         ratio=ratio, samples=50_000)
+    mine, pml, fs = c.row("meshkit"), c.row("pymeshlab"), c.row("fast-simplification")
+    report = "\n" + c.table()
+    assert abs(mine.faces - pml.faces) <= 2, report
+    assert mine.hausdorff_mean <= 1.1 * pml.hausdorff_mean, report
+    assert mine.nonmanifold_edges == 0, report
+    assert mine.folded_edges == 0, report
+    if fs.slivers > 0:
+        assert mine.slivers < fs.slivers, report
+    else:
+        assert mine.slivers == 0, report
+
+
+def test_all_anchors_run_and_report():
+    mesh = mk.read(shared_file("bunny/bunny_closed_small.off"))
+    c = crossval.compare(mesh, "simplify", ratio=0.2, samples=5_000)
+    names = [r.name for r in c.rows]
+    assert names == ["meshkit", "pymeshlab", "pymeshlab preservetopology",
+                     "fast-simplification", "igl.qslim"]
+    target = round(0.2 * mesh.n_faces)
+    for r in c.rows:
+        assert abs(r.faces - target) <= 2, c.table()
+        assert 0 <= r.hausdorff_mean <= r.hausdorff_max < 0.1
+    text = c.table()
+    assert "igl.qslim" in text and "H mean" in text
+
+
+def test_hausdorff_closed_form():
+    # two parallel unit squares 0.25 apart: every point is 0.25 from the other square
+    v = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0.0]])
+    f = np.array([[0, 1, 2], [0, 2, 3]])
+    w = v + [0, 0, 0.25]
+    hmax, hmean = crossval.hausdorff((v, f), (w, f), samples=1000)
+    diag = np.sqrt(2.0)
+    assert hmax == pytest.approx(0.25 / diag) and hmean == pytest.approx(0.25 / diag)
+
+
+def test_quality_measures_closed_form():
+    # a right isosceles triangle and a second one folded back over it: its corners at 1 and 2
+    # are 45 - atan(1/4) degrees, and the two normals are opposite (dot < -0.9)
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0.2, 0.2, 0.01], [0, 0, 1.0]])
+    f = np.array([[0, 1, 2], [1, 3, 2]])
+    min_angle, slivers, nonmanifold, folded = crossval.face_list_quality(v, f)
+    assert nonmanifold == 0 and folded == 1 and slivers == 0.0
+    assert min_angle == pytest.approx(45 - np.degrees(np.arctan(0.25)), abs=0.05)
+    # a needle counts as a sliver; three triangles on one edge make it non-manifold
+    needle = np.array([[0, 0, 0], [1, 0, 0], [0.5, 0.01, 0], [0, 0, 1.0], [0, 1, 0]])
+    f3 = np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4]])
+    min_angle, slivers, nonmanifold, _ = crossval.face_list_quality(needle, f3)
+    assert nonmanifold == 1 and slivers == pytest.approx(1 / 3)
+    assert min_angle == pytest.approx(np.degrees(np.arctan(0.02)), rel=1e-6)
+
+
+def test_bad_arguments():
+    m = shapes.icosphere(2)
+    with pytest.raises(mk.InvalidInputError, match="exactly one"):
+        crossval.compare(m, "simplify")
+    with pytest.raises(mk.InvalidInputError, match="against"):
+        crossval.compare(m, "simplify", against="blender", ratio=0.5)
+    with pytest.raises(mk.InvalidInputError, match="operation"):
+        crossval.compare(m, "smooth", ratio=0.5)
