@@ -7,13 +7,14 @@ Set ``MESHKIT_DEBUG=1`` to see the traceback of an unexpected error.
 import argparse
 import sys
 
-from . import convert, info, subdivide
+from . import convert, info, simplify, subdivide
 from ._common import UsageError, debug
 
 COMMANDS = {
     "info": info,
     "convert": convert,
     "subdivide": subdivide,
+    "simplify": simplify,
 }
 
 

@@ -1,0 +1,94 @@
+"""meshkit simplify: quadric-error edge collapse down to a face budget or an error bound."""
+
+from ._common import add_repair, progress, read_mesh, timed
+
+HELP = "quadric-error simplification that keeps the mesh manifold (boundaries, creases, UVs)"
+DESCRIPTION = (
+    "Simplify IN to a face budget (--ratio or --faces) or until the cheapest collapse exceeds "
+    "--max-error, and write OUT. Every collapse keeps the mesh a valid manifold of the same "
+    "genus and boundary loops; boundaries, OBJ crease tags ('t crease ...') and UV seams are "
+    "feature lines whose vertices only slide along them; faces never fold over. Polygons are "
+    "triangulated first. The summary line gives faces in and out, the time, and the symmetric "
+    "Hausdorff distance to the input (max and mean, as a fraction of the bounding-box "
+    "diagonal, estimated from surface samples).")
+EXAMPLES = """examples:
+  meshkit simplify data/sphere_uv.obj sphere_small.obj --ratio 0.25
+  meshkit simplify scan.ply scan_100k.ply --faces 100000
+  meshkit simplify scan.ply scan_lod.ply --max-error 1e-8       # squared distance units
+  meshkit simplify part.obj part_low.obj --ratio 0.1 --placement endpoint
+"""
+
+
+def add_arguments(p):
+    p.add_argument("input", metavar="IN", help="input mesh")
+    p.add_argument("output", metavar="OUT", help="output mesh (OBJ keeps UVs and crease tags)")
+    budget = p.add_argument_group("budget (one of --ratio and --faces, and/or --max-error)")
+    budget.add_argument("--ratio", type=float, help="keep this fraction of the (triangulated) faces")
+    budget.add_argument("--faces", type=int, help="face budget")
+    budget.add_argument("--max-error", type=float,
+                        help="largest collapse error, in squared distance units of the input "
+                             "(mean squared distance to the merged faces' planes)")
+    p.add_argument("--placement", choices=["optimal", "midpoint", "endpoint"], default="optimal",
+                   help="where merged vertices go (default: optimal, the quadric's minimizer)")
+    p.add_argument("--no-preserve-boundary", dest="preserve_boundary", action="store_false",
+                   help="let boundary vertices move off the input boundary (loops still stay "
+                        "open)")
+    p.add_argument("--no-preserve-creases", dest="preserve_creases", action="store_false",
+                   help="treat crease-tagged edges like any other edge")
+    p.add_argument("--max-normal-deviation", type=float, default=60.0, metavar="DEG",
+                   help="degrees a face may turn in one collapse (default: 60)")
+    p.add_argument("--min-quality", type=float, default=0.15,
+                   help="triangle quality (1 = equilateral) below which no collapse may push "
+                        "a triangle (default: 0.15)")
+    p.add_argument("--samples", type=int, default=100_000,
+                   help="surface samples for the Hausdorff estimate (0: skip it)")
+    add_repair(p)
+
+
+def run(args):
+    import numpy as np
+
+    import meshkit as mk
+    from meshkit.crossval import hausdorff
+
+    from ._common import UsageError
+
+    if args.ratio is not None and args.faces is not None:
+        raise UsageError("give --ratio or --faces, not both")
+    if args.ratio is None and args.faces is None and args.max_error is None:
+        raise UsageError("give --ratio, --faces or --max-error")
+    if args.samples < 0:
+        raise UsageError("--samples must be >= 0")
+    mesh = read_mesh(args.input, repair=args.repair)
+    start_faces = mesh.n_faces
+    with timed() as t, progress(None, "collapsing") as bar:
+        state = {"first": None}
+
+        def report(faces, target):
+            if state["first"] is None:
+                state["first"] = faces
+                bar.reset(total=max(state["first"] - target, 1))
+            bar.n = state["first"] - faces
+            bar.refresh()
+
+        out, rep = mk.simplify(mesh, target_faces=args.faces, ratio=args.ratio,
+                               max_error=args.max_error, placement=args.placement,
+                               preserve_boundary=args.preserve_boundary,
+                               preserve_creases=args.preserve_creases,
+                               max_normal_deviation=args.max_normal_deviation,
+                               min_quality=args.min_quality, progress=report,
+                               return_report=True)
+    mk.write(out, args.output)
+    tri = (f" (triangulated first: {start_faces:,} polygons -> {rep.faces_in:,} triangles)"
+           if rep.triangulated else "")
+    hd = ""
+    if args.samples:
+        src = mesh.triangulate() if rep.triangulated else mesh
+        v0, f0 = src.to_faces()
+        v1, f1 = out.to_faces()
+        hmax, hmean = hausdorff((v0, np.asarray(f0)), (v1, np.asarray(f1)),
+                                samples=args.samples)
+        hd = f", Hausdorff max {hmax:.2e} mean {hmean:.2e} of the diagonal"
+    print(f"simplify: {rep.faces_in:,} -> {rep.faces_out:,} faces{tri} in {t['seconds']:.2f} s"
+          f" (stopped: {rep.stopped}){hd}; wrote {args.output}")
+    return 0
