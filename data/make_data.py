@@ -62,10 +62,27 @@ def sphere_uv():
     return m
 
 
+def bumpy_torus():
+    """7,680-triangle torus with a ridged surface and a little deterministic noise, like a
+    small scan: the input of the Quick start's simplification."""
+    m = shapes.torus(1.0, 0.35, 96, 40)
+    p = m.positions
+    theta = np.arctan2(p[:, 1], p[:, 0])                     # around the axis
+    ring = np.c_[np.cos(theta), np.sin(theta), np.zeros(len(p))]
+    tube = p - ring                                          # from the tube's centre line
+    phi = np.arctan2(tube[:, 2], np.einsum("ij,ij->i", tube, ring))
+    bump = 1.0 + 0.12 * np.sin(5 * theta) * np.cos(3 * phi)
+    bump += 0.004 * np.random.default_rng(7).standard_normal(len(p))
+    m.positions[:] = ring + tube * bump[:, None]
+    return m
+
+
 def main():
-    for name, make in (("cube_creases.obj", cube_creases), ("grid_open.obj", grid_open),
-                       ("sphere_uv.obj", sphere_uv)):
-        mk.write(make(), HERE / name, precision=12)
+    for name, make, precision in (("cube_creases.obj", cube_creases, 12),
+                                  ("grid_open.obj", grid_open, 12),
+                                  ("sphere_uv.obj", sphere_uv, 12),
+                                  ("bumpy_torus.obj", bumpy_torus, 7)):
+        mk.write(make(), HERE / name, precision=precision)
         print("wrote", HERE / name)
 
 

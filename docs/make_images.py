@@ -57,7 +57,25 @@ def main():
         p.camera_position = "iso"
     p.link_views()
     viz._save(p, OUT / "catmull_clark_creases.png", None)
+    simplification_images()
     print("wrote", sorted(p.name for p in OUT.glob("*.png")))
+
+
+def simplification_images():
+    torus = mk.read(Path(__file__).resolve().parents[1] / "data" / "bumpy_torus.obj")
+    low = mk.simplify(torus, ratio=0.1)
+    viz.compare(torus, low, OUT / "simplify_torus.png",
+                titles=(f"bumpy_torus.obj: {torus.n_faces:,} triangles",
+                        f"mk.simplify(ratio=0.1): {low.n_faces:,}"), camera="iso")
+    c = shapes.cube()
+    c.edge_data["crease"] = np.full(c.n_edges, np.inf)
+    cube = mk.subdivide(c, "catmull-clark", 3).triangulate()
+    low = mk.simplify(cube, target_faces=12)
+    viz.compare(cube, low, OUT / "simplify_crease_cube.png",
+                titles=(f"{cube.n_faces} triangles, 96 sharp edges", "target_faces=12"),
+                camera="iso",
+                options_a={"highlight_edges": np.flatnonzero(cube.edge_data["crease"] > 0)},
+                options_b={"highlight_edges": np.flatnonzero(low.edge_data["crease"] > 0)})
 
 
 if __name__ == "__main__":
