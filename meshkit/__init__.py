@@ -12,12 +12,13 @@ from . import crossval, geometry, shapes, viz
 from .io import read, write
 from .subdivision import subdivide
 from .simplify import simplify
+from .remesh import remesh
 
 __version__ = "0.1.0"
 
 __all__ = [
     "Mesh", "AttributeTable", "Topology",
-    "read", "write", "subdivide", "simplify",
+    "read", "write", "subdivide", "simplify", "remesh",
     "crossval", "geometry", "shapes", "viz",
     "MeshkitError", "InvalidInputError", "TopologyError", "NonManifoldError", "MeshIOError",
 ]

@@ -1,0 +1,493 @@
+"""Isotropic remeshing passes (Botsch & Kobbelt 2004) over the half-edge arrays.
+
+Each pass is one kernel: split long edges, collapse short ones, flip towards regular valence,
+tangential smoothing. Projection back onto the input is done by the caller (igl's AABB tree).
+The topology changes go through the compiled operators of ``topology`` (one implementation of
+each operator), called, not inlined: these passes run once per iteration, so compile time
+matters more than the call overhead.
+
+Per-vertex ``size`` is the target edge length at that vertex (an edge's target is the mean of
+its endpoints'); ``feat`` flags feature edges (nonzero: boundary, crease or sharp dihedral);
+``vclass`` is SMOOTH (no feature edge), LINE (exactly two) or CORNER (any other number, or a
+kink or a tagged corner: never moves, never removed).
+"""
+
+import numpy as np
+from numba import njit
+
+from . import NOALLOC
+from . import topology as tk
+
+SMOOTH, LINE, CORNER = 0, 1, 2
+OK = tk.OK
+OUT_OF_CAPACITY = tk.OUT_OF_CAPACITY
+# valence flips may bend the surface by this much (cos 20 degrees)
+_COS_BEND = 0.9396926207859084
+
+
+@njit(inline="always")
+def _dist2(pos, a, b):
+    dx = pos[a, 0] - pos[b, 0]
+    dy = pos[a, 1] - pos[b, 1]
+    dz = pos[a, 2] - pos[b, 2]
+    return dx * dx + dy * dy + dz * dz
+
+
+@njit(**NOALLOC)
+def split_long(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
+               pos, size, feat, crease, vclass, ratio, start, out):
+    """Split every edge longer than ``ratio`` times its target at its midpoint, the halves too
+    (edges are visited in slot order, new ones are appended). Returns the edge to resume from
+    when capacity ran out, or -1 when done; out[6] counts the splits."""
+    e = start
+    while e < counts[tk.E_SLOTS]:
+        if not e_dead[e]:
+            a = he_tail[2 * e]
+            b = he_tail[2 * e + 1]
+            t = ratio * 0.5 * (size[a] + size[b])
+            if _dist2(pos, a, b) > t * t:
+                st = tk.split_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead,
+                                   e_dead, f_dead, counts, e, out)
+                if st == OUT_OF_CAPACITY:
+                    return e
+                if st == OK:
+                    m = out[0]
+                    for k in range(3):
+                        pos[m, k] = 0.5 * (pos[a, k] + pos[b, k])
+                    size[m] = 0.5 * (size[a] + size[b])
+                    vclass[m] = LINE if feat[e] != 0 else SMOOTH
+                    e1 = out[1]
+                    feat[e1] = feat[e]
+                    crease[e1] = crease[e]
+                    for k in (2, 3):
+                        if out[k] >= 0:
+                            feat[out[k]] = 0
+                            crease[out[k]] = 0.0
+                    out[6] += 1
+                    continue          # look at the shortened edge again
+        e += 1
+    return -1
+
+
+@njit(inline="always")
+def _collapse_ok(he_next, he_tail, he_face, v_he, pos, size, feat, vclass, h, hi_ratio):
+    """Checks of moving a = tail(h) into b = tip(h) (a takes b's position): feature rules, no
+    resulting edge longer than hi_ratio times its target, no face turning over."""
+    a = he_tail[h]
+    b = he_tail[h ^ 1]
+    if vclass[a] == CORNER:
+        return False
+    if vclass[a] == LINE and feat[h >> 1] == 0:
+        return False
+    g0 = v_he[a]
+    g = g0
+    while True:
+        w = he_tail[g ^ 1]
+        if w != b:
+            t = hi_ratio * 0.5 * (size[b] + size[w])
+            if _dist2(pos, b, w) > t * t:
+                return False
+        f = he_face[g]
+        if f >= 0:
+            u = he_tail[g ^ 1]
+            x = he_tail[he_next[he_next[g]]]
+            if u != b and x != b:
+                # normal of (a, u, x) before and with a at b's position
+                ax = pos[u, 0] - pos[a, 0]
+                ay = pos[u, 1] - pos[a, 1]
+                az = pos[u, 2] - pos[a, 2]
+                bx = pos[x, 0] - pos[a, 0]
+                by = pos[x, 1] - pos[a, 1]
+                bz = pos[x, 2] - pos[a, 2]
+                n0x = ay * bz - az * by
+                n0y = az * bx - ax * bz
+                n0z = ax * by - ay * bx
+                ax = pos[u, 0] - pos[b, 0]
+                ay = pos[u, 1] - pos[b, 1]
+                az = pos[u, 2] - pos[b, 2]
+                bx = pos[x, 0] - pos[b, 0]
+                by = pos[x, 1] - pos[b, 1]
+                bz = pos[x, 2] - pos[b, 2]
+                n1x = ay * bz - az * by
+                n1y = az * bx - ax * bz
+                n1z = ax * by - ay * bx
+                d = n0x * n1x + n0y * n1y + n0z * n1z
+                nn0 = n0x * n0x + n0y * n0y + n0z * n0z
+                nn1 = n1x * n1x + n1y * n1y + n1z * n1z
+                # at most ~60 degrees of turning, never a degenerate face
+                if nn1 <= 1e-30 * nn0 or d <= 0.0 or d * d < 0.25 * nn0 * nn1:
+                    return False
+        g = he_next[g ^ 1]
+        if g == g0:
+            break
+    return True
+
+
+@njit(**NOALLOC)
+def collapse_short(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead,
+                   counts, pos, size, feat, crease, vclass, lo_ratio, hi_ratio, out):
+    """Collapse edges shorter than ``lo_ratio`` times their target into one endpoint (a smooth
+    vertex into a feature vertex, a line vertex only along its line), where the checks of
+    :func:`_collapse_ok` and the link condition allow. Returns the number of collapses."""
+    n = 0
+    for e in range(counts[tk.E_SLOTS]):
+        if e_dead[e]:
+            continue
+        a = he_tail[2 * e]
+        b = he_tail[2 * e + 1]
+        t = lo_ratio * 0.5 * (size[a] + size[b])
+        if _dist2(pos, a, b) >= t * t:
+            continue
+        # move the vertex of lower class (smooth before line): a feature vertex stays put
+        first = 2 * e if vclass[a] <= vclass[b] else 2 * e + 1
+        for k in range(2):
+            h = first if k == 0 else first ^ 1
+            if not _collapse_ok(he_next, he_tail, he_face, v_he, pos, size, feat, vclass, h,
+                                hi_ratio):
+                continue
+            hn = he_next[h]
+            tp = he_prev[h ^ 1]
+            st = tk.collapse_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead,
+                                  e_dead, f_dead, counts, h, out)
+            if st == OK:
+                if out[1] >= 0:
+                    feat[hn >> 1] |= feat[out[1]]
+                    crease[hn >> 1] = max(crease[hn >> 1], crease[out[1]])
+                if out[2] >= 0:
+                    feat[tp >> 1] |= feat[out[2]]
+                    crease[tp >> 1] = max(crease[tp >> 1], crease[out[2]])
+                n += 1
+                break
+    return n
+
+
+@njit(**NOALLOC)
+def valences(he_next, he_tail, v_he, v_dead, he_face, pos, val, target):
+    """Valence of every vertex and its ideal valence: 6 inside; on the boundary the number of
+    60-degree wedges its face angles sum to, plus one (4 on a straight boundary, 3 at a
+    right-angled corner), at least 2."""
+    for v in range(v_dead.size):
+        if v_dead[v] or v_he[v] < 0:
+            continue
+        g0 = v_he[v]
+        g = g0
+        k = 0
+        bd = False
+        total = 0.0
+        while True:
+            k += 1
+            if he_face[g] < 0:
+                bd = True
+            else:
+                u = he_tail[g ^ 1]
+                w = he_tail[he_next[he_next[g]]]
+                ax = pos[u, 0] - pos[v, 0]
+                ay = pos[u, 1] - pos[v, 1]
+                az = pos[u, 2] - pos[v, 2]
+                bx = pos[w, 0] - pos[v, 0]
+                by = pos[w, 1] - pos[v, 1]
+                bz = pos[w, 2] - pos[v, 2]
+                cx = ay * bz - az * by
+                cy = az * bx - ax * bz
+                cz = ax * by - ay * bx
+                total += np.arctan2(np.sqrt(cx * cx + cy * cy + cz * cz),
+                                    ax * bx + ay * by + az * bz)
+            g = he_next[g ^ 1]
+            if g == g0:
+                break
+        val[v] = k
+        if bd:
+            target[v] = max(2, int(np.round(total / (np.pi / 3.0))) + 1)
+        else:
+            target[v] = 6
+
+
+@njit(inline="always")
+def _cross(pos, i, j, k, out):
+    ax = pos[j, 0] - pos[i, 0]
+    ay = pos[j, 1] - pos[i, 1]
+    az = pos[j, 2] - pos[i, 2]
+    bx = pos[k, 0] - pos[i, 0]
+    by = pos[k, 1] - pos[i, 1]
+    bz = pos[k, 2] - pos[i, 2]
+    out[0] = ay * bz - az * by
+    out[1] = az * bx - ax * bz
+    out[2] = ax * by - ay * bx
+
+
+@njit(inline="always")
+def _dot(p, q):
+    return p[0] * q[0] + p[1] * q[1] + p[2] * q[2]
+
+
+@njit(**NOALLOC)
+def flip_valence(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
+                 pos, feat, val, target, buf):
+    """Flip interior non-feature edges between two triangles when that lowers the total
+    deviation of the four vertices' valences from their targets (see :func:`valences`), and
+    the new triangles neither turn over nor bend the surface more. Returns the flip count."""
+    n1 = buf[0:3]
+    n2 = buf[3:6]
+    m1 = buf[6:9]
+    m2 = buf[9:12]
+    nflip = 0
+    for e in range(counts[tk.E_SLOTS]):
+        if e_dead[e] or feat[e] != 0:
+            continue
+        h = 2 * e
+        t = h + 1
+        if he_face[h] < 0 or he_face[t] < 0:
+            continue
+        if he_next[he_next[he_next[h]]] != h or he_next[he_next[he_next[t]]] != t:
+            continue
+        a = he_tail[h]
+        b = he_tail[t]
+        c = he_tail[he_prev[h]]
+        d = he_tail[he_prev[t]]
+        ta = target[a]
+        tb = target[b]
+        tc = target[c]
+        td = target[d]
+        before = (abs(val[a] - ta) + abs(val[b] - tb) + abs(val[c] - tc)
+                  + abs(val[d] - td))
+        after = (abs(val[a] - 1 - ta) + abs(val[b] - 1 - tb) + abs(val[c] + 1 - tc)
+                 + abs(val[d] + 1 - td))
+        if after >= before:
+            continue
+        # old faces (a b c), (b a d); new faces (a d c), (d b c)
+        _cross(pos, a, b, c, n1)
+        _cross(pos, b, a, d, n2)
+        _cross(pos, a, d, c, m1)
+        _cross(pos, d, b, c, m2)
+        sx = n1[0] + n2[0]
+        sy = n1[1] + n2[1]
+        sz = n1[2] + n2[2]
+        if m1[0] * sx + m1[1] * sy + m1[2] * sz <= 0.0:
+            continue
+        if m2[0] * sx + m2[1] * sy + m2[2] * sz <= 0.0:
+            continue
+        # no flip across a bend: the new pair of triangles may bend by at most 20 degrees, or
+        # by no more than the old pair did (so no flip can fold the surface)
+        nn_new = _dot(m1, m1) * _dot(m2, m2)
+        nn_old = _dot(n1, n1) * _dot(n2, n2)
+        if nn_new <= 0.0 or nn_old <= 0.0:
+            continue
+        c_new = _dot(m1, m2) / np.sqrt(nn_new)
+        c_old = _dot(n1, n2) / np.sqrt(nn_old)
+        if c_new < min(c_old, _COS_BEND):
+            continue
+        if tk.flip_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead,
+                        counts, e) == OK:
+            val[a] -= 1
+            val[b] -= 1
+            val[c] += 1
+            val[d] += 1
+            nflip += 1
+    return nflip
+
+
+@njit(inline="always")
+def _min_angle_cos(pos, i, j, k):
+    best = -1.0
+    for r in range(3):
+        if r == 0:
+            o, p, q = i, j, k
+        elif r == 1:
+            o, p, q = j, k, i
+        else:
+            o, p, q = k, i, j
+        ux = pos[p, 0] - pos[o, 0]
+        uy = pos[p, 1] - pos[o, 1]
+        uz = pos[p, 2] - pos[o, 2]
+        wx = pos[q, 0] - pos[o, 0]
+        wy = pos[q, 1] - pos[o, 1]
+        wz = pos[q, 2] - pos[o, 2]
+        den = np.sqrt((ux * ux + uy * uy + uz * uz) * (wx * wx + wy * wy + wz * wz))
+        cs = (ux * wx + uy * wy + uz * wz) / den if den > 0.0 else 1.0
+        if cs > best:
+            best = cs
+    return best
+
+
+@njit(**NOALLOC)
+def flip_angles(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
+                pos, feat, cos_dihedral, cos_gate, buf):
+    """Flip interior non-feature edges between two nearly coplanar triangles (normals within
+    acos(cos_dihedral)) when that raises the smaller of the two minimum angles (a local
+    Delaunay step); only where that angle is below acos(cos_gate) (-1: everywhere). Returns
+    the flip count."""
+    n1 = buf[0:3]
+    n2 = buf[3:6]
+    m1 = buf[6:9]
+    m2 = buf[9:12]
+    nflip = 0
+    for e in range(counts[tk.E_SLOTS]):
+        if e_dead[e] or feat[e] != 0:
+            continue
+        h = 2 * e
+        t = h + 1
+        if he_face[h] < 0 or he_face[t] < 0:
+            continue
+        if he_next[he_next[he_next[h]]] != h or he_next[he_next[he_next[t]]] != t:
+            continue
+        a = he_tail[h]
+        b = he_tail[t]
+        c = he_tail[he_prev[h]]
+        d = he_tail[he_prev[t]]
+        _cross(pos, a, b, c, n1)
+        _cross(pos, b, a, d, n2)
+        dd = _dot(n1, n2)
+        if dd <= 0.0 or dd * dd < cos_dihedral * cos_dihedral * _dot(n1, n1) * _dot(n2, n2):
+            continue
+        old = max(_min_angle_cos(pos, a, b, c), _min_angle_cos(pos, b, a, d))
+        if old < cos_gate:
+            continue
+        new = max(_min_angle_cos(pos, a, d, c), _min_angle_cos(pos, d, b, c))
+        if new >= old - 1e-12:
+            continue
+        _cross(pos, a, d, c, m1)
+        _cross(pos, d, b, c, m2)
+        if _dot(m1, n1) + _dot(m1, n2) <= 0.0 or _dot(m2, n1) + _dot(m2, n2) <= 0.0:
+            continue
+        if tk.flip_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead,
+                        counts, e) == OK:
+            nflip += 1
+    return nflip
+
+
+@njit(**NOALLOC)
+def tangential_smooth(he_next, he_tail, he_face, v_he, v_dead, pos, feat, vclass, lam, new):
+    """One Jacobi step of tangential smoothing into ``new`` (then copied to pos): a smooth
+    vertex moves towards the area-weighted mean of its faces' centroids, the displacement
+    projected onto its tangent plane (area-weighted normal); a line vertex towards the
+    midpoint of its two feature neighbours, along the line; corners stay."""
+    nv = v_dead.size
+    for v in range(nv):
+        if v_dead[v] or v_he[v] < 0:
+            continue
+        for k in range(3):
+            new[v, k] = pos[v, k]
+        if vclass[v] == CORNER:
+            continue
+        g0 = v_he[v]
+        g = g0
+        if vclass[v] == LINE:
+            n1 = -1
+            n2 = -1
+            while True:
+                if feat[g >> 1] != 0:
+                    if n1 < 0:
+                        n1 = he_tail[g ^ 1]
+                    else:
+                        n2 = he_tail[g ^ 1]
+                g = he_next[g ^ 1]
+                if g == g0:
+                    break
+            if n1 < 0 or n2 < 0:
+                continue
+            tx = pos[n2, 0] - pos[n1, 0]
+            ty = pos[n2, 1] - pos[n1, 1]
+            tz = pos[n2, 2] - pos[n1, 2]
+            tt = tx * tx + ty * ty + tz * tz
+            if tt <= 0.0:
+                continue
+            dx = 0.5 * (pos[n1, 0] + pos[n2, 0]) - pos[v, 0]
+            dy = 0.5 * (pos[n1, 1] + pos[n2, 1]) - pos[v, 1]
+            dz = 0.5 * (pos[n1, 2] + pos[n2, 2]) - pos[v, 2]
+            s = lam * (dx * tx + dy * ty + dz * tz) / tt
+            new[v, 0] += s * tx
+            new[v, 1] += s * ty
+            new[v, 2] += s * tz
+            continue
+        cx = 0.0
+        cy = 0.0
+        cz = 0.0
+        aw = 0.0
+        nx = 0.0
+        ny = 0.0
+        nz = 0.0
+        while True:
+            if he_face[g] >= 0:
+                u = he_tail[g ^ 1]
+                w = he_tail[he_next[he_next[g]]]
+                ax = pos[u, 0] - pos[v, 0]
+                ay = pos[u, 1] - pos[v, 1]
+                az = pos[u, 2] - pos[v, 2]
+                bx = pos[w, 0] - pos[v, 0]
+                by = pos[w, 1] - pos[v, 1]
+                bz = pos[w, 2] - pos[v, 2]
+                fx = ay * bz - az * by
+                fy = az * bx - ax * bz
+                fz = ax * by - ay * bx
+                ar = np.sqrt(fx * fx + fy * fy + fz * fz)
+                nx += fx
+                ny += fy
+                nz += fz
+                cx += ar * (pos[v, 0] + pos[u, 0] + pos[w, 0]) / 3.0
+                cy += ar * (pos[v, 1] + pos[u, 1] + pos[w, 1]) / 3.0
+                cz += ar * (pos[v, 2] + pos[u, 2] + pos[w, 2]) / 3.0
+                aw += ar
+            g = he_next[g ^ 1]
+            if g == g0:
+                break
+        nn = np.sqrt(nx * nx + ny * ny + nz * nz)
+        if aw <= 0.0 or nn <= 0.0:
+            continue
+        nx /= nn
+        ny /= nn
+        nz /= nn
+        dx = cx / aw - pos[v, 0]
+        dy = cy / aw - pos[v, 1]
+        dz = cz / aw - pos[v, 2]
+        dn = dx * nx + dy * ny + dz * nz
+        new[v, 0] += lam * (dx - dn * nx)
+        new[v, 1] += lam * (dy - dn * ny)
+        new[v, 2] += lam * (dz - dn * nz)
+    for v in range(nv):
+        if not v_dead[v] and v_he[v] >= 0:
+            for k in range(3):
+                pos[v, k] = new[v, k]
+
+
+@njit(**NOALLOC)
+def vertex_classes(he_next, he_tail, v_he, v_dead, pos, feat, sharp, cos_kink, vclass):
+    """SMOOTH / LINE / CORNER from the feature edges at each vertex; a line vertex whose two
+    feature edges turn by more than acos(cos_kink) is a corner too (it is a kink of its line)."""
+    for v in range(v_dead.size):
+        if v_dead[v] or v_he[v] < 0:
+            continue
+        g0 = v_he[v]
+        g = g0
+        k = 0
+        n1 = -1
+        n2 = -1
+        while True:
+            if feat[g >> 1] != 0:
+                k += 1
+                if n1 < 0:
+                    n1 = he_tail[g ^ 1]
+                else:
+                    n2 = he_tail[g ^ 1]
+            g = he_next[g ^ 1]
+            if g == g0:
+                break
+        if sharp[v]:
+            vclass[v] = CORNER
+        elif k == 0:
+            vclass[v] = SMOOTH
+        elif k == 2:
+            ux = pos[v, 0] - pos[n1, 0]
+            uy = pos[v, 1] - pos[n1, 1]
+            uz = pos[v, 2] - pos[n1, 2]
+            wx = pos[n2, 0] - pos[v, 0]
+            wy = pos[n2, 1] - pos[v, 1]
+            wz = pos[n2, 2] - pos[v, 2]
+            d = ux * wx + uy * wy + uz * wz
+            uu = ux * ux + uy * uy + uz * uz
+            ww = wx * wx + wy * wy + wz * wz
+            if d <= 0.0 or d * d < cos_kink * cos_kink * uu * ww:
+                vclass[v] = CORNER
+            else:
+                vclass[v] = LINE
+        else:
+            vclass[v] = CORNER

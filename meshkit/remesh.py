@@ -1,0 +1,410 @@
+"""Isotropic remeshing with feature preservation (Botsch & Kobbelt 2004).
+
+``mk.remesh(mesh, edge_length=L)`` turns a triangulation into near-equilateral triangles of
+edge length about L with valences close to 6, staying on the input surface, keeping its
+boundaries and sharp features. Each iteration splits edges longer than 4/3 L, collapses edges
+shorter than 4/5 L (when no resulting edge exceeds 4/3 L), flips edges towards valence 6 (4 on
+the boundary), smooths tangentially and projects the vertices back onto the input.
+"""
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import InvalidInputError
+
+__all__ = ["remesh", "RemeshReport", "remesh_quality"]
+
+_SPLIT = 4.0 / 3.0
+_COLLAPSE = 4.0 / 5.0
+# a line vertex whose two feature edges turn by more than this is a corner of its line
+_KINK_DEGREES = 35.0
+# final clean-up: flips between triangles this close to coplanar (degrees)
+_FLAT_DEGREES = 15.0
+# valence flips: sweeps over all edges per iteration (each sweep sees the previous flips)
+_FLIP_SWEEPS = 3
+# relaxation rounds after the iterations (flips, smoothing, projection; no splits/collapses)
+_RELAX = 5
+# triangles below this minimum angle (degrees) get a last flip across a bend of up to 60
+_MIN_ANGLE = 20.0
+
+
+@dataclass
+class RemeshReport:
+    """What :func:`remesh` did (``return_report=True``)."""
+
+    faces_in: int
+    faces_out: int
+    edge_length: float
+    iterations: int
+    feature_edges: int
+    feature_corners: int
+    seconds: float
+    quality: dict
+
+    def __str__(self):
+        q = self.quality
+        return (f"{self.faces_in:,} -> {self.faces_out:,} faces in {self.seconds:.2f} s; edge "
+                f"length mean {q['edge_mean']:.4g} (target {self.edge_length:.4g}), CV "
+                f"{q['edge_cv']:.3f}; valence 6: {100 * q['valence6']:.1f}%; min angle "
+                f"{q['min_angle']:.1f} deg")
+
+
+def _normals(pos, tris):
+    return np.cross(pos[tris[:, 1]] - pos[tris[:, 0]], pos[tris[:, 2]] - pos[tris[:, 0]])
+
+
+def _feature_edges(mesh, preserve_boundary, preserve_creases, feature_angle):
+    ne = mesh.n_edges
+    hf = mesh.he_face.reshape(-1, 2)
+    boundary = (hf < 0).any(axis=1)
+    feat = np.zeros(ne, np.uint8)
+    if preserve_boundary:
+        feat[boundary] = 1
+    if preserve_creases and "crease" in mesh.edge_data:
+        feat[np.asarray(mesh.edge_data["crease"]) > 0] = 1
+    if feature_angle is not None:
+        from . import geometry
+
+        n = geometry.face_normals(mesh)
+        inner = ~boundary
+        f0, f1 = hf[inner, 0], hf[inner, 1]
+        cosang = np.einsum("ij,ij->i", n[f0], n[f1])
+        sharp = np.zeros(ne, bool)
+        sharp[np.flatnonzero(inner)] = cosang < np.cos(np.radians(feature_angle))
+        feat[sharp] = 1
+    return feat
+
+
+def _sizing(mesh, L, adaptive):
+    """Per-vertex target edge length. Adaptive: from the largest absolute principal curvature
+    k (libigl's quadric fitting), the length whose chord deviates from a circle of radius 1/k
+    by a tolerance e: sqrt(6 e / k - 3 e^2) (Dunyach et al. 2013), with e chosen so that the
+    median-curvature region gets L, bounded to [L/3, 3L] and smoothed over the one-rings."""
+    nv = mesh.n_vertices
+    if not adaptive:
+        return np.full(nv, L)
+    import igl
+
+    v, f = mesh.to_faces()
+    try:
+        _, _, k1, k2 = igl.principal_curvature(np.asarray(v, np.float64),
+                                               np.asarray(f, np.int64))[:4]
+        k = np.maximum(np.abs(k1), np.abs(k2))
+    except Exception:  # pragma: no cover - libigl refuses some degenerate inputs
+        k = np.zeros(nv)
+    k = np.nan_to_num(k, nan=0.0, posinf=0.0)
+    km = float(np.median(k[k > 0])) if np.any(k > 0) else 0.0
+    if km <= 0:
+        return np.full(nv, L)
+    eps = L * L * km / 6.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.sqrt(np.maximum(6.0 * eps / k - 3.0 * eps * eps, 0.0))
+    s = np.where(k > 0, s, 3 * L)
+    s = np.clip(s, L / 3.0, 3.0 * L)
+    # smooth the field (two Jacobi passes over the edges) so sizes grade gently
+    ev = mesh.edge_vertices()
+    for _ in range(2):
+        acc = np.bincount(ev[:, 0], s[ev[:, 1]], nv) + np.bincount(ev[:, 1], s[ev[:, 0]], nv)
+        cnt = np.bincount(ev[:, 0], minlength=nv) + np.bincount(ev[:, 1], minlength=nv)
+        s = np.where(cnt > 0, 0.5 * s + 0.5 * acc / np.maximum(cnt, 1), s)
+    return s
+
+
+def remesh_quality(mesh, feature=None):
+    """Quality summary of a triangle mesh: edge length mean and coefficient of variation
+    (std / mean) over non-feature edges, share of interior vertices of valence 6, min and
+    mean of the triangles' minimum angles (degrees), and the min angle over triangles without
+    a feature corner (``feature``: per-edge flags)."""
+    from . import geometry
+
+    ev = mesh.edge_vertices()
+    p = mesh.positions
+    length = np.linalg.norm(p[ev[:, 0]] - p[ev[:, 1]], axis=1)
+    keep = np.ones(len(length), bool) if feature is None else ~np.asarray(feature, bool)
+    ls = length[keep] if keep.any() else length
+    val = mesh.valence()
+    hf = mesh.he_face.reshape(-1, 2)
+    bnd_e = (hf < 0).any(axis=1)
+    bnd_v = np.zeros(mesh.n_vertices, bool)
+    bnd_v[ev[bnd_e].ravel()] = True
+    interior = ~bnd_v
+    min_angle = geometry.triangle_quality(mesh)[0]
+    mean = float(ls.mean()) if len(ls) else float("nan")
+    return {
+        "edge_mean": mean,
+        "edge_cv": float(ls.std() / mean) if mean > 0 else float("nan"),
+        "valence6": float(np.mean(val[interior] == 6)) if interior.any() else float("nan"),
+        "min_angle": float(min_angle.min()),
+        "mean_min_angle": float(min_angle.mean()),
+    }
+
+
+def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
+           feature_angle=None, preserve_creases=True, project=True, adaptive=False,
+           progress=None, return_report=False):
+    """Isotropic remeshing (Botsch & Kobbelt 2004) with feature preservation.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        Input surface (polygons are triangulated first). Not changed.
+    edge_length : float, optional
+        Target edge length L, in the units of the positions. Default: the mean input edge
+        length.
+    iterations : int
+        Split / collapse / flip / smooth / project rounds (default 10).
+    preserve_boundary : bool
+        Boundary edges are feature lines.
+    feature_angle : float, optional
+        Degrees: interior edges whose two faces' normals differ by more than this are feature
+        lines too (e.g. 40 for CAD models).
+    preserve_creases : bool
+        Edges with ``edge_data["crease"] > 0`` are feature lines; vertices with
+        ``vertex_data["corner"] > 0`` are feature corners.
+    project : bool
+        Project vertices back onto the input after each iteration (smooth vertices onto the
+        closest point of the input triangles, feature-line vertices onto the closest input
+        feature edge), with libigl's AABB tree.
+    adaptive : bool
+        Vary the target with curvature: shorter where curved, within [L/3, 3L] (see
+        :func:`_sizing` for the sizing field).
+    progress : callable, optional
+        ``progress(iteration, iterations)`` after each iteration.
+    return_report : bool
+        Also return a :class:`RemeshReport`.
+
+    Returns
+    -------
+    Mesh (and RemeshReport)
+        Compact triangle mesh. Feature edges are flagged in ``edge_data["feature"]`` (1.0);
+        crease sharpness is carried along. Corner attributes (UVs) are not carried: the
+        triangulation is new.
+
+    Notes
+    -----
+    Feature rules: feature edges may be split but are never flipped; a feature-line vertex
+    (exactly two feature edges) only collapses along its line and only smooths and projects
+    along it; feature corners (other numbers of feature edges, kinks of a feature line by more
+    than 35 degrees, tagged corners) never move and are never removed. Collapses also refuse
+    to turn a face by more than 60 degrees. After the iterations, edges between nearly
+    coplanar triangles (within 15 degrees) are flipped where that raises the smaller minimum
+    angle, followed by one smoothing and projection step.
+    """
+    from ._kernels import remesh as kr
+
+    t_start = time.perf_counter()
+    if iterations != int(iterations) or iterations < 0:
+        raise InvalidInputError(f"iterations must be a non-negative integer, got {iterations}")
+    if feature_angle is not None and not 0.0 < float(feature_angle) < 180.0:
+        raise InvalidInputError(f"feature_angle must lie in (0, 180) degrees, got "
+                                f"{feature_angle}")
+    if edge_length is not None and not (np.isfinite(edge_length) and edge_length > 0):
+        raise InvalidInputError(f"edge_length must be a positive number, got {edge_length}")
+    work = mesh if mesh.is_compact else mesh.compacted()
+    work = work.triangulate() if not work.is_triangle_mesh() else work.copy()
+    if work.n_faces == 0:
+        raise InvalidInputError("mesh has no faces to remesh")
+    for name in list(work.corner_data):
+        del work.corner_data[name]
+    faces_in = work.n_faces
+    v0, f0 = work.to_faces()
+    v0 = np.ascontiguousarray(v0, np.float64)
+    f0 = np.ascontiguousarray(np.asarray(f0), np.int64)
+    ev0 = work.edge_vertices()
+    if edge_length is None:
+        edge_length = float(np.linalg.norm(v0[ev0[:, 0]] - v0[ev0[:, 1]], axis=1).mean())
+    L = float(edge_length)
+    diag = float(np.linalg.norm(np.ptp(v0, axis=0))) or 1.0
+    if L < 1e-4 * diag:
+        raise InvalidInputError(f"edge_length {L:g} is below 1e-4 of the bounding-box diagonal "
+                                f"({diag:g}): that would make more than ~10^8 triangles")
+    feat0 = _feature_edges(work, preserve_boundary, preserve_creases, feature_angle)
+    # projection targets: the input triangles, and its feature edges for line vertices
+    import igl
+
+    tree = igl.AABB()
+    tree.init(v0, f0)
+    fe = np.ascontiguousarray(ev0[feat0 != 0], np.int64)
+    nv = work.n_vertices
+    work.edge_data["feature"] = feat0
+    crease = (np.asarray(work.edge_data["crease"], np.float64) if "crease" in work.edge_data
+              else np.zeros(work.n_edges))
+    had_crease = "crease" in work.edge_data
+    work.edge_data["crease"] = crease
+    work.vertex_data["size"] = _sizing(work, L, adaptive)
+    sharp = np.zeros(nv, np.bool_)
+    if preserve_creases and "corner" in work.vertex_data:
+        sharp |= np.asarray(work.vertex_data["corner"]) > 0
+    work.vertex_data["sharp"] = sharp
+    work.vertex_data["vclass"] = np.zeros(nv, np.int8)
+    cos_kink = float(np.cos(np.radians(_KINK_DEGREES)))
+    m = work
+
+    def arrays():
+        vd, ed = m.vertex_data, m.edge_data
+        return (vd.raw("position"), vd.raw("size"), ed.raw("feature"), ed.raw("crease"),
+                vd.raw("vclass"), vd.raw("sharp"))
+
+    pos, size, feat, crease_a, vclass, sharp_a = arrays()
+    kr.vertex_classes(m._he_next, m._he_tail, m._v_he, m._v_dead, pos, feat, sharp_a, cos_kink,
+                      vclass)
+    sharp_a |= vclass == kr.CORNER      # input corners stay corners
+    n_corners = int(np.count_nonzero(sharp_a[:nv]))
+    out = np.zeros(8, np.int64)
+    buf = np.zeros(16)
+
+    def project_now():
+        pos, size, feat, _, vclass, _ = arrays()
+        live = np.flatnonzero(~m._v_dead[:m.n_vertex_slots] & (m._v_he[:m.n_vertex_slots] >= 0))
+        cls = vclass[live]
+        smooth = live[cls == kr.SMOOTH]
+        line = live[cls == kr.LINE]
+        if len(smooth):
+            _, fi, c = tree.squared_distance(v0, f0, np.ascontiguousarray(pos[smooth]))
+            pos[smooth] = c
+            if adaptive:
+                size[smooth] = size0[f0[fi]].mean(axis=1)
+        if len(line) and len(fe):
+            _, _, c = igl.point_mesh_squared_distance(np.ascontiguousarray(pos[line]), v0, fe)
+            pos[line] = c
+
+    def smooth_and_project():
+        """Tangential smoothing and projection; a vertex whose move turned one of its faces by
+        more than 60 degrees (a fold in the making, on thin or strongly curved parts) goes
+        back to where it was."""
+        m._touch()
+        pos, _, feat, _, vclass, _ = arrays()
+        tris = m.he_tail[m.face_corner_matrix()]
+        before = pos.copy()
+        n0 = _normals(before, tris)
+        kr.tangential_smooth(m._he_next, m._he_tail, m._he_face, m._v_he, m._v_dead, pos, feat,
+                             vclass, 1.0, np.empty_like(pos))
+        if project:
+            project_now()
+        for _ in range(4):
+            n1 = _normals(pos, tris)
+            dot = np.einsum("ij,ij->i", n0, n1)
+            bad = dot < 0.5 * np.linalg.norm(n0, axis=1) * np.linalg.norm(n1, axis=1)
+            bad |= ~(np.linalg.norm(n1, axis=1) > 0)
+            if not bad.any():
+                break
+            vs = np.unique(tris[bad])
+            pos[vs] = before[vs]
+        m._touch()
+
+    size0 = work.vertex_data["size"].copy()
+    stats = {"splits": 0, "collapses": 0, "flips": 0}
+    for it in range(int(iterations)):
+        # 1. split long edges (grow capacity as needed)
+        start = 0
+        while True:
+            pos, size, feat, crease_a, vclass, _ = arrays()
+            lengths_need = m.n_edge_slots
+            m.reserve(m.n_vertex_slots + lengths_need // 2 + 16,
+                      m.n_edge_slots + 3 * (lengths_need // 2) + 48,
+                      m.n_face_slots + lengths_need + 32)
+            pos, size, feat, crease_a, vclass, _ = arrays()
+            out[6] = 0
+            start = kr.split_long(*m._op_args(), pos, size, feat, crease_a, vclass, _SPLIT,
+                                  start, out)
+            stats["splits"] += int(out[6])
+            if start < 0:
+                break
+        # 2. collapse short edges
+        pos, size, feat, crease_a, vclass, _ = arrays()
+        stats["collapses"] += int(kr.collapse_short(*m._op_args(), pos, size, feat, crease_a,
+                                                    vclass, _COLLAPSE, _SPLIT, out))
+        # 3. flips towards regular valence
+        val = np.zeros(m.n_vertex_slots, np.int64)
+        bnd = np.zeros(m.n_vertex_slots, np.int64)
+        kr.valences(m._he_next, m._he_tail, m._v_he, m._v_dead, m._he_face, pos, val, bnd)
+        for _ in range(_FLIP_SWEEPS):
+            nf = int(kr.flip_valence(*m._op_args(), pos, feat, val, bnd, buf))
+            stats["flips"] += nf
+            if nf == 0:
+                break
+        # 4. tangential smoothing, 5. projection
+        smooth_and_project()
+        if progress is not None:
+            progress(it + 1, int(iterations))
+    # relaxation: valence flips, smoothing and projection without splits and collapses, then
+    # Delaunay-like flips in near-flat regions and one last smoothing + projection
+    if iterations:
+        for _ in range(_RELAX):
+            val = np.zeros(m.n_vertex_slots, np.int64)
+            bnd = np.zeros(m.n_vertex_slots, np.int64)
+            kr.valences(m._he_next, m._he_tail, m._v_he, m._v_dead, m._he_face, pos, val, bnd)
+            stats["flips"] += int(kr.flip_valence(*m._op_args(), pos, feat, val, bnd, buf))
+            smooth_and_project()
+        pos, size, feat, crease_a, vclass, _ = arrays()
+        cos_flat = float(np.cos(np.radians(_FLAT_DEGREES)))
+        for _ in range(3):
+            if kr.flip_angles(*m._op_args(), pos, feat, cos_flat, -1.0, buf) == 0:
+                break
+        # triangles still below the minimum angle: flip them across creases up to 60 degrees
+        kr.flip_angles(*m._op_args(), pos, feat, 0.5, float(np.cos(np.radians(_MIN_ANGLE))),
+                       buf)
+        smooth_and_project()
+    m.compact()
+    feature_out = np.asarray(m.edge_data["feature"]).astype(np.float64)
+    for name in ("size", "sharp", "vclass"):
+        del m.vertex_data[name]
+    m.edge_data["feature"] = feature_out
+    if not had_crease:
+        del m.edge_data["crease"]
+    report = RemeshReport(faces_in=faces_in, faces_out=m.n_faces, edge_length=L,
+                          iterations=int(iterations),
+                          feature_edges=int(np.count_nonzero(feature_out)),
+                          feature_corners=n_corners, seconds=time.perf_counter() - t_start,
+                          quality=remesh_quality(m, feature_out > 0))
+    report.quality.update(stats)
+    return (m, report) if return_report else m
+
+
+def compare_remesh(mesh, against, reference, samples, params, make_row):
+    """Rows of :func:`meshkit.crossval.compare` for remeshing: meshkit, then pymeshlab's
+    ``meshing_isotropic_explicit_remeshing`` at the same target length (absolute), iterations
+    and feature angle (``featuredeg``, pymeshlab's default 30 when none is given; it always
+    keeps boundaries). Extra columns: edge-length CV (non-feature edges for meshkit, all edges
+    for pymeshlab), valence-6 share of interior vertices."""
+    from .mesh import Mesh
+
+    for a in against:
+        if a != "pymeshlab":
+            raise InvalidInputError(f"remeshing is compared with pymeshlab only, not {a!r}")
+    v, f = reference
+    ev = mesh.edge_vertices()
+    L = params.get("edge_length")
+    if L is None:
+        L = float(np.linalg.norm(v[ev[:, 0]] - v[ev[:, 1]], axis=1).mean())
+    params = dict(params, edge_length=L)
+    iterations = int(params.get("iterations", 10))
+    rows = []
+    t0 = time.perf_counter()
+    out = remesh(mesh, **params)
+    dt = time.perf_counter() - t0
+    q = remesh_quality(out, np.asarray(out.edge_data["feature"]) > 0)
+    ov, of = out.to_faces()
+    row = make_row("meshkit", dt, ov, np.asarray(of), reference, samples)
+    row.extra.update({"edge CV": q["edge_cv"], "valence 6": q["valence6"]})
+    rows.append(row)
+    if "pymeshlab" in against:
+        import pymeshlab
+
+        ms = pymeshlab.MeshSet()
+        ms.add_mesh(pymeshlab.Mesh(v, f))
+        kw = {"targetlen": pymeshlab.PureValue(L), "iterations": iterations}
+        if params.get("feature_angle") is not None:
+            kw["featuredeg"] = float(params["feature_angle"])
+        t0 = time.perf_counter()
+        ms.meshing_isotropic_explicit_remeshing(**kw)
+        dt = time.perf_counter() - t0
+        c = ms.current_mesh()
+        pv, pf = c.vertex_matrix(), c.face_matrix()
+        row = make_row("pymeshlab", dt, pv, pf, reference, samples)
+        q = remesh_quality(Mesh.from_faces(pv, pf, repair=True))
+        row.extra.update({"edge CV": q["edge_cv"], "valence 6": q["valence6"]})
+        rows.append(row)
+    return rows
