@@ -7,7 +7,7 @@ Set ``MESHKIT_DEBUG=1`` to see the traceback of an unexpected error.
 import argparse
 import sys
 
-from . import convert, info, simplify, subdivide
+from . import convert, info, remesh, simplify, subdivide
 from ._common import UsageError, debug
 
 COMMANDS = {
@@ -15,6 +15,7 @@ COMMANDS = {
     "convert": convert,
     "subdivide": subdivide,
     "simplify": simplify,
+    "remesh": remesh,
 }
 
 

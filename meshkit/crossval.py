@@ -211,8 +211,7 @@ _SIMPLIFY_AGAINST = {
 }
 
 
-def compare(mesh, operation="simplify", against=("pymeshlab", "fast-simplification", "libigl"),
-            *, samples=100_000, **params):
+def compare(mesh, operation="simplify", against=None, *, samples=100_000, **params):
     """Run ``operation`` through meshkit and the libraries named in ``against``.
 
     Parameters
@@ -220,8 +219,8 @@ def compare(mesh, operation="simplify", against=("pymeshlab", "fast-simplificati
     mesh : Mesh
         Input (triangulated first if it has polygons).
     operation : {"simplify", "remesh"}
-    against : str or sequence of {"pymeshlab", "fast-simplification", "libigl"}
-        For simplification "pymeshlab" runs both its default settings and
+    against : str or sequence of {"pymeshlab", "fast-simplification", "libigl"}, optional
+        Default: all that apply to the operation. For simplification "pymeshlab" runs both its default settings and
         ``preservetopology=True``, "libigl" runs igl.qslim; for remeshing only "pymeshlab"
         applies (``meshing_isotropic_explicit_remeshing`` at the same target length and
         iterations, ``featuredeg`` from ``feature_angle``).
@@ -236,6 +235,9 @@ def compare(mesh, operation="simplify", against=("pymeshlab", "fast-simplificati
     Comparison
         ``.rows`` (one :class:`Row` per implementation, meshkit first), ``.table()``.
     """
+    if against is None:
+        against = (("pymeshlab", "fast-simplification", "libigl") if operation == "simplify"
+                   else ("pymeshlab",))
     if isinstance(against, str):
         against = (against,)
     work = mesh if mesh.is_triangle_mesh() else mesh.triangulate()
