@@ -5,11 +5,12 @@ import platform
 import sys
 import time
 
-from . import bench_core, bench_operators, bench_simplify, bench_subdivision
+from . import bench_core, bench_operators, bench_remesh, bench_simplify, bench_subdivision
 from ._harness import print_groups
 
 FAMILIES = {"core": bench_core, "operators": bench_operators,
-            "subdivision": bench_subdivision, "simplify": bench_simplify}
+            "subdivision": bench_subdivision, "simplify": bench_simplify,
+            "remesh": bench_remesh}
 
 
 def main(argv=None):

@@ -58,6 +58,7 @@ def main():
     p.link_views()
     viz._save(p, OUT / "catmull_clark_creases.png", None)
     simplification_images()
+    remeshing_images()
     print("wrote", sorted(p.name for p in OUT.glob("*.png")))
 
 
@@ -76,6 +77,23 @@ def simplification_images():
                 camera="iso",
                 options_a={"highlight_edges": np.flatnonzero(cube.edge_data["crease"] > 0)},
                 options_b={"highlight_edges": np.flatnonzero(low.edge_data["crease"] > 0)})
+
+
+
+def remeshing_images():
+    shared = Path(__file__).resolve().parents[2] / "shared" / "data" / "cad" / "fandisk.obj"
+    if shared.exists():
+        src = mk.read(shared)
+        out = mk.remesh(src, feature_angle=40)
+        title = "fandisk.obj"
+    else:
+        src = mk.read(Path(__file__).resolve().parents[1] / "data" / "bumpy_torus.obj")
+        out = mk.remesh(src)
+        title = "bumpy_torus.obj"
+    viz.compare(src, out, OUT / "remesh_fandisk.png",
+                titles=(f"{title}: {src.n_faces:,} triangles",
+                        f"mk.remesh(feature_angle=40): {out.n_faces:,}"), camera="iso",
+                options_b={"highlight_edges": np.flatnonzero(out.edge_data["feature"] > 0)})
 
 
 if __name__ == "__main__":
