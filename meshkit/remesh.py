@@ -254,6 +254,7 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
     n_corners = int(np.count_nonzero(sharp_a[:nv]))
     out = np.zeros(8, np.int64)
     buf = np.zeros(16)
+    ibuf = np.zeros(4, np.int64)
 
     def project_now():
         pos, size, feat, _, vclass, _ = arrays()
@@ -321,7 +322,7 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
         bnd = np.zeros(m.n_vertex_slots, np.int64)
         kr.valences(m._he_next, m._he_tail, m._v_he, m._v_dead, m._he_face, pos, val, bnd)
         for _ in range(_FLIP_SWEEPS):
-            nf = int(kr.flip_valence(*m._op_args(), pos, feat, val, bnd, buf))
+            nf = int(kr.flip_valence(*m._op_args(), pos, feat, val, bnd, buf, ibuf))
             stats["flips"] += nf
             if nf == 0:
                 break
@@ -336,16 +337,17 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
             val = np.zeros(m.n_vertex_slots, np.int64)
             bnd = np.zeros(m.n_vertex_slots, np.int64)
             kr.valences(m._he_next, m._he_tail, m._v_he, m._v_dead, m._he_face, pos, val, bnd)
-            stats["flips"] += int(kr.flip_valence(*m._op_args(), pos, feat, val, bnd, buf))
+            stats["flips"] += int(kr.flip_valence(*m._op_args(), pos, feat, val, bnd, buf,
+                                                   ibuf))
             smooth_and_project()
         pos, size, feat, crease_a, vclass, _ = arrays()
         cos_flat = float(np.cos(np.radians(_FLAT_DEGREES)))
         for _ in range(3):
-            if kr.flip_angles(*m._op_args(), pos, feat, cos_flat, -1.0, buf) == 0:
+            if kr.flip_angles(*m._op_args(), pos, feat, cos_flat, -1.0, buf, ibuf) == 0:
                 break
         # triangles still below the minimum angle: flip them across creases up to 60 degrees
         kr.flip_angles(*m._op_args(), pos, feat, 0.5, float(np.cos(np.radians(_MIN_ANGLE))),
-                       buf)
+                       buf, ibuf)
         smooth_and_project()
     m.compact()
     feature_out = np.asarray(m.edge_data["feature"]).astype(np.float64)

@@ -17,6 +17,7 @@ from numba import njit
 
 from . import NOALLOC
 from . import topology as tk
+from .qem import _min_angle_cos
 
 SMOOTH, LINE, CORNER = 0, 1, 2
 OK = tk.OK
@@ -220,9 +221,28 @@ def _dot(p, q):
     return p[0] * q[0] + p[1] * q[1] + p[2] * q[2]
 
 
+@njit(inline="always")
+def _flippable_quad(he_next, he_prev, he_tail, he_face, e_dead, feat, e, quad):
+    """True if e is a live interior non-feature edge between two triangles; quad = [a, b, c,
+    d]: its halfedge 2e runs a -> b in triangle (a b c), its twin in (b a d)."""
+    if e_dead[e] or feat[e] != 0:
+        return False
+    h = 2 * e
+    t = h + 1
+    if he_face[h] < 0 or he_face[t] < 0:
+        return False
+    if he_next[he_next[he_next[h]]] != h or he_next[he_next[he_next[t]]] != t:
+        return False
+    quad[0] = he_tail[h]
+    quad[1] = he_tail[t]
+    quad[2] = he_tail[he_prev[h]]
+    quad[3] = he_tail[he_prev[t]]
+    return True
+
+
 @njit(**NOALLOC)
 def flip_valence(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
-                 pos, feat, val, target, buf):
+                 pos, feat, val, target, buf, ibuf):
     """Flip interior non-feature edges between two triangles when that lowers the total
     deviation of the four vertices' valences from their targets (see :func:`valences`), and
     the new triangles neither turn over nor bend the surface more. Returns the flip count."""
@@ -230,20 +250,12 @@ def flip_valence(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead,
     n2 = buf[3:6]
     m1 = buf[6:9]
     m2 = buf[9:12]
+    quad = ibuf[0:4]
     nflip = 0
     for e in range(counts[tk.E_SLOTS]):
-        if e_dead[e] or feat[e] != 0:
+        if not _flippable_quad(he_next, he_prev, he_tail, he_face, e_dead, feat, e, quad):
             continue
-        h = 2 * e
-        t = h + 1
-        if he_face[h] < 0 or he_face[t] < 0:
-            continue
-        if he_next[he_next[he_next[h]]] != h or he_next[he_next[he_next[t]]] != t:
-            continue
-        a = he_tail[h]
-        b = he_tail[t]
-        c = he_tail[he_prev[h]]
-        d = he_tail[he_prev[t]]
+        a, b, c, d = quad[0], quad[1], quad[2], quad[3]
         ta = target[a]
         tb = target[b]
         tc = target[c]
@@ -286,32 +298,9 @@ def flip_valence(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead,
     return nflip
 
 
-@njit(inline="always")
-def _min_angle_cos(pos, i, j, k):
-    best = -1.0
-    for r in range(3):
-        if r == 0:
-            o, p, q = i, j, k
-        elif r == 1:
-            o, p, q = j, k, i
-        else:
-            o, p, q = k, i, j
-        ux = pos[p, 0] - pos[o, 0]
-        uy = pos[p, 1] - pos[o, 1]
-        uz = pos[p, 2] - pos[o, 2]
-        wx = pos[q, 0] - pos[o, 0]
-        wy = pos[q, 1] - pos[o, 1]
-        wz = pos[q, 2] - pos[o, 2]
-        den = np.sqrt((ux * ux + uy * uy + uz * uz) * (wx * wx + wy * wy + wz * wz))
-        cs = (ux * wx + uy * wy + uz * wz) / den if den > 0.0 else 1.0
-        if cs > best:
-            best = cs
-    return best
-
-
 @njit(**NOALLOC)
 def flip_angles(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
-                pos, feat, cos_dihedral, cos_gate, buf):
+                pos, feat, cos_dihedral, cos_gate, buf, ibuf):
     """Flip interior non-feature edges between two nearly coplanar triangles (normals within
     acos(cos_dihedral)) when that raises the smaller of the two minimum angles (a local
     Delaunay step); only where that angle is below acos(cos_gate) (-1: everywhere). Returns
@@ -320,20 +309,12 @@ def flip_angles(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, 
     n2 = buf[3:6]
     m1 = buf[6:9]
     m2 = buf[9:12]
+    quad = ibuf[0:4]
     nflip = 0
     for e in range(counts[tk.E_SLOTS]):
-        if e_dead[e] or feat[e] != 0:
+        if not _flippable_quad(he_next, he_prev, he_tail, he_face, e_dead, feat, e, quad):
             continue
-        h = 2 * e
-        t = h + 1
-        if he_face[h] < 0 or he_face[t] < 0:
-            continue
-        if he_next[he_next[he_next[h]]] != h or he_next[he_next[he_next[t]]] != t:
-            continue
-        a = he_tail[h]
-        b = he_tail[t]
-        c = he_tail[he_prev[h]]
-        d = he_tail[he_prev[t]]
+        a, b, c, d = quad[0], quad[1], quad[2], quad[3]
         _cross(pos, a, b, c, n1)
         _cross(pos, b, a, d, n2)
         dd = _dot(n1, n2)
