@@ -7,7 +7,7 @@ Set ``MESHKIT_DEBUG=1`` to see the traceback of an unexpected error.
 import argparse
 import sys
 
-from . import convert, info, remesh, simplify, subdivide
+from . import compare, convert, info, remesh, simplify, subdivide
 from ._common import UsageError, debug
 
 COMMANDS = {
@@ -16,6 +16,7 @@ COMMANDS = {
     "subdivide": subdivide,
     "simplify": simplify,
     "remesh": remesh,
+    "compare": compare,
 }
 
 
@@ -46,6 +47,12 @@ def main(argv=None):
         return int(args.run(args) or 0)
     except UsageError as exc:
         args.parser.error(str(exc))
+    except BrokenPipeError:
+        # output piped into a reader that stopped early (| head): not an error
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
         return 130
