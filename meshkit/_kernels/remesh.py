@@ -17,7 +17,7 @@ from numba import njit
 
 from . import NOALLOC
 from . import topology as tk
-from .qem import _min_angle_cos
+from .qem import _cross_at as _cross, _min_angle_cos
 
 SMOOTH, LINE, CORNER = 0, 1, 2
 OK = tk.OK
@@ -201,19 +201,6 @@ def valences(he_next, he_tail, v_he, v_dead, he_face, pos, val, target):
             target[v] = max(2, int(np.round(total / (np.pi / 3.0))) + 1)
         else:
             target[v] = 6
-
-
-@njit(inline="always")
-def _cross(pos, i, j, k, out):
-    ax = pos[j, 0] - pos[i, 0]
-    ay = pos[j, 1] - pos[i, 1]
-    az = pos[j, 2] - pos[i, 2]
-    bx = pos[k, 0] - pos[i, 0]
-    by = pos[k, 1] - pos[i, 1]
-    bz = pos[k, 2] - pos[i, 2]
-    out[0] = ay * bz - az * by
-    out[1] = az * bx - ax * bz
-    out[2] = ax * by - ay * bx
 
 
 @njit(inline="always")
