@@ -67,22 +67,14 @@ def _plane_quadrics(n, d, w):
 _REGULARIZATION = 1e-4
 
 
-def _regularize(Q, p):
-    """Add a small isotropic point quadric w |x - p_v|^2 (w = 1e-4 of the vertex's area weight)
-    to each vertex. In flat and cylindrical regions the plane quadrics leave the optimum
-    undetermined along the valley, so numerical noise would decide where merged vertices go;
-    the point term keeps the 3x3 systems invertible and the optimum near the merged vertices
-    (the idea of Trettner and Kobbelt's probabilistic quadrics, 2020, in its simplest form).
-    It lowered the spread of the Hausdorff error on fandisk at 1% from 0.85-1.29x to
-    0.94-1.0x of pymeshlab's over perturbed copies, and changed nothing on smooth meshes."""
-    w = _REGULARIZATION * Q[:, 10]
-    Q[:, 0] += w
-    Q[:, 4] += w
-    Q[:, 7] += w
-    Q[:, 3] -= w * p[:, 0]
-    Q[:, 6] -= w * p[:, 1]
-    Q[:, 8] -= w * p[:, 2]
-    Q[:, 9] += w * np.einsum("ij,ij->i", p, p)
+# Regularization: every vertex also gets a small isotropic point quadric w |x - p_v|^2
+# (w = _REGULARIZATION of the vertex's area weight; added in qem.setup_vertex_data). In flat
+# and cylindrical regions the plane quadrics leave the optimum undetermined along the valley, so
+# numerical noise would decide where merged vertices go; the point term keeps the 3x3 systems
+# invertible and the optimum near the merged vertices (the idea of Trettner and Kobbelt's
+# probabilistic quadrics, 2020, in its simplest form). It lowered the spread of the Hausdorff
+# error on fandisk at 1% from 0.85-1.29x to 0.94-1.0x of pymeshlab's over perturbed copies,
+# and changed nothing on smooth meshes.
 
 
 def _scatter(target, index, values):
@@ -210,21 +202,17 @@ class _State:
         self.scale = float(np.linalg.norm(hi - lo)) or 1.0
         # a vertex's position and quadric share one 128-byte row (two adjacent cache lines):
         # the collapse loop reads both for every vertex it touches, at random places
-        self.vdata = np.zeros((nv, 16))
+        self.vdata = np.empty((nv, 16))
         self.pos = self.vdata[:, 0:3]
-        self.pos[:] = (p - self.center) / self.scale
         self.max_error = -1.0 if max_error is None else float(max_error) / self.scale ** 2
-        fm = mesh.face_corner_matrix()
-        tris = mesh.he_tail[fm]
         Q = self.vdata[:, 3:14]
-        tris = np.ascontiguousarray(tris)
-        qem.accumulate_face_quadrics(self.pos, tris, Q)
-        self.fnormal = np.empty((len(tris), 3))
-        qem.face_normals_into(self.pos, tris, self.fnormal)
-        _regularize(Q, self.pos)
+        self.fnormal = np.empty((mesh.n_faces, 3))
+        qem.setup_vertex_data(mesh._he_next, mesh._he_tail, mesh._f_he, mesh.f_dead, p,
+                              self.center, self.scale, _REGULARIZATION, self.pos, Q,
+                              self.fnormal)
         feat = np.zeros(ne, np.uint8)
         hf = mesh.he_face.reshape(-1, 2)
-        boundary = (hf < 0).any(axis=1)
+        boundary = (hf[:, 0] < 0) | (hf[:, 1] < 0)
         if preserve_boundary:
             feat[boundary] |= qem.BOUNDARY
         self.crease = np.zeros(ne)
@@ -299,8 +287,6 @@ class _State:
         qem.init_costs(m._he_tail, m._e_dead[:m.n_edge_slots], self.pos, self.Q, self.vclass,
                        self.feat, placement, self.max_error, self.plan, self.valid)
         qem.heapify(self.heap, self.hpos, self.hsize, self.plan, self.valid)
-        # edges that may not collapse at all right now (features, max_error) wait as dropped
-        self.plan[:, 5] = ~self.valid & ~m._e_dead[:m.n_edge_slots]
         budget = max(1000, m.n_faces // 50)
         stopped = "target"
         last_reinsert_faces = -1

@@ -571,7 +571,8 @@ _edge_plan_call = _compiled(_edge_plan)
 def init_costs(he_tail, e_dead, positions, Q, vclass, feat, placement, max_error,
                plan, valid):
     """Cost, target and collapsing halfedge of every live edge; ``valid`` marks the edges that
-    may collapse and whose error (mean squared distance) is within ``max_error``."""
+    may collapse and whose error (mean squared distance) is within ``max_error``, the others
+    are marked dropped (``plan[e, 5]``)."""
     for e in range(e_dead.size):
         if e_dead[e]:
             valid[e] = False
@@ -585,6 +586,8 @@ def init_costs(he_tail, e_dead, positions, Q, vclass, feat, placement, max_error
             if w > 0.0 and c / w > max_error:
                 ok = False
         valid[e] = ok
+        # edges that may not collapse at all right now (features, max_error) wait as dropped
+        plan[e, 5] = 0.0 if ok else 1.0
 
 
 @njit(inline="always")
@@ -906,38 +909,37 @@ def flat_flips(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f
 
 
 @njit(**NOALLOC)
-def face_normals_into(positions, tris, fnormal):
-    """Unnormalized normals (twice the area) of triangles into fnormal."""
-    for f in range(tris.shape[0]):
-        _cross_at(positions, tris[f, 0], tris[f, 1], tris[f, 2], fnormal[f])
-
-
-@njit(**NOALLOC)
-def accumulate_face_quadrics(positions, tris, Q):
-    """Q[v] += area * [n; d][n; d]^T (upper triangle) and Q[v, 10] += area for every vertex v
-    of every triangle (n unit normal, d = -n . p). A scatter-add: numpy needs one pass per
-    coefficient and corner, this is one pass over the triangles."""
-    for f in range(tris.shape[0]):
-        i = tris[f, 0]
-        j = tris[f, 1]
-        k = tris[f, 2]
-        ax = positions[j, 0] - positions[i, 0]
-        ay = positions[j, 1] - positions[i, 1]
-        az = positions[j, 2] - positions[i, 2]
-        bx = positions[k, 0] - positions[i, 0]
-        by = positions[k, 1] - positions[i, 1]
-        bz = positions[k, 2] - positions[i, 2]
-        nx = ay * bz - az * by
-        ny = az * bx - ax * bz
-        nz = ax * by - ay * bx
-        ln = np.sqrt(nx * nx + ny * ny + nz * nz)
-        if ln <= 0.0:
+def setup_vertex_data(he_next, he_tail, f_he, f_dead, p_in, center, scale, regularization,
+                      pos, Q, fnormal):
+    """One pass over the faces of a triangle mesh: normalized positions
+    pos = (p_in - center) / scale, unnormalized face normals (twice the area) into fnormal[f],
+    and the vertex quadrics Q[v] += area * [n; d][n; d]^T (upper triangle, n unit normal,
+    d = -n . p) with Q[v, 10] += area; then every vertex gets the point quadric
+    w |x - p_v|^2 with w = regularization * Q[v, 10]. (numpy needs one pass per coefficient
+    and corner for this scatter-add, and strided passes over the packed vertex rows.)"""
+    nv = p_in.shape[0]
+    for v in range(nv):
+        for r in range(3):
+            pos[v, r] = (p_in[v, r] - center[r]) / scale
+        for k in range(11):
+            Q[v, k] = 0.0
+    for f in range(f_dead.size):
+        if f_dead[f]:
             continue
+        h = f_he[f]
+        i = he_tail[h]
+        h = he_next[h]
+        j = he_tail[h]
+        k = he_tail[he_next[h]]
+        ln2 = _cross_at(pos, i, j, k, fnormal[f])
+        if ln2 <= 0.0:
+            continue
+        ln = np.sqrt(ln2)
         area = 0.5 * ln
-        nx /= ln
-        ny /= ln
-        nz /= ln
-        d = -(nx * positions[i, 0] + ny * positions[i, 1] + nz * positions[i, 2])
+        nx = fnormal[f, 0] / ln
+        ny = fnormal[f, 1] / ln
+        nz = fnormal[f, 2] / ln
+        d = -(nx * pos[i, 0] + ny * pos[i, 1] + nz * pos[i, 2])
         c0 = area * nx * nx
         c1 = area * nx * ny
         c2 = area * nx * nz
@@ -960,3 +962,15 @@ def accumulate_face_quadrics(positions, tris, Q):
             Q[v, 8] += c8
             Q[v, 9] += c9
             Q[v, 10] += area
+    for v in range(nv):
+        w = regularization * Q[v, 10]
+        x = pos[v, 0]
+        y = pos[v, 1]
+        z = pos[v, 2]
+        Q[v, 0] += w
+        Q[v, 4] += w
+        Q[v, 7] += w
+        Q[v, 3] -= w * x
+        Q[v, 6] -= w * y
+        Q[v, 8] -= w * z
+        Q[v, 9] += w * (x * x + y * y + z * z)
