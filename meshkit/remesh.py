@@ -4,7 +4,8 @@
 edge length about L with valences close to 6, staying on the input surface, keeping its
 boundaries and sharp features. Each iteration splits edges longer than 4/3 L, collapses edges
 shorter than 4/5 L (when no resulting edge exceeds 4/3 L), flips edges towards valence 6 (4 on
-the boundary), smooths tangentially and projects the vertices back onto the input.
+the boundary), collapses edges whose removal regularizes clusters of irregular vertices that
+flips cannot resolve, smooths tangentially and projects the vertices back onto the input.
 """
 
 import time
@@ -187,8 +188,11 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
     Feature rules: feature edges may be split but are never flipped; a feature-line vertex
     (exactly two feature edges) only collapses along its line and only smooths and projects
     along it; feature corners (other numbers of feature edges, kinks of a feature line by more
-    than 35 degrees, tagged corners) never move and are never removed. Collapses also refuse
-    to turn a face by more than 60 degrees. After the iterations, edges between nearly
+    than 35 degrees, tagged corners) never move and are never removed. Collapses also refuse to
+    turn a face by more than 60 degrees. After the valence flips of each iteration, interior
+    edges between smooth vertices whose collapse (to the midpoint) lowers the valence deviation
+    of the vertices involved are collapsed, within the same 4/3 L bound: flips alone stall at
+    clusters of 5-7 pairs (docs/remeshing.md). After the iterations, edges between nearly
     coplanar triangles (within 15 degrees) are flipped where that raises the smaller minimum
     angle, followed by one smoothing and projection step.
     """
@@ -295,8 +299,17 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
             pos[vs] = before[vs]
         m._touch()
 
+    def valence_collapses():
+        """Collapse edges whose removal regularizes the valences around them (within the same
+        4/3 length bound as the length collapses); ``val`` stays current."""
+        pos, size, feat, crease_a, vclass, _ = arrays()
+        n = int(kr.collapse_valence(*m._op_args(), pos, size, feat, crease_a, vclass, val,
+                                    bnd, _SPLIT, out))
+        stats["valence_collapses"] += n
+        return n
+
     size0 = work.vertex_data["size"].copy()
-    stats = {"splits": 0, "collapses": 0, "flips": 0}
+    stats = {"splits": 0, "collapses": 0, "valence_collapses": 0, "flips": 0}
     for it in range(int(iterations)):
         # 1. split long edges (grow capacity as needed)
         start = 0
@@ -326,6 +339,10 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
             stats["flips"] += nf
             if nf == 0:
                 break
+        # clusters of irregular vertices that flips cannot resolve: collapse them away
+        if valence_collapses():
+            stats["flips"] += int(kr.flip_valence(*m._op_args(), pos, feat, val, bnd, buf,
+                                                   ibuf))
         # 4. tangential smoothing, 5. projection
         smooth_and_project()
         if progress is not None:
@@ -337,6 +354,7 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
             val = np.zeros(m.n_vertex_slots, np.int64)
             bnd = np.zeros(m.n_vertex_slots, np.int64)
             kr.valences(m._he_next, m._he_tail, m._v_he, m._v_dead, m._he_face, pos, val, bnd)
+            valence_collapses()
             stats["flips"] += int(kr.flip_valence(*m._op_args(), pos, feat, val, bnd, buf,
                                                    ibuf))
             smooth_and_project()

@@ -102,12 +102,7 @@ def test_quality_bars(case, remeshed):
     assert hmean <= 1e-3, hmean
 
 
-@pytest.mark.parametrize("case", [
-    "noisy_icosphere", "bunny", "fandisk",
-    pytest.param("camelhead", marks=pytest.mark.xfail(
-        strict=True, reason="78.6% of interior vertices have valence 6 (pymeshlab: 73%): the "
-                            "valence flips stall at 5-7 pairs on this open scan")),
-])
+@pytest.mark.parametrize("case", sorted(CASES))
 def test_valence_six_share(case, remeshed):
     src, out = remeshed(case)
     q = remesh_quality(out, np.asarray(out.edge_data["feature"]) > 0)
@@ -234,3 +229,50 @@ def test_against_pymeshlab(case):
     assert mine.extra["valence 6"] > pml.extra["valence 6"], report
     assert mine.min_angle > pml.min_angle - 1.0, report
     assert mine.nonmanifold_edges == 0 and mine.folded_edges == 0, report
+
+
+def test_valence_collapses_lower_the_valence_deviation():
+    """collapse_valence on a Delaunay triangulation of random points (many irregular
+    vertices): the mesh stays valid, the valences it keeps are the true ones, every collapse
+    lowers the total deviation from the targets by at least one, and no edge ends up longer
+    than the bound."""
+    from scipy.spatial import Delaunay
+
+    from meshkit._kernels import remesh as kr
+
+    rng = np.random.default_rng(3)
+    xy = rng.random((1500, 2))
+    tri = Delaunay(xy).simplices
+    v = np.column_stack([xy, 0.01 * rng.standard_normal(len(xy))])
+    m = mk.Mesh.from_faces(v, tri)
+    ev = m.edge_vertices()
+    lengths0 = np.linalg.norm(v[ev[:, 0]] - v[ev[:, 1]], axis=1)
+    L = float(lengths0.mean())
+    n = m.n_vertex_slots
+    pos = np.ascontiguousarray(m.positions, np.float64)
+    size = np.full(n, L)
+    feat = np.zeros(m.n_edge_slots, np.uint8)
+    feat[(m.he_face.reshape(-1, 2) < 0).any(axis=1)] = 1
+    crease = np.zeros(m.n_edge_slots)
+    vclass = np.zeros(n, np.int8)
+    kr.vertex_classes(m._he_next, m._he_tail, m._v_he, m._v_dead, pos, feat,
+                      np.zeros(n, np.bool_), np.cos(np.radians(35.0)), vclass)
+    val = np.zeros(n, np.int64)
+    target = np.zeros(n, np.int64)
+    kr.valences(m._he_next, m._he_tail, m._v_he, m._v_dead, m._he_face, pos, val, target)
+    live0 = ~m.v_dead
+    before = int(np.abs(val[live0] - target[live0]).sum())
+    count = kr.collapse_valence(*m._op_args(), pos, size, feat, crease, vclass, val, target,
+                                4.0 / 3.0, np.zeros(8, np.int64))
+    assert count > 10
+    m._touch()
+    m.positions[:] = pos
+    m.validate()
+    live = ~m.v_dead
+    assert np.array_equal(val[live], m.valence()[live])
+    after = int(np.abs(val[live] - target[live]).sum())
+    assert after <= before - count
+    mc = m.compacted()
+    ev = mc.edge_vertices()
+    lengths = np.linalg.norm(mc.positions[ev[:, 0]] - mc.positions[ev[:, 1]], axis=1)
+    assert lengths.max() <= max(4.0 / 3.0 * L, lengths0.max()) + 1e-12

@@ -71,44 +71,43 @@ def split_long(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f
 
 
 @njit(inline="always")
-def _collapse_ok(he_next, he_tail, he_face, v_he, pos, size, feat, vclass, h, hi_ratio):
-    """Checks of moving a = tail(h) into b = tip(h) (a takes b's position): feature rules, no
-    resulting edge longer than hi_ratio times its target, no face turning over."""
-    a = he_tail[h]
-    b = he_tail[h ^ 1]
-    if vclass[a] == CORNER:
-        return False
-    if vclass[a] == LINE and feat[h >> 1] == 0:
-        return False
-    g0 = v_he[a]
+def _move_ok(he_next, he_tail, he_face, v_he, pos, size, v, other, x, y, z, hi_ratio):
+    """Checks of moving vertex v to (x, y, z) as it merges with its neighbour ``other``: no
+    edge to another neighbour longer than hi_ratio times its target (``size[v]`` stands for
+    the merged vertex's size), and none of v's faces that survive the merge (those without
+    ``other``) turning by more than ~60 degrees or becoming degenerate."""
+    g0 = v_he[v]
     g = g0
     while True:
         w = he_tail[g ^ 1]
-        if w != b:
-            t = hi_ratio * 0.5 * (size[b] + size[w])
-            if _dist2(pos, b, w) > t * t:
+        if w != other:
+            t = hi_ratio * 0.5 * (size[v] + size[w])
+            dx = pos[w, 0] - x
+            dy = pos[w, 1] - y
+            dz = pos[w, 2] - z
+            if dx * dx + dy * dy + dz * dz > t * t:
                 return False
         f = he_face[g]
         if f >= 0:
-            u = he_tail[g ^ 1]
-            x = he_tail[he_next[he_next[g]]]
-            if u != b and x != b:
-                # normal of (a, u, x) before and with a at b's position
-                ax = pos[u, 0] - pos[a, 0]
-                ay = pos[u, 1] - pos[a, 1]
-                az = pos[u, 2] - pos[a, 2]
-                bx = pos[x, 0] - pos[a, 0]
-                by = pos[x, 1] - pos[a, 1]
-                bz = pos[x, 2] - pos[a, 2]
+            u = w
+            k = he_tail[he_next[he_next[g]]]
+            if u != other and k != other:
+                # normal of (v, u, k) before and with v at (x, y, z)
+                ax = pos[u, 0] - pos[v, 0]
+                ay = pos[u, 1] - pos[v, 1]
+                az = pos[u, 2] - pos[v, 2]
+                bx = pos[k, 0] - pos[v, 0]
+                by = pos[k, 1] - pos[v, 1]
+                bz = pos[k, 2] - pos[v, 2]
                 n0x = ay * bz - az * by
                 n0y = az * bx - ax * bz
                 n0z = ax * by - ay * bx
-                ax = pos[u, 0] - pos[b, 0]
-                ay = pos[u, 1] - pos[b, 1]
-                az = pos[u, 2] - pos[b, 2]
-                bx = pos[x, 0] - pos[b, 0]
-                by = pos[x, 1] - pos[b, 1]
-                bz = pos[x, 2] - pos[b, 2]
+                ax = pos[u, 0] - x
+                ay = pos[u, 1] - y
+                az = pos[u, 2] - z
+                bx = pos[k, 0] - x
+                by = pos[k, 1] - y
+                bz = pos[k, 2] - z
                 n1x = ay * bz - az * by
                 n1y = az * bx - ax * bz
                 n1z = ax * by - ay * bx
@@ -122,6 +121,20 @@ def _collapse_ok(he_next, he_tail, he_face, v_he, pos, size, feat, vclass, h, hi
         if g == g0:
             break
     return True
+
+
+@njit(inline="always")
+def _collapse_ok(he_next, he_tail, he_face, v_he, pos, size, feat, vclass, h, hi_ratio):
+    """Checks of moving a = tail(h) into b = tip(h) (a takes b's position): feature rules, no
+    resulting edge longer than hi_ratio times its target, no face turning over."""
+    a = he_tail[h]
+    b = he_tail[h ^ 1]
+    if vclass[a] == CORNER:
+        return False
+    if vclass[a] == LINE and feat[h >> 1] == 0:
+        return False
+    return _move_ok(he_next, he_tail, he_face, v_he, pos, size, a, b, pos[b, 0], pos[b, 1],
+                    pos[b, 2], hi_ratio)
 
 
 @njit(**NOALLOC)
@@ -159,6 +172,75 @@ def collapse_short(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dea
                     crease[tp >> 1] = max(crease[tp >> 1], crease[out[2]])
                 n += 1
                 break
+    return n
+
+
+@njit(inline="always")
+def _on_boundary(he_face, he_next, v_he, v):
+    g0 = v_he[v]
+    g = g0
+    while True:
+        if he_face[g] < 0:
+            return True
+        g = he_next[g ^ 1]
+        if g == g0:
+            return False
+
+
+@njit(**NOALLOC)
+def collapse_valence(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead,
+                     counts, pos, size, feat, crease, vclass, val, target, hi_ratio, out):
+    """Collapse interior edges between two smooth interior vertices where that lowers the
+    total valence deviation of the vertices involved: the survivor gets valence
+    val(a) + val(b) - 4, the two opposite vertices lose one each (a 5-5 edge between two
+    7s leaves four regular vertices). Such clusters of irregular vertices cannot be undone by
+    flips, which only move valence between the four vertices of a quad. The checks of
+    :func:`_collapse_ok` apply (no edge longer than ``hi_ratio`` times its target, no face
+    turning over), so this only happens where the mesh is locally dense enough. ``val`` is
+    kept current. Returns the number of collapses."""
+    n = 0
+    for e in range(counts[tk.E_SLOTS]):
+        if e_dead[e] or feat[e] != 0:
+            continue
+        h = 2 * e
+        t = h + 1
+        if he_face[h] < 0 or he_face[t] < 0:
+            continue
+        a = he_tail[h]
+        b = he_tail[t]
+        if vclass[a] != SMOOTH or vclass[b] != SMOOTH:
+            continue
+        c = he_tail[he_prev[h]]
+        d = he_tail[he_prev[t]]
+        before = (abs(val[a] - 6) + abs(val[b] - 6) + abs(val[c] - target[c])
+                  + abs(val[d] - target[d]))
+        after = (abs(val[a] + val[b] - 10) + abs(val[c] - 1 - target[c])
+                 + abs(val[d] - 1 - target[d]))
+        if after >= before:
+            continue
+        if (_on_boundary(he_face, he_next, v_he, a)
+                or _on_boundary(he_face, he_next, v_he, b)):
+            continue
+        # the merged vertex goes to the midpoint (smoothing and projection follow)
+        x = 0.5 * (pos[a, 0] + pos[b, 0])
+        y = 0.5 * (pos[a, 1] + pos[b, 1])
+        z = 0.5 * (pos[a, 2] + pos[b, 2])
+        if not (_move_ok(he_next, he_tail, he_face, v_he, pos, size, a, b, x, y, z, hi_ratio)
+                and _move_ok(he_next, he_tail, he_face, v_he, pos, size, b, a, x, y, z,
+                             hi_ratio)):
+            continue
+        va = val[a]
+        vb = val[b]
+        if tk.collapse_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead,
+                            f_dead, counts, h, out) == OK:
+            pos[b, 0] = x
+            pos[b, 1] = y
+            pos[b, 2] = z
+            size[b] = 0.5 * (size[a] + size[b])
+            val[b] = va + vb - 4
+            val[c] -= 1
+            val[d] -= 1
+            n += 1
     return n
 
 
