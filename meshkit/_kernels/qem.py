@@ -427,8 +427,9 @@ def _ring_faces_ok(he_next, he_tail, he_face, positions, fnormal, g_start, g_sto
                 # the normal of a (near-)degenerate face says nothing about the surface: it
                 # may turn freely (the fold and quality checks still apply), else a degenerate
                 # input triangle could never be collapsed away
-                if oo > _DEGENERATE_Q2 * _sq_edges(positions, v, u, w) ** 2 / 12.0:
-                    if _angle_beyond(dot, oo, nn, cos_max):
+                # (the degeneracy test only when it matters: the turn is too large)
+                if _angle_beyond(dot, oo, nn, cos_max):
+                    if oo > _DEGENERATE_Q2 * _sq_edges(positions, v, u, w) ** 2 / 12.0:
                         return False
                 # fold onto the unchanged neighbour across the edge opposite v
                 if oo == 0.0 or _angle_beyond(dot, oo, nn, _COS_SMALL_TURN):
