@@ -19,10 +19,41 @@ def add_repair(parser):
                              "instead of refusing the input")
 
 
-def read_mesh(path, repair=False):
+def read_mesh(path, repair=False, kernels=()):
+    """Read a mesh for a command that goes on to use ``kernels`` (see :func:`compile_notice`)."""
     import meshkit as mk
 
+    compile_notice(*kernels)
     return mk.read(path, repair=repair)
+
+
+# kernels whose first use compiles for a while (module of meshkit._kernels, function): reading
+# a mesh builds it, the commands add theirs
+_READ_KERNELS = (("build", "assemble"), ("build", "pair_halfedges"))
+
+
+def compile_notice(*kernels):
+    """On a terminal, say so before numba compiles kernels (the first run after installing:
+    numba's on-disk cache is empty and compiling takes up to a minute or two); silent when
+    they are cached or stderr is not a terminal. ``kernels``: (module, function) pairs of
+    meshkit._kernels."""
+    if not sys.stderr.isatty():
+        return
+    try:
+        cold = any(_needs_compiling(m, f) for m, f in _READ_KERNELS + tuple(kernels))
+    except Exception:   # noqa: BLE001 - numba internals moved: just say nothing
+        return
+    if cold:
+        print("meshkit: compiling numba kernels (first run only, cached afterwards; this can "
+              "take a minute or two) ...", file=sys.stderr, flush=True)
+
+
+def _needs_compiling(module, function):
+    import importlib
+
+    kernel = getattr(importlib.import_module(f"meshkit._kernels.{module}"), function)
+    index = kernel._cache._cache_file._index_path
+    return not os.path.exists(index)
 
 
 def emit_json(obj):

@@ -51,7 +51,9 @@ def run(args):
             raise UsageError("--ratio and --faces apply to --operation simplify")
         params = {"edge_length": args.edge_length, "iterations": args.iterations,
                   "feature_angle": args.feature_angle}
-    mesh = read_mesh(args.input, repair=args.repair)
+    kernels = ((("qem", "collapse_loop"),) if args.operation == "simplify"
+               else (("remesh", "split_long"),))
+    mesh = read_mesh(args.input, repair=args.repair, kernels=kernels)
     c = crossval.compare(mesh, args.operation, against=args.against, samples=args.samples,
                          **params)
     if args.json:

@@ -59,7 +59,7 @@ def run(args):
         raise UsageError("give --ratio, --faces or --max-error")
     if args.samples < 0:
         raise UsageError("--samples must be >= 0")
-    mesh = read_mesh(args.input, repair=args.repair)
+    mesh = read_mesh(args.input, repair=args.repair, kernels=(("qem", "collapse_loop"),))
     start_faces = mesh.n_faces
     with timed() as t, progress(None, "collapsing") as bar:
         state = {"first": None}
