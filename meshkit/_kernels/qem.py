@@ -48,8 +48,9 @@ DONE_TARGET, DONE_EXHAUSTED, DONE_BUDGET = 0, 1, 2
 
 
 # ---------------------------------------------------------------------------------------------
-# heap: 4-ary min-heap of (key, edge) pairs packed in one (capacity, 2) float64 array, so a node
-# and its four children are one 64-byte cache line; hpos[e] is edge e's node (-1 if absent)
+# heap: 4-ary min-heap of (key, edge) pairs packed in one (capacity, 2) float64 array, so the
+# four children of a node are one 64-byte cache line (when the caller aligns row 1 to a line,
+# see simplify._heap_array); hpos[e] is edge e's node (-1 if absent)
 # ---------------------------------------------------------------------------------------------
 
 @njit(inline="always")
