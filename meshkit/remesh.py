@@ -304,7 +304,7 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
         4/3 length bound as the length collapses); ``val`` stays current."""
         pos, size, feat, crease_a, vclass, _ = arrays()
         n = int(kr.collapse_valence(*m._op_args(), pos, size, feat, crease_a, vclass, val,
-                                    bnd, _SPLIT, out))
+                                    bnd, _SPLIT, out, ibuf))
         stats["valence_collapses"] += n
         return n
 

@@ -263,7 +263,7 @@ def test_valence_collapses_lower_the_valence_deviation():
     live0 = ~m.v_dead
     before = int(np.abs(val[live0] - target[live0]).sum())
     count = kr.collapse_valence(*m._op_args(), pos, size, feat, crease, vclass, val, target,
-                                4.0 / 3.0, np.zeros(8, np.int64))
+                                4.0 / 3.0, np.zeros(8, np.int64), np.zeros(4, np.int64))
     assert count > 10
     m._touch()
     m.positions[:] = pos

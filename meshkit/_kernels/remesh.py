@@ -189,7 +189,7 @@ def _on_boundary(he_face, he_next, v_he, v):
 
 @njit(**NOALLOC)
 def collapse_valence(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead,
-                     counts, pos, size, feat, crease, vclass, val, target, hi_ratio, out):
+                     counts, pos, size, feat, crease, vclass, val, target, hi_ratio, out, quad):
     """Collapse interior edges between two smooth interior vertices where that lowers the
     total valence deviation of the vertices involved: the survivor gets valence
     val(a) + val(b) - 4, the two opposite vertices lose one each (a 5-5 edge between two
@@ -197,21 +197,15 @@ def collapse_valence(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_d
     flips, which only move valence between the four vertices of a quad. The checks of
     :func:`_collapse_ok` apply (no edge longer than ``hi_ratio`` times its target, no face
     turning over), so this only happens where the mesh is locally dense enough. ``val`` is
-    kept current. Returns the number of collapses."""
+    kept current. ``out``: scratch of the collapse (8), ``quad``: scratch (4). Returns the
+    number of collapses."""
     n = 0
     for e in range(counts[tk.E_SLOTS]):
-        if e_dead[e] or feat[e] != 0:
+        if not _flippable_quad(he_next, he_prev, he_tail, he_face, e_dead, feat, e, quad):
             continue
-        h = 2 * e
-        t = h + 1
-        if he_face[h] < 0 or he_face[t] < 0:
-            continue
-        a = he_tail[h]
-        b = he_tail[t]
+        a, b, c, d = quad[0], quad[1], quad[2], quad[3]
         if vclass[a] != SMOOTH or vclass[b] != SMOOTH:
             continue
-        c = he_tail[he_prev[h]]
-        d = he_tail[he_prev[t]]
         before = (abs(val[a] - 6) + abs(val[b] - 6) + abs(val[c] - target[c])
                   + abs(val[d] - target[d]))
         after = (abs(val[a] + val[b] - 10) + abs(val[c] - 1 - target[c])
@@ -232,7 +226,7 @@ def collapse_valence(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_d
         va = val[a]
         vb = val[b]
         if tk.collapse_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead,
-                            f_dead, counts, h, out) == OK:
+                            f_dead, counts, 2 * e, out) == OK:
             pos[b, 0] = x
             pos[b, 1] = y
             pos[b, 2] = z
