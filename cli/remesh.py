@@ -43,7 +43,8 @@ def run(args):
 
     if args.iterations < 0:
         raise UsageError("--iterations must be >= 0")
-    mesh = read_mesh(args.input, repair=args.repair, kernels=(("remesh", "split_long"), ("remesh", "collapse_valence")))
+    mesh = read_mesh(args.input, repair=args.repair,
+                     kernels=(("remesh", "split_long"), ("remesh", "collapse_valence")))
     with timed() as t, progress(args.iterations, "remeshing iterations") as bar:
         out, rep = mk.remesh(mesh, edge_length=args.edge_length, iterations=args.iterations,
                              feature_angle=args.feature_angle, adaptive=args.adaptive,

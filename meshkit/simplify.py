@@ -63,18 +63,15 @@ def _plane_quadrics(n, d, w):
                                   d * d], axis=1)
 
 
-# weight of the point quadric at every input vertex, relative to the vertex's face area
-_REGULARIZATION = 1e-4
-
-
-# Regularization: every vertex also gets a small isotropic point quadric w |x - p_v|^2
-# (w = _REGULARIZATION of the vertex's area weight; added in qem.setup_vertex_data). In flat
+# Regularization: every vertex also gets a small isotropic point quadric w |x - p_v|^2, with
+# w = _REGULARIZATION times the vertex's face area (added in qem.setup_vertex_data). In flat
 # and cylindrical regions the plane quadrics leave the optimum undetermined along the valley, so
 # numerical noise would decide where merged vertices go; the point term keeps the 3x3 systems
 # invertible and the optimum near the merged vertices (the idea of Trettner and Kobbelt's
 # probabilistic quadrics, 2020, in its simplest form). It lowered the spread of the Hausdorff
 # error on fandisk at 1% from 0.85-1.29x to 0.94-1.0x of pymeshlab's over perturbed copies,
 # and changed nothing on smooth meshes.
+_REGULARIZATION = 1e-4
 
 
 def _scatter(target, index, values):
