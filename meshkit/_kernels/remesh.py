@@ -194,10 +194,11 @@ def collapse_valence(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_d
     total valence deviation of the vertices involved: the survivor gets valence
     val(a) + val(b) - 4, the two opposite vertices lose one each (a 5-5 edge between two
     7s leaves four regular vertices). Such clusters of irregular vertices cannot be undone by
-    flips, which only move valence between the four vertices of a quad. The checks of
-    :func:`_collapse_ok` apply (no edge longer than ``hi_ratio`` times its target, no face
-    turning over), so this only happens where the mesh is locally dense enough. ``val`` is
-    kept current. ``out``: scratch of the collapse (8), ``quad``: scratch (4). Returns the
+    flips, which only move valence between the four vertices of a quad. The merged vertex
+    goes to the midpoint, and the ring checks of :func:`_move_ok` apply to both endpoints
+    (no edge longer than ``hi_ratio`` times its target, no face turning by more than ~60
+    degrees), so this only happens where the mesh is locally dense enough. ``val`` is kept
+    current. ``out``: scratch of the collapse (8), ``quad``: scratch (4). Returns the
     number of collapses."""
     n = 0
     for e in range(counts[tk.E_SLOTS]):
