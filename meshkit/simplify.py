@@ -327,7 +327,7 @@ class _State:
         self.n_flips = qem.flat_flips(m._he_next, m._he_prev, m._he_tail, m._he_face, m._v_he,
                                       m._f_he, m._v_dead, m._e_dead, m._f_dead, m._counts,
                                       self.pos, self.feat, self.uv, self.has_uv, _COS_FLAT, 5,
-                                      self.scratch_f)
+                                      self.scratch_f, self.scratch_i[:4])
         m._touch()
         return stopped
 

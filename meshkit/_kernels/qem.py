@@ -843,9 +843,28 @@ def _min_angle_cos(positions, i, j, k):
     return best
 
 
+@njit(inline="always")
+def _flippable_quad(he_next, he_prev, he_tail, he_face, e_dead, feat, e, quad):
+    """True if e is a live interior non-feature edge between two triangles; quad = [a, b, c,
+    d]: its halfedge 2e runs a -> b in triangle (a b c), its twin in (b a d)."""
+    if e_dead[e] or feat[e] != 0:
+        return False
+    h = 2 * e
+    t = h + 1
+    if he_face[h] < 0 or he_face[t] < 0:
+        return False
+    if he_next[he_next[he_next[h]]] != h or he_next[he_next[he_next[t]]] != t:
+        return False
+    quad[0] = he_tail[h]
+    quad[1] = he_tail[t]
+    quad[2] = he_tail[he_prev[h]]
+    quad[3] = he_tail[he_prev[t]]
+    return True
+
+
 @njit(**NOALLOC)
 def flat_flips(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
-               positions, feat, uv, has_uv, cos_flat, max_passes, tmp):
+               positions, feat, uv, has_uv, cos_flat, max_passes, tmp, quad):
     """Flip non-feature edges whose two triangles are coplanar to within acos(cos_flat) when
     that raises the smaller of their minimum angles: slivers left in flat regions become
     better triangles without changing the surface. Returns the number of flips."""
@@ -855,18 +874,9 @@ def flat_flips(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f
     for _ in range(max_passes):
         changed = 0
         for e in range(e_dead.size):
-            if e_dead[e] or feat[e] != 0:
+            if not _flippable_quad(he_next, he_prev, he_tail, he_face, e_dead, feat, e, quad):
                 continue
-            h = 2 * e
-            t = h + 1
-            if he_face[h] < 0 or he_face[t] < 0:
-                continue
-            hp = he_prev[h]
-            tp = he_prev[t]
-            a = he_tail[h]
-            b = he_tail[t]
-            c = he_tail[hp]
-            d = he_tail[tp]
+            a, b, c, d = quad[0], quad[1], quad[2], quad[3]
             aa = _cross_at(positions, a, b, c, n1)
             bb = _cross_at(positions, b, a, d, n2)
             if aa <= 0.0 or bb <= 0.0:
@@ -891,7 +901,11 @@ def flat_flips(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f
             if not _can_flip_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead,
                                   e_dead, f_dead, counts, e):
                 continue
+            h = 2 * e
+            t = h + 1
             if has_uv:
+                tp = he_prev[t]
+                hp = he_prev[h]
                 u0 = uv[tp, 0]
                 u1 = uv[tp, 1]
                 w0 = uv[hp, 0]

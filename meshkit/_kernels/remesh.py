@@ -17,7 +17,7 @@ from numba import njit
 
 from . import NOALLOC
 from . import topology as tk
-from .qem import _cross_at as _cross, _min_angle_cos
+from .qem import _cross_at as _cross, _flippable_quad, _min_angle_cos
 
 SMOOTH, LINE, CORNER = 0, 1, 2
 OK = tk.OK
@@ -71,6 +71,19 @@ def split_long(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f
 
 
 @njit(inline="always")
+def _tri_normal(pos, px, py, pz, u, w):
+    """Unnormalized normal (p_u - p) x (p_w - p) of the triangle (p, u, w), p = (px, py, pz)
+    a point that need not be a vertex (a vertex's position, or where it would move)."""
+    ax = pos[u, 0] - px
+    ay = pos[u, 1] - py
+    az = pos[u, 2] - pz
+    bx = pos[w, 0] - px
+    by = pos[w, 1] - py
+    bz = pos[w, 2] - pz
+    return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+
+
+@njit(inline="always")
 def _move_ok(he_next, he_tail, he_face, v_he, pos, size, v, other, x, y, z, hi_ratio):
     """Checks of moving vertex v to (x, y, z) as it merges with its neighbour ``other``: no
     edge to another neighbour longer than hi_ratio times its target (``size[v]`` stands for
@@ -89,28 +102,11 @@ def _move_ok(he_next, he_tail, he_face, v_he, pos, size, v, other, x, y, z, hi_r
                 return False
         f = he_face[g]
         if f >= 0:
-            u = w
             k = he_tail[he_next[he_next[g]]]
-            if u != other and k != other:
-                # normal of (v, u, k) before and with v at (x, y, z)
-                ax = pos[u, 0] - pos[v, 0]
-                ay = pos[u, 1] - pos[v, 1]
-                az = pos[u, 2] - pos[v, 2]
-                bx = pos[k, 0] - pos[v, 0]
-                by = pos[k, 1] - pos[v, 1]
-                bz = pos[k, 2] - pos[v, 2]
-                n0x = ay * bz - az * by
-                n0y = az * bx - ax * bz
-                n0z = ax * by - ay * bx
-                ax = pos[u, 0] - x
-                ay = pos[u, 1] - y
-                az = pos[u, 2] - z
-                bx = pos[k, 0] - x
-                by = pos[k, 1] - y
-                bz = pos[k, 2] - z
-                n1x = ay * bz - az * by
-                n1y = az * bx - ax * bz
-                n1z = ax * by - ay * bx
+            if w != other and k != other:
+                # normal of (v, w, k) before and with v at (x, y, z)
+                n0x, n0y, n0z = _tri_normal(pos, pos[v, 0], pos[v, 1], pos[v, 2], w, k)
+                n1x, n1y, n1z = _tri_normal(pos, x, y, z, w, k)
                 d = n0x * n1x + n0y * n1y + n0z * n1z
                 nn0 = n0x * n0x + n0y * n0y + n0z * n0z
                 nn1 = n1x * n1x + n1y * n1y + n1z * n1z
@@ -259,17 +255,11 @@ def valences(he_next, he_tail, v_he, v_dead, he_face, pos, val, target):
             else:
                 u = he_tail[g ^ 1]
                 w = he_tail[he_next[he_next[g]]]
-                ax = pos[u, 0] - pos[v, 0]
-                ay = pos[u, 1] - pos[v, 1]
-                az = pos[u, 2] - pos[v, 2]
-                bx = pos[w, 0] - pos[v, 0]
-                by = pos[w, 1] - pos[v, 1]
-                bz = pos[w, 2] - pos[v, 2]
-                cx = ay * bz - az * by
-                cy = az * bx - ax * bz
-                cz = ax * by - ay * bx
-                total += np.arctan2(np.sqrt(cx * cx + cy * cy + cz * cz),
-                                    ax * bx + ay * by + az * bz)
+                cx, cy, cz = _tri_normal(pos, pos[v, 0], pos[v, 1], pos[v, 2], u, w)
+                dot = ((pos[u, 0] - pos[v, 0]) * (pos[w, 0] - pos[v, 0])
+                       + (pos[u, 1] - pos[v, 1]) * (pos[w, 1] - pos[v, 1])
+                       + (pos[u, 2] - pos[v, 2]) * (pos[w, 2] - pos[v, 2]))
+                total += np.arctan2(np.sqrt(cx * cx + cy * cy + cz * cz), dot)
             g = he_next[g ^ 1]
             if g == g0:
                 break
@@ -283,25 +273,6 @@ def valences(he_next, he_tail, v_he, v_dead, he_face, pos, val, target):
 @njit(inline="always")
 def _dot(p, q):
     return p[0] * q[0] + p[1] * q[1] + p[2] * q[2]
-
-
-@njit(inline="always")
-def _flippable_quad(he_next, he_prev, he_tail, he_face, e_dead, feat, e, quad):
-    """True if e is a live interior non-feature edge between two triangles; quad = [a, b, c,
-    d]: its halfedge 2e runs a -> b in triangle (a b c), its twin in (b a d)."""
-    if e_dead[e] or feat[e] != 0:
-        return False
-    h = 2 * e
-    t = h + 1
-    if he_face[h] < 0 or he_face[t] < 0:
-        return False
-    if he_next[he_next[he_next[h]]] != h or he_next[he_next[he_next[t]]] != t:
-        return False
-    quad[0] = he_tail[h]
-    quad[1] = he_tail[t]
-    quad[2] = he_tail[he_prev[h]]
-    quad[3] = he_tail[he_prev[t]]
-    return True
 
 
 @njit(**NOALLOC)
@@ -455,15 +426,7 @@ def tangential_smooth(he_next, he_tail, he_face, v_he, v_dead, pos, feat, vclass
             if he_face[g] >= 0:
                 u = he_tail[g ^ 1]
                 w = he_tail[he_next[he_next[g]]]
-                ax = pos[u, 0] - pos[v, 0]
-                ay = pos[u, 1] - pos[v, 1]
-                az = pos[u, 2] - pos[v, 2]
-                bx = pos[w, 0] - pos[v, 0]
-                by = pos[w, 1] - pos[v, 1]
-                bz = pos[w, 2] - pos[v, 2]
-                fx = ay * bz - az * by
-                fy = az * bx - ax * bz
-                fz = ax * by - ay * bx
+                fx, fy, fz = _tri_normal(pos, pos[v, 0], pos[v, 1], pos[v, 2], u, w)
                 ar = np.sqrt(fx * fx + fy * fy + fz * fz)
                 nx += fx
                 ny += fy
