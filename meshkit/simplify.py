@@ -138,7 +138,7 @@ def simplify(mesh, *, target_faces=None, ratio=None, max_error=None, preserve_bo
     -----
     Garland & Heckbert 1997, "Surface simplification using quadric error metrics"; the link
     condition of Dey et al. 1999. The greedy loop runs in numba (meshkit/_kernels/qem.py)
-    with an indexed 4-ary heap; an edge whose collapse fails a check is set aside and tried
+    with an indexed 8-ary heap (keys rounded to float32); an edge whose collapse fails a check is set aside and tried
     again when its neighbourhood changes or when no other collapse is left.
     """
     t_start = time.perf_counter()
@@ -185,11 +185,10 @@ def simplify(mesh, *, target_faces=None, ratio=None, max_error=None, preserve_bo
 
 
 def _heap_array(n):
-    """(n, 2) float64 heap nodes placed so that the four children of every node (rows 4i+1 ..
-    4i+4) share one 64-byte cache line: row 1 starts on a line boundary. (numpy aligns to 16
-    bytes only; unaligned, every sift-down level reads two lines. ~3% of the whole run.)"""
-    raw = np.empty((n + 4, 2))
-    off = ((48 - raw.ctypes.data) % 64) // 16
+    """n int64 heap nodes placed so that the eight children of every node (elements 8i+1 ..
+    8i+8) share one 64-byte cache line: element 1 starts on a line boundary."""
+    raw = np.empty(n + 8, np.int64)
+    off = ((56 - raw.ctypes.data) % 64) // 8
     return raw[off:off + n]
 
 

@@ -294,6 +294,55 @@ def test_face_quadrics_closed_form():
     np.testing.assert_allclose(q[0], 0.5 * np.array([0, 0, 0, 0, 0, 0, 0, 1, -2, 4]))
 
 
+def test_heap_pops_in_key_order_under_updates_and_removals():
+    # the collapse loop's indexed heap, driven by random inserts, key changes (up and down),
+    # removals and pops, against a plain dict: every pop is the minimum of (float32 key, edge)
+    from numba import njit
+
+    from meshkit._kernels import qem
+    from meshkit.simplify import _heap_array
+
+    @njit
+    def drive(ops, edges, keys, heap, hpos, hsize, popped):
+        n = 0
+        for k in range(ops.size):
+            if ops[k] == 0:
+                qem._heap_set(heap, hpos, hsize, edges[k], keys[k])
+            elif ops[k] == 1:
+                qem._heap_remove(heap, hpos, hsize, edges[k])
+            elif hsize[0] > 0:
+                e = qem._node_edge(heap[0])
+                qem._heap_remove(heap, hpos, hsize, e)
+                popped[n] = e
+                n += 1
+        return n
+
+    rng = np.random.default_rng(3)
+    ne, nops = 500, 20_000
+    ops = rng.choice(3, nops, p=[0.6, 0.15, 0.25])
+    edges = rng.integers(0, ne, nops)
+    keys = np.where(rng.random(nops) < 0.2, 0.0, rng.exponential(1e-4, nops))
+    heap, hpos = _heap_array(ne), np.full(ne, -1, np.int32)
+    hsize, popped = np.zeros(1, np.int64), np.empty(nops, np.int64)
+    n = drive(ops, edges, keys, heap, hpos, hsize, popped)
+
+    live, expect = {}, []
+    for op, e, key in zip(ops, edges, keys):
+        if op == 0:
+            live[e] = np.float32(key)
+        elif op == 1:
+            live.pop(e, None)
+        elif live:
+            e_min = min(live, key=lambda x: (live[x], x))
+            expect.append(e_min)
+            del live[e_min]
+    assert n == len(expect) > 4000
+    np.testing.assert_array_equal(popped[:n], expect)
+    assert hsize[0] == len(live)
+    assert sorted(qem._node_edge(heap[:hsize[0]])) == sorted(live)
+    assert all(hpos[e] >= 0 for e in live) and np.count_nonzero(hpos >= 0) == len(live)
+
+
 @pytest.mark.parametrize("kwargs,match", [
     ({}, "target_faces, ratio or max_error"),
     ({"ratio": 0.5, "target_faces": 10}, "not both"),

@@ -11,8 +11,8 @@ smooth neighbour at the optimal (or requested) position.
 Quadrics are stored per vertex as 11 floats: the upper triangle of the symmetric 4x4 matrix
 (a11 a12 a13 a14 a22 a23 a24 a33 a34 a44) and the total weight (area) accumulated in it.
 
-The heap is an indexed 4-ary min-heap over edges with in-place key updates, nodes packed as
-(key, edge) pairs in one array so that a node's children share a cache line.
+The heap is an indexed 8-ary min-heap over edges with in-place key updates, each node one int64
+(float32 key bits and edge index) so that a node's eight children share a cache line.
 """
 
 import numpy as np
@@ -48,72 +48,81 @@ DONE_TARGET, DONE_EXHAUSTED, DONE_BUDGET = 0, 1, 2
 
 
 # ---------------------------------------------------------------------------------------------
-# heap: 4-ary min-heap of (key, edge) pairs packed in one (capacity, 2) float64 array, so the
-# four children of a node are one 64-byte cache line (when the caller aligns row 1 to a line,
-# see simplify._heap_array); hpos[e] is edge e's node (-1 if absent)
+# heap: 8-ary min-heap of nodes packed in one int64 each, (float32 bits of the key) << 32 | edge.
+# Keys are >= 0, whose float32 bit patterns order like the floats, so nodes compare as integers
+# (ties by edge index). The eight children of a node are one 64-byte cache line when the caller
+# aligns element 1 to a line (simplify._heap_array); hpos[e] is edge e's node (-1 if absent).
 # ---------------------------------------------------------------------------------------------
 
+_EDGE_BITS = 0xFFFFFFFF
+
+
 @njit(inline="always")
-def _sift_up(heap, hpos, i):
-    k = heap[i, 0]
-    e = heap[i, 1]
+def _node(e, key):
+    return (np.int64(np.float32(key).view(np.uint32)) << 32) | e
+
+
+@njit(inline="always")
+def _node_edge(v):
+    return v & _EDGE_BITS
+
+
+@njit(inline="always")
+def _sift_up(heap, hpos, i, v):
     while i > 0:
-        p = (i - 1) >> 2
-        if heap[p, 0] <= k:
+        p = (i - 1) >> 3
+        pv = heap[p]
+        if pv <= v:
             break
-        heap[i, 0] = heap[p, 0]
-        heap[i, 1] = heap[p, 1]
-        hpos[np.int64(heap[i, 1])] = i
+        heap[i] = pv
+        hpos[pv & _EDGE_BITS] = i
         i = p
-    heap[i, 0] = k
-    heap[i, 1] = e
-    hpos[np.int64(e)] = i
+    heap[i] = v
+    hpos[v & _EDGE_BITS] = i
 
 
 @njit(inline="always")
-def _sift_down(heap, hpos, i, n):
-    k = heap[i, 0]
-    e = heap[i, 1]
+def _sift_down(heap, hpos, i, n, v):
     while True:
-        c = 4 * i + 1
+        c = 8 * i + 1
         if c >= n:
             break
         best = c
-        bk = heap[c, 0]
-        last = min(c + 4, n)
-        for j in range(c + 1, last):
-            if heap[j, 0] < bk:
-                bk = heap[j, 0]
-                best = j
-        if bk >= k:
+        m = heap[c]
+        if c + 8 <= n:
+            for j in range(c + 1, c + 8):
+                t = heap[j]
+                if t < m:
+                    m = t
+                    best = j
+        else:
+            for j in range(c + 1, n):
+                t = heap[j]
+                if t < m:
+                    m = t
+                    best = j
+        if m >= v:
             break
-        heap[i, 0] = bk
-        heap[i, 1] = heap[best, 1]
-        hpos[np.int64(heap[i, 1])] = i
+        heap[i] = m
+        hpos[m & _EDGE_BITS] = i
         i = best
-    heap[i, 0] = k
-    heap[i, 1] = e
-    hpos[np.int64(e)] = i
+    heap[i] = v
+    hpos[v & _EDGE_BITS] = i
 
 
 @njit(inline="always")
 def _heap_set(heap, hpos, hsize, e, key):
     """Insert edge e or change its key in place."""
+    v = _node(e, key)
     i = hpos[e]
     if i < 0:
         i = hsize[0]
         hsize[0] = i + 1
-        heap[i, 0] = key
-        heap[i, 1] = e
-        hpos[e] = i
-        _sift_up(heap, hpos, i)
+        _sift_up(heap, hpos, i, v)
+    elif v < heap[i]:
+        _sift_up(heap, hpos, i, v)
     else:
-        old = heap[i, 0]
-        heap[i, 0] = key
-        if key < old:
-            _sift_up(heap, hpos, i)
-        else:
-            _sift_down(heap, hpos, i, hsize[0])
+        _sift_down(heap, hpos, i, hsize[0], v)
 
 
 @njit(inline="always")
@@ -126,13 +135,11 @@ def _heap_remove(heap, hpos, hsize, e):
     hsize[0] = n
     if i == n:
         return
-    heap[i, 0] = heap[n, 0]
-    heap[i, 1] = heap[n, 1]
-    hpos[np.int64(heap[i, 1])] = i
-    if i > 0 and heap[i, 0] < heap[(i - 1) >> 2, 0]:
-        _sift_up(heap, hpos, i)
+    v = heap[n]
+    if i > 0 and v < heap[(i - 1) >> 3]:
+        _sift_up(heap, hpos, i, v)
     else:
-        _sift_down(heap, hpos, i, n)
+        _sift_down(heap, hpos, i, n, v)
 
 
 @njit(**NOALLOC)
@@ -141,15 +148,14 @@ def heapify(heap, hpos, hsize, plan, valid):
     n = 0
     for e in range(plan.shape[0]):
         if valid[e]:
-            heap[n, 0] = plan[e, 0]
-            heap[n, 1] = e
+            heap[n] = _node(e, plan[e, 0])
             hpos[e] = n
             n += 1
         else:
             hpos[e] = -1
     hsize[0] = n
-    for i in range((n - 2) // 4, -1, -1):
-        _sift_down(heap, hpos, i, n)
+    for i in range((n - 2) // 8, -1, -1):
+        _sift_down(heap, hpos, i, n, heap[i])
 
 
 # ---------------------------------------------------------------------------------------------
@@ -645,7 +651,7 @@ def collapse_loop(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead
             return DONE_BUDGET
         if hsize[0] == 0:
             return DONE_EXHAUSTED
-        e = np.int64(heap[0, 1])
+        e = _node_edge(heap[0])
         _heap_remove(heap, hpos, hsize, e)
         if e_dead[e]:
             continue
