@@ -5,7 +5,10 @@ Rotations follow pmp-library's names for counter-clockwise oriented faces: ``ccw
 next outgoing halfedge of the same tail vertex counter-clockwise, ``cw_rotated(h)`` clockwise.
 """
 
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 
 @njit(inline="always")
@@ -61,3 +64,29 @@ def link(he_next, he_prev, a, b):
     """Make b follow a in its loop (sets next and prev together)."""
     he_next[a] = b
     he_prev[b] = a
+
+
+@intrinsic
+def prefetch(typingctx, arr, i):
+    """Hint the CPU to start loading ``arr[i]`` (row i of a 2-d array) into the caches; no
+    effect on results."""
+    if not isinstance(arr, types.Array) or not isinstance(i, types.Integer):
+        return None
+
+    def codegen(context, builder, signature, args):
+        aty = signature.args[0]
+        a = context.make_array(aty)(context, builder, args[0])
+        intp = context.get_value_type(types.intp)
+        row = context.cast(builder, args[1], signature.args[1], types.intp)
+        idx = [row] + [intp(0)] * (aty.ndim - 1)
+        ptr = cgutils.get_item_pointer(context, builder, aty, a, idx,
+                                       wraparound=False, boundscheck=False)
+        i8p = ir.IntType(8).as_pointer()
+        i32 = ir.IntType(32)
+        fnty = ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32])
+        fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.prefetch.p0i8")
+        # read, keep in all cache levels, data cache
+        builder.call(fn, [builder.bitcast(ptr, i8p), i32(0), i32(3), i32(1)])
+        return context.get_dummy_value()
+
+    return types.void(arr, i), codegen

@@ -21,6 +21,7 @@ from numba import njit
 from . import NOALLOC
 from . import topology as _topo
 from .topology import _collapse_edge_unchecked
+from .nav import prefetch
 
 # Compile time (numba's type inference dominates it): the main loop inlines its helpers at
 # numba's IR level, which costs ~75 s of cold compile on this machine but runs ~20-35% faster
@@ -414,6 +415,7 @@ def _ring_faces_ok(he_next, he_tail, he_face, positions, fnormal, g_start, g_sto
         else:
             u = he_tail[g ^ 1]
             gn = he_next[g]
+            prefetch(he_face, gn ^ 1)    # the outer neighbour, needed if this face turns
             w = he_tail[he_next[gn]]
             if u != other and w != other:
                 v = he_tail[g]
@@ -599,13 +601,37 @@ def init_costs(he_tail, e_dead, positions, Q, vclass, feat, placement, max_error
 
 
 @njit(inline="always")
+def _prefetch_step(he_next, he_tail, he_face, positions, g):
+    """One step of a look-ahead walk around tail(g): start loading the neighbour's position
+    and the next halfedge's lines (read here one step later). Returns the next halfedge.
+
+    The walk may run over halfedges the current collapse just removed: removed halfedges keep
+    their (in-range) links, so it only ever reads valid memory, and prefetches never change
+    results."""
+    if g < 0:
+        return g
+    prefetch(positions, he_tail[g ^ 1])
+    prefetch(he_face, g)
+    gn = he_next[g ^ 1]
+    prefetch(he_next, gn ^ 1)
+    prefetch(he_tail, gn ^ 1)
+    return gn
+
+
+@njit(inline="always")
 def _replan_ring(he_next, he_tail, v_he, positions, Q, vclass, feat, placement, heap, hpos,
                  hsize, plan, v):
     """New plan and heap key for every edge at vertex v."""
     g0 = v_he[v]
     g = g0
     while True:
+        prefetch(hpos, g >> 1)
+        g = he_next[g ^ 1]
+        if g == g0:
+            break
+    while True:
         ee = g >> 1
+        prefetch(heap, hpos[ee])
         cc, hh = _edge_plan(he_tail, positions, Q, vclass, feat, placement, ee, plan[ee, 1:4])
         plan[ee, 0] = cc
         plan[ee, 4] = hh
@@ -639,8 +665,13 @@ def collapse_loop(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead
     heap; they come back when an edge of their survivor's one-ring is re-costed, or when the
     caller re-inserts all dropped edges. stats: [collapses, dropped, deferred] (accumulated).
 
-    ``plan`` holds one 64-byte row per edge (one cache line): cost, target x y z, collapsing
-    halfedge, dropped flag, deferred flag, spare.
+    ``plan`` holds one 64-byte row per edge: cost, target x y z, collapsing halfedge, dropped
+    flag, deferred flag, spare.
+
+    The loop is bound by memory latency (rings are pointer chains at random places), so while
+    one candidate is processed the next one's (the heap's new top) data is prefetched: its
+    plan row and halfedges right after the pop, then one more step around both of its
+    endpoints at each stage. Same-process A/B on 1.3M-triangle icospheres: 0.87x the time.
     """
     out = scratch_i[:5]
     walked = scratch_i[8:]
@@ -653,6 +684,17 @@ def collapse_loop(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead
             return DONE_EXHAUSTED
         e = _node_edge(heap[0])
         _heap_remove(heap, hpos, hsize, e)
+        # the next candidate's data starts loading while this one is processed
+        e_next = -1
+        ga_n = -1
+        gb_n = -1
+        if hsize[0] > 0:
+            e_next = _node_edge(heap[0])
+            prefetch(plan, e_next)
+            prefetch(he_tail, 2 * e_next)
+            prefetch(he_next, 2 * e_next)
+            prefetch(he_face, 2 * e_next)
+            prefetch(he_prev, 2 * e_next)
         if e_dead[e]:
             continue
         # plans are kept current: an edge is re-planned whenever one of its endpoints moves,
@@ -680,6 +722,20 @@ def collapse_loop(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead
             plan[e, 5] = 1.0
             stats[1] += 1
             continue
+        if e_next >= 0:
+            ga_n = np.int64(plan[e_next, 4])
+            if ga_n >= 0:
+                gb_n = ga_n ^ 1
+                a2 = he_tail[ga_n]
+                b2 = he_tail[gb_n]
+                prefetch(vclass, a2)
+                prefetch(vclass, b2)
+                prefetch(positions, a2)
+                prefetch(positions, b2)
+                prefetch(v_he, a2)
+                prefetch(v_he, b2)
+                ga_n = _prefetch_step(he_next, he_tail, he_face, positions, ga_n)
+                gb_n = _prefetch_step(he_next, he_tail, he_face, positions, gb_n)
         if not _collapse_geometry_ok(he_next, he_tail, he_face, positions, fnormal, h, x, y, z,
                                      cos_max, min_quality, cos_fold, scratch_f[8:17],
                                      scratch_f[17:23]):
@@ -728,6 +784,8 @@ def collapse_loop(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead
             v1v = uv[hp ^ 1, 1]
             v2u = uv[tn ^ 1, 0]
             v2v = uv[tn ^ 1, 1]
+        ga_n = _prefetch_step(he_next, he_tail, he_face, positions, ga_n)
+        gb_n = _prefetch_step(he_next, he_tail, he_face, positions, gb_n)
         _collapse_edge_unchecked(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead,
                                  e_dead, f_dead, counts, h, out)
         done += 1
@@ -764,6 +822,8 @@ def collapse_loop(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead
                 if out[2] >= 0:
                     uv[tp, 0] = v2u
                     uv[tp, 1] = v2v
+        ga_n = _prefetch_step(he_next, he_tail, he_face, positions, ga_n)
+        gb_n = _prefetch_step(he_next, he_tail, he_face, positions, gb_n)
         # cached normals of the faces that moved with the survivor
         g0 = v_he[b]
         g = g0
@@ -774,6 +834,8 @@ def collapse_loop(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead
             g = he_next[g ^ 1]
             if g == g0:
                 break
+        ga_n = _prefetch_step(he_next, he_tail, he_face, positions, ga_n)
+        gb_n = _prefetch_step(he_next, he_tail, he_face, positions, gb_n)
         # two smooth endpoints have no feature edge: no class can change
         features_involved = both_smooth == 0
         if features_involved:
