@@ -220,9 +220,9 @@ class _State:
         boundary = (hf[:, 0] < 0) | (hf[:, 1] < 0)
         if preserve_boundary:
             feat[boundary] |= qem.BOUNDARY
-        self.crease = np.zeros(ne)
+        self.crease = np.zeros(1)   # placeholder without a crease attribute (kernel skips it)
         if "crease" in mesh.edge_data:
-            self.crease[:] = mesh.edge_data["crease"]
+            self.crease = np.array(mesh.edge_data["crease"], np.float64)
             if preserve_creases:
                 feat[self.crease > 0] |= qem.CREASE
         self.has_uv = "uv" in mesh.corner_data

@@ -666,7 +666,8 @@ def collapse_loop(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead
     caller re-inserts all dropped edges. stats: [collapses, dropped, deferred] (accumulated).
 
     ``plan`` holds one 64-byte row per edge: cost, target x y z, collapsing halfedge, dropped
-    flag, deferred flag, spare.
+    flag, deferred flag, spare. ``crease`` is the per-edge sharpness, or a 1-element
+    placeholder when the mesh has none (merged edges then skip it).
 
     The loop is bound by memory latency (rings are pointer chains at random places), so while
     one candidate is processed the next one's (the heap's new top) data is prefetched: its
@@ -675,6 +676,7 @@ def collapse_loop(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead
     """
     out = scratch_i[:5]
     walked = scratch_i[8:]
+    has_crease = crease.size > 1
     x3 = scratch_f[3:6]
     done = 0
     while counts[5] > target_faces:
@@ -798,11 +800,13 @@ def collapse_loop(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead
         # merged edges keep the features of both
         if out[1] >= 0:
             feat[hn >> 1] |= feat[out[1]]
-            crease[hn >> 1] = max(crease[hn >> 1], crease[out[1]])
+            if has_crease:
+                crease[hn >> 1] = max(crease[hn >> 1], crease[out[1]])
             _heap_remove(heap, hpos, hsize, out[1])
         if out[2] >= 0:
             feat[tp >> 1] |= feat[out[2]]
-            crease[tp >> 1] = max(crease[tp >> 1], crease[out[2]])
+            if has_crease:
+                crease[tp >> 1] = max(crease[tp >> 1], crease[out[2]])
             _heap_remove(heap, hpos, hsize, out[2])
         if has_uv:
             if interp:
