@@ -124,7 +124,7 @@ class AttributeTable(MutableMapping):
     def _take(self, index):
         """Keep rows ``index`` (in that order); capacity becomes len(index)."""
         for name, arr in self._data.items():
-            self._data[name] = arr[index].copy()
+            self._data[name] = arr[index]     # fancy indexing: already a new array
         self._capacity = int(len(index))
 
     def _copy_to(self, other):
@@ -413,40 +413,35 @@ class Mesh:
             ``{"vertex", "edge", "face", "halfedge"}`` -> (old_slots,) int64 array mapping an old
             index to its new one (-1 for removed elements). Attributes are compacted too.
         """
+        from ._kernels import topology as kt
+
         nv, ne, nf = self.n_vertex_slots, self.n_edge_slots, self.n_face_slots
-        v_live = ~self._v_dead[:nv]
-        e_live = ~self._e_dead[:ne]
-        f_live = ~self._f_dead[:nf]
-        vmap = np.where(v_live, np.cumsum(v_live) - 1, -1)
-        emap = np.where(e_live, np.cumsum(e_live) - 1, -1)
-        fmap = np.where(f_live, np.cumsum(f_live) - 1, -1)
-        hmap = np.repeat(2 * emap, 2)
-        hmap[1::2] += 1
-        hmap[np.repeat(emap < 0, 2)] = -1
+        v_dead, e_dead, f_dead = self._v_dead[:nv], self._e_dead[:ne], self._f_dead[:nf]
+        vmap, emap, fmap = np.empty(nv, np.int64), np.empty(ne, np.int64), np.empty(nf, np.int64)
+        nv_new = kt.live_map(v_dead, vmap)
+        ne_new = kt.live_map(e_dead, emap)
+        nf_new = kt.live_map(f_dead, fmap)
+        hmap = np.empty(2 * ne, np.int64)
+        kt.halfedge_map(emap, hmap)
         maps = {"vertex": vmap, "edge": emap, "face": fmap, "halfedge": hmap}
         if self.is_compact:
             return maps
-        h_keep = np.flatnonzero(np.repeat(e_live, 2))
-        v_keep = np.flatnonzero(v_live)
-        f_keep = np.flatnonzero(f_live)
-
-        def remap(m, a):
-            return np.where(a >= 0, m[np.maximum(a, 0)], -1).astype(INDEX)
-
-        self._he_next = hmap[self._he_next[h_keep]].astype(INDEX)
-        self._he_prev = hmap[self._he_prev[h_keep]].astype(INDEX)
-        self._he_tail = vmap[self._he_tail[h_keep]].astype(INDEX)
-        self._he_face = remap(fmap, self._he_face[h_keep])
-        self._v_he = remap(hmap, self._v_he[v_keep])
-        self._f_he = hmap[self._f_he[f_keep]].astype(INDEX)
-        self._v_dead = np.zeros(len(v_keep), np.bool_)
-        self._e_dead = np.zeros(len(h_keep) // 2, np.bool_)
-        self._f_dead = np.zeros(len(f_keep), np.bool_)
-        self.vertex_data._take(v_keep)
-        self.edge_data._take(np.flatnonzero(e_live))
-        self.face_data._take(f_keep)
-        self.corner_data._take(h_keep)
-        self._counts[:] = [len(v_keep), len(h_keep) // 2, len(f_keep)] * 2
+        conn = [np.empty(2 * ne_new, INDEX) for _ in range(4)]
+        o_v_he = np.empty(nv_new, INDEX)
+        o_f_he = np.empty(nf_new, INDEX)
+        kt.compact_connectivity(self._he_next, self._he_prev, self._he_tail, self._he_face,
+                                self._v_he, self._f_he, v_dead, e_dead, f_dead, vmap, emap, fmap,
+                                *conn, o_v_he, o_f_he)
+        self._he_next, self._he_prev, self._he_tail, self._he_face = conn
+        self._v_he, self._f_he = o_v_he, o_f_he
+        self._v_dead = np.zeros(nv_new, np.bool_)
+        self._e_dead = np.zeros(ne_new, np.bool_)
+        self._f_dead = np.zeros(nf_new, np.bool_)
+        self.vertex_data._take(np.flatnonzero(vmap >= 0))
+        self.edge_data._take(np.flatnonzero(emap >= 0))
+        self.face_data._take(np.flatnonzero(fmap >= 0))
+        self.corner_data._take(np.flatnonzero(hmap >= 0))
+        self._counts[:] = [nv_new, ne_new, nf_new] * 2
         self._touch()
         return maps
 

@@ -332,10 +332,11 @@ class _State:
 
     def finish(self):
         m = self.mesh
-        m.positions[:] = self.pos * self.scale + self.center
         if self.has_uv:
             m.corner_data["uv"] = self.uv
         if "crease" in m.edge_data:
             m.edge_data["crease"] = self.crease
-        m.compact()
+        vmap = m.compact()["vertex"]
+        # back to input coordinates, for the survivors only
+        m.positions[:] = self.pos[vmap >= 0] * self.scale + self.center
         return m

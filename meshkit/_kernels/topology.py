@@ -591,3 +591,57 @@ def collapse_halfedges(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e
                          counts, h, out) == OK:
             n += 1
     return n
+
+
+@njit(inline="always")
+def _new_halfedge(emap, h):
+    return 2 * emap[h >> 1] + (h & 1)
+
+
+@njit(**NOALLOC)
+def compact_connectivity(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead,
+                         f_dead, vmap, emap, fmap, o_next, o_prev, o_tail, o_face, o_v_he,
+                         o_f_he):
+    """Connectivity without tombstones, in one pass per element kind: the survivors keep their
+    order (``vmap``/``emap``/``fmap``: old -> new index, -1 removed, as Mesh.compact makes
+    them) and every reference is renumbered. Outputs are sized to the live counts."""
+    for e in range(e_dead.size):
+        if e_dead[e]:
+            continue
+        for s in range(2):
+            h = 2 * e + s
+            j = 2 * emap[e] + s
+            o_next[j] = _new_halfedge(emap, he_next[h])
+            o_prev[j] = _new_halfedge(emap, he_prev[h])
+            o_tail[j] = vmap[he_tail[h]]
+            f = he_face[h]
+            o_face[j] = fmap[f] if f >= 0 else -1
+    for v in range(v_dead.size):
+        if not v_dead[v]:
+            g = v_he[v]
+            o_v_he[vmap[v]] = _new_halfedge(emap, g) if g >= 0 else -1
+    for f in range(f_dead.size):
+        if not f_dead[f]:
+            o_f_he[fmap[f]] = _new_halfedge(emap, f_he[f])
+
+
+@njit(**NOALLOC)
+def live_map(dead, out):
+    """out[i] = rank of element i among the live ones (-1 if dead); returns the live count."""
+    n = 0
+    for i in range(dead.size):
+        if dead[i]:
+            out[i] = -1
+        else:
+            out[i] = n
+            n += 1
+    return n
+
+
+@njit(**NOALLOC)
+def halfedge_map(emap, out):
+    """Old -> new halfedge index from the edge map (halfedges 2e, 2e + 1 follow edge e)."""
+    for e in range(emap.size):
+        k = emap[e]
+        out[2 * e] = 2 * k if k >= 0 else -1
+        out[2 * e + 1] = 2 * k + 1 if k >= 0 else -1
