@@ -258,7 +258,8 @@ class _State:
         self.hsize = np.zeros(1, np.int64)
         self.stats = np.zeros(4, np.int64)
         self.scratch_i = np.empty(8 + 1024, np.int64)
-        self.scratch_f = np.empty(32)
+        # [0:32] small scratch, then (face, new normal) of up to 64 faces for the loop
+        self.scratch_f = np.empty(32 + 4 * 64)
 
     def _add_constraints(self, Q, edges, weight):
         mesh = self.mesh

@@ -396,14 +396,16 @@ def _sq_edges(positions, i, j, k):
 
 @njit(**HELPER)
 def _ring_faces_ok(he_next, he_tail, he_face, positions, fnormal, g_start, g_stop, other, x, y,
-                   z, cos_max, min_quality, cos_fold, buf, state):
+                   z, cos_max, min_quality, cos_fold, buf, state, new_normals):
     """Check the faces around v = tail(g_start) that survive the collapse (those without
     ``other``), in clockwise order from g_start up to g_stop (exclusive), with v moved to
     (x, y, z): each turns by at most the normal-deviation bound, stays non-degenerate, does not
     drop below ``min_quality`` (unless it already was worse), and folds neither onto its outer
     neighbour nor onto the previous face of the survivor's ring. ``buf``: [prev normal (3),
     first normal (3), scratch (3)]; ``state``: [has_prev, has_first, ring open, worst squared
-    quality, |prev|^2, |first|^2]."""
+    quality, |prev|^2, |first|^2, faces in new_normals (-1: more than fit)]; ``new_normals``
+    receives (face, new unnormalized normal) per surviving face, 4 floats each, for the caller
+    to store once the collapse is done."""
     tmp = buf[6:9]
     g = g_start
     mq2 = min_quality * min_quality
@@ -485,17 +487,28 @@ def _ring_faces_ok(he_next, he_tail, he_face, positions, fnormal, g_start, g_sto
                         return False
                 if q2 < state[3]:
                     state[3] = q2
+                k = np.int64(state[6])
+                if k >= 0:
+                    if 4 * k + 4 <= new_normals.size:
+                        new_normals[4 * k] = f
+                        new_normals[4 * k + 1] = nx
+                        new_normals[4 * k + 2] = ny
+                        new_normals[4 * k + 3] = nz
+                        state[6] = k + 1
+                    else:
+                        state[6] = -1.0
         g = he_next[g ^ 1]
     return True
 
 
 @njit(inline="always")
 def _collapse_geometry_ok(he_next, he_tail, he_face, positions, fnormal, h, x, y, z, cos_max,
-                          min_quality, cos_fold, buf, state):
+                          min_quality, cos_fold, buf, state, new_normals):
     """Geometric checks of collapsing h = a -> b to (x, y, z), over the survivor's future
     ring: a's faces clockwise after the twin's face, then b's faces clockwise after h's face
     (the two runs meet at the third vertices of the removed triangles). Afterwards
-    ``state[3]`` is the worst new triangle quality."""
+    ``state[3]`` is the worst new triangle quality and ``new_normals`` holds the survivor's
+    faces with their new normals (``state[6]`` of them, -1 if they did not fit)."""
     t = h ^ 1
     a = he_tail[h]
     b = he_tail[t]
@@ -503,13 +516,14 @@ def _collapse_geometry_ok(he_next, he_tail, he_face, positions, fnormal, h, x, y
     state[1] = 0.0
     state[2] = 0.0
     state[3] = 1.0
+    state[6] = 0.0
     if not _ring_faces_ok(he_next, he_tail, he_face, positions, fnormal,
                           he_next[he_next[h ^ 1] ^ 1], h, b, x, y, z, cos_max, min_quality,
-                          cos_fold, buf, state):
+                          cos_fold, buf, state, new_normals):
         return False
     if not _ring_faces_ok(he_next, he_tail, he_face, positions, fnormal,
                           he_next[he_next[h] ^ 1], t, a, x, y, z, cos_max, min_quality,
-                          cos_fold, buf, state):
+                          cos_fold, buf, state, new_normals):
         return False
     # close the ring: last face against the first, unless it is open
     if state[2] == 0.0 and state[0] > 0.0 and state[1] > 0.0:
@@ -678,6 +692,7 @@ def collapse_loop(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead
     walked = scratch_i[8:]
     has_crease = crease.size > 1
     x3 = scratch_f[3:6]
+    new_normals = scratch_f[32:]
     done = 0
     while counts[5] > target_faces:
         if done >= budget:
@@ -740,7 +755,7 @@ def collapse_loop(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead
                 gb_n = _prefetch_step(he_next, he_tail, he_face, positions, gb_n)
         if not _collapse_geometry_ok(he_next, he_tail, he_face, positions, fnormal, h, x, y, z,
                                      cos_max, min_quality, cos_fold, scratch_f[8:17],
-                                     scratch_f[17:23]):
+                                     scratch_f[17:24], new_normals):
             plan[e, 5] = 1.0
             stats[1] += 1
             continue
@@ -828,16 +843,25 @@ def collapse_loop(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead
                     uv[tp, 1] = v2v
         ga_n = _prefetch_step(he_next, he_tail, he_face, positions, ga_n)
         gb_n = _prefetch_step(he_next, he_tail, he_face, positions, gb_n)
-        # cached normals of the faces that moved with the survivor
-        g0 = v_he[b]
-        g = g0
-        while True:
-            f = he_face[g]
-            if f >= 0:
-                _cross_at(positions, b, he_tail[g ^ 1], he_tail[he_prev[g]], fnormal[f])
-            g = he_next[g ^ 1]
-            if g == g0:
-                break
+        # cached normals of the faces that moved with the survivor: those the geometry check
+        # computed (the same expression, so the same values), or computed again
+        n_new = np.int64(scratch_f[23])
+        if n_new >= 0:
+            for k in range(n_new):
+                f = np.int64(new_normals[4 * k])
+                fnormal[f, 0] = new_normals[4 * k + 1]
+                fnormal[f, 1] = new_normals[4 * k + 2]
+                fnormal[f, 2] = new_normals[4 * k + 3]
+        else:
+            g0 = v_he[b]
+            g = g0
+            while True:
+                f = he_face[g]
+                if f >= 0:
+                    _cross_at(positions, b, he_tail[g ^ 1], he_tail[he_prev[g]], fnormal[f])
+                g = he_next[g ^ 1]
+                if g == g0:
+                    break
         ga_n = _prefetch_step(he_next, he_tail, he_face, positions, ga_n)
         gb_n = _prefetch_step(he_next, he_tail, he_face, positions, gb_n)
         # two smooth endpoints have no feature edge: no class can change
