@@ -658,8 +658,13 @@ class Mesh:
         return hes.reshape(len(deg), int(deg[0]))
 
     def is_triangle_mesh(self):
-        deg = self.face_degrees()
-        return bool(len(deg) == 0 or (deg == 3).all())
+        # every face has at least 3 sides (validate()'s SHORT_FACE), so all are triangles
+        # exactly when the face halfedges number 3 per face
+        nh = self.n_halfedge_slots
+        inner = self._he_face[:nh] >= 0
+        if not self.is_compact:
+            inner &= np.repeat(~self._e_dead[:self.n_edge_slots], 2)
+        return bool(np.count_nonzero(inner) == 3 * self.n_faces)
 
     def boundary_loops(self):
         """List of boundary loops, each a (k,) int32 array of boundary halfedges in order."""

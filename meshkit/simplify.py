@@ -202,7 +202,8 @@ class _State:
         self.mesh = mesh
         nv, ne = mesh.n_vertices, mesh.n_edges
         p = mesh.positions
-        lo, hi = p.min(axis=0), p.max(axis=0)
+        lo, hi = np.empty(3), np.empty(3)
+        qem.bounds(p, lo, hi)
         self.center = 0.5 * (lo + hi)
         self.scale = float(np.linalg.norm(hi - lo)) or 1.0
         # a vertex's position and quadric share one 128-byte row (two adjacent cache lines):
@@ -247,8 +248,11 @@ class _State:
         if preserve_creases and "corner" in mesh.vertex_data:
             self.sharp_vertex[:] = mesh.vertex_data["corner"] > 0
         self.vclass = np.zeros(nv, np.int8)
-        qem.vertex_classes(mesh._he_next, mesh._v_he, mesh.v_dead, feat, self.sharp_vertex,
-                           self.vclass)
+        if feat.any() or self.sharp_vertex.any():
+            qem.vertex_classes(mesh._he_next, mesh._v_he, mesh.v_dead, feat, self.sharp_vertex,
+                               self.vclass)
+        else:   # no feature anywhere: every vertex is smooth, isolated ones are corners
+            self.vclass[mesh._v_he[:nv] < 0] = qem.CORNER
         # per edge, one 64-byte row: cost, target xyz, halfedge, dropped, deferred, spare
         self.plan = np.zeros((ne, 8))
         self.valid = np.empty(ne, np.bool_)
@@ -327,7 +331,8 @@ class _State:
         self.n_flips = qem.flat_flips(m._he_next, m._he_prev, m._he_tail, m._he_face, m._v_he,
                                       m._f_he, m._v_dead, m._e_dead, m._f_dead, m._counts,
                                       self.pos, self.feat, self.uv, self.has_uv, _COS_FLAT, 5,
-                                      self.scratch_f, self.scratch_i[:4])
+                                      self.scratch_f, self.scratch_i[:4],
+                                      np.zeros(m._e_dead.size, np.uint8))
         m._touch()
         return stopped
 

@@ -960,16 +960,22 @@ def _flippable_quad(he_next, he_prev, he_tail, he_face, e_dead, feat, e, quad):
 
 @njit(**NOALLOC)
 def flat_flips(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
-               positions, feat, uv, has_uv, cos_flat, max_passes, tmp, quad):
+               positions, feat, uv, has_uv, cos_flat, max_passes, tmp, quad, queued):
     """Flip non-feature edges whose two triangles are coplanar to within acos(cos_flat) when
     that raises the smaller of their minimum angles: slivers left in flat regions become
-    better triangles without changing the surface. Returns the number of flips."""
+    better triangles without changing the surface. Returns the number of flips.
+
+    The first pass looks at every edge, later ones only at the four outer edges of the quads
+    flipped in the pass before (no other edge's pair of triangles changed): ``queued`` is a
+    zeroed uint8 array as long as e_dead; queued[e] = p when pass p is to look at e."""
     n_flips = 0
     n1 = tmp[0:3]
     n2 = tmp[3:6]
-    for _ in range(max_passes):
+    for p in range(min(max_passes, 250)):
         changed = 0
         for e in range(e_dead.size):
+            if p > 0 and queued[e] != p:
+                continue
             if not _flippable_quad(he_next, he_prev, he_tail, he_face, e_dead, feat, e, quad):
                 continue
             a, b, c, d = quad[0], quad[1], quad[2], quad[3]
@@ -1013,11 +1019,29 @@ def flat_flips(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f
                 uv[h, 1] = u1
                 uv[t, 0] = w0
                 uv[t, 1] = w1
+            for g in (he_next[h], he_prev[h], he_next[t], he_prev[t]):
+                queued[g >> 1] = p + 1
             changed += 1
         n_flips += changed
         if changed == 0:
             break
     return n_flips
+
+
+@njit(**NOALLOC)
+def bounds(p, lo, hi):
+    """Per-coordinate minimum and maximum of the (n, 3) points p (n >= 1). One pass; numpy's
+    min/max along axis 0 of an (n, 3) array take ~10x longer."""
+    for r in range(3):
+        lo[r] = p[0, r]
+        hi[r] = p[0, r]
+    for v in range(1, p.shape[0]):
+        for r in range(3):
+            x = p[v, r]
+            if x < lo[r]:
+                lo[r] = x
+            if x > hi[r]:
+                hi[r] = x
 
 
 @njit(**NOALLOC)
