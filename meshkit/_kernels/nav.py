@@ -3,6 +3,9 @@
 Halfedges come in pairs: ``twin(h) = h ^ 1``, ``edge(h) = h >> 1``, ``halfedge(e, i) = 2 e + i``.
 Rotations follow pmp-library's names for counter-clockwise oriented faces: ``ccw_rotated(h)`` is the
 next outgoing halfedge of the same tail vertex counter-clockwise, ``cw_rotated(h)`` clockwise.
+
+``prefetch(arr, i)`` is here too: the hint latency-bound loops (the simplification loop) use to
+start loading an element they will need a little later.
 """
 
 from llvmlite import ir
