@@ -138,8 +138,9 @@ def simplify(mesh, *, target_faces=None, ratio=None, max_error=None, preserve_bo
     -----
     Garland & Heckbert 1997, "Surface simplification using quadric error metrics"; the link
     condition of Dey et al. 1999. The greedy loop runs in numba (meshkit/_kernels/qem.py)
-    with an indexed 8-ary heap (keys rounded to float32); an edge whose collapse fails a check is set aside and tried
-    again when its neighbourhood changes or when no other collapse is left.
+    with an indexed 8-ary heap (keys rounded to float32); an edge whose collapse fails a
+    check is set aside and tried again when its neighbourhood changes or when no other
+    collapse is left.
     """
     t_start = time.perf_counter()
     if placement not in _PLACEMENTS:

@@ -294,6 +294,20 @@ def test_face_quadrics_closed_form():
     np.testing.assert_allclose(q[0], 0.5 * np.array([0, 0, 0, 0, 0, 0, 0, 1, -2, 4]))
 
 
+def test_bounds_kernel_matches_numpy_and_handles_no_points():
+    from meshkit._kernels import qem
+
+    p = np.random.default_rng(5).normal(size=(1000, 3)) * [1.0, 10.0, 0.1]
+    lo, hi = np.empty(3), np.empty(3)
+    qem.bounds(p, lo, hi)
+    np.testing.assert_array_equal(lo, p.min(axis=0))
+    np.testing.assert_array_equal(hi, p.max(axis=0))
+    qem.bounds(np.empty((0, 3)), lo, hi)
+    assert not lo.any() and not hi.any()
+    empty = mk.simplify(mk.Mesh.from_faces(np.zeros((0, 3)), np.zeros((0, 3), int)), ratio=0.5)
+    assert empty.n_vertices == 0 and empty.n_faces == 0
+
+
 def test_heap_pops_in_key_order_under_updates_and_removals():
     # the collapse loop's indexed heap, driven by random inserts, key changes (up and down),
     # removals and pops, against a plain dict: every pop is the minimum of (float32 key, edge)
