@@ -33,7 +33,9 @@ def groups(quick):
         mesh = mk.Mesh.from_faces(v, f)
         label = f"simplify 10% {len(f) // 1000}k tri" + (" noisy" if noise else "")
         g = Group(label)
-        rep = 1 if sub >= 8 else 3
+        # medians of three for meshkit and fast-simplification at every size (a single run
+        # of each drifted by 10-15% on this shared machine); pymeshlab once (~20 s at 1.3M)
+        rep = 3
         outputs = {}
 
         def run_mk():
