@@ -634,6 +634,13 @@ def _prefetch_step(he_next, he_tail, he_face, positions, g):
 
 
 @njit(inline="always")
+def _prefetch_steps(he_next, he_tail, he_face, positions, ga, gb):
+    """One step of the look-ahead walks around both endpoints of the next candidate."""
+    return (_prefetch_step(he_next, he_tail, he_face, positions, ga),
+            _prefetch_step(he_next, he_tail, he_face, positions, gb))
+
+
+@njit(inline="always")
 def _replan_ring(he_next, he_tail, v_he, positions, Q, vclass, feat, placement, heap, hpos,
                  hsize, plan, v):
     """New plan and heap key for every edge at vertex v."""
@@ -752,8 +759,7 @@ def collapse_loop(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead
                 prefetch(positions, b2)
                 prefetch(v_he, a2)
                 prefetch(v_he, b2)
-                ga_n = _prefetch_step(he_next, he_tail, he_face, positions, ga_n)
-                gb_n = _prefetch_step(he_next, he_tail, he_face, positions, gb_n)
+                ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, ga_n, gb_n)
         if not _collapse_geometry_ok(he_next, he_tail, he_face, positions, fnormal, h, x, y, z,
                                      cos_max, min_quality, cos_fold, scratch_f[8:17],
                                      scratch_f[17:24], new_normals):
@@ -802,8 +808,7 @@ def collapse_loop(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead
             v1v = uv[hp ^ 1, 1]
             v2u = uv[tn ^ 1, 0]
             v2v = uv[tn ^ 1, 1]
-        ga_n = _prefetch_step(he_next, he_tail, he_face, positions, ga_n)
-        gb_n = _prefetch_step(he_next, he_tail, he_face, positions, gb_n)
+        ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, ga_n, gb_n)
         _collapse_edge_unchecked(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead,
                                  e_dead, f_dead, counts, h, out)
         done += 1
@@ -842,8 +847,7 @@ def collapse_loop(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead
                 if out[2] >= 0:
                     uv[tp, 0] = v2u
                     uv[tp, 1] = v2v
-        ga_n = _prefetch_step(he_next, he_tail, he_face, positions, ga_n)
-        gb_n = _prefetch_step(he_next, he_tail, he_face, positions, gb_n)
+        ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, ga_n, gb_n)
         # cached normals of the faces that moved with the survivor: those the geometry check
         # computed (the same expression, so the same values), or computed again
         n_new = np.int64(scratch_f[23])
@@ -863,8 +867,7 @@ def collapse_loop(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead
                 g = he_next[g ^ 1]
                 if g == g0:
                     break
-        ga_n = _prefetch_step(he_next, he_tail, he_face, positions, ga_n)
-        gb_n = _prefetch_step(he_next, he_tail, he_face, positions, gb_n)
+        ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, ga_n, gb_n)
         # two smooth endpoints have no feature edge: no class can change
         features_involved = both_smooth == 0
         if features_involved:
