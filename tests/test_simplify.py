@@ -4,6 +4,8 @@ The side-by-side quality checks against pymeshlab and fast-simplification are in
 test_crossval.py.
 """
 
+import math
+
 import numpy as np
 import pytest
 
@@ -310,7 +312,8 @@ def test_bounds_kernel_matches_numpy_and_handles_no_points():
 
 def test_heap_pops_in_key_order_under_updates_and_removals():
     # the collapse loop's indexed heap, driven by random inserts, key changes (up and down),
-    # removals and pops, against a plain dict: every pop is the minimum of (float32 key, edge)
+    # removals and pops, against a plain dict: every pop is the minimum of (key bin, edge), the
+    # bin being the float32 key rounded down to 1 or 1.5 times a power of two
     from numba import njit
 
     from meshkit._kernels import qem
@@ -343,7 +346,11 @@ def test_heap_pops_in_key_order_under_updates_and_removals():
     live, expect = {}, []
     for op, e, key in zip(ops, edges, keys):
         if op == 0:
-            live[e] = np.float32(key)
+            if key > 0.0:
+                m, ex = math.frexp(float(np.float32(key)))     # m in [0.5, 1)
+                live[e] = math.ldexp(math.floor(4.0 * m) / 4.0, ex)
+            else:
+                live[e] = 0.0
         elif op == 1:
             live.pop(e, None)
         elif live:

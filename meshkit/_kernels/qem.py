@@ -12,7 +12,10 @@ Quadrics are stored per vertex as 11 floats: the upper triangle of the symmetric
 (a11 a12 a13 a14 a22 a23 a24 a33 a34 a44) and the total weight (area) accumulated in it.
 
 The heap is an indexed 8-ary min-heap over edges with in-place key updates, each node one int64
-(float32 key bits and edge index) so that a node's eight children share a cache line.
+(float32 key bits and edge index) so that a node's eight children share a cache line. Its keys
+are the costs rounded down to one significant binary digit (1 or 1.5 times a power of two), so
+collapses of nearly equal cost come out in edge order, which follows the input's face order:
+consecutive collapses then touch nearby memory instead of random places (see _KEY_MASK).
 """
 
 import numpy as np
@@ -49,18 +52,29 @@ DONE_TARGET, DONE_EXHAUSTED, DONE_BUDGET = 0, 1, 2
 
 
 # ---------------------------------------------------------------------------------------------
-# heap: 8-ary min-heap of nodes packed in one int64 each, (float32 bits of the key) << 32 | edge.
-# Keys are >= 0, whose float32 bit patterns order like the floats, so nodes compare as integers
-# (ties by edge index). The eight children of a node are one 64-byte cache line when the caller
-# aligns element 1 to a line (simplify._heap_array); hpos[e] is edge e's node (-1 if absent).
+# heap: 8-ary min-heap of nodes packed in one int64 each, (float32 bits of the key, rounded down
+# to one significant bit) << 32 | edge. Keys are >= 0, whose float32 bit patterns order like the
+# floats, so nodes compare as integers (ties by edge index). The eight children of a node are
+# one 64-byte cache line when the caller aligns element 1 to a line (simplify._heap_array);
+# hpos[e] is edge e's node (-1 if absent).
 # ---------------------------------------------------------------------------------------------
 
 _EDGE_BITS = 0xFFFFFFFF
 
+# Bits of a float32 key that order the heap: sign, exponent and the leading mantissa bit, i.e.
+# costs in [1, 1.5) and [1.5, 2) times a power of two tie, and ties pop in edge order. Edges
+# are numbered along the input's faces, so the loop then sweeps through memory instead of
+# jumping to a random place for every collapse: same-process A/B against exact float32 keys,
+# 0.79-0.89x the time on 328k and 1.3M icospheres (clean and noisy), mean Hausdorff within
+# +-3% on bunny, fandisk, armadillo, spot and a noisy sphere at 10% and 1% (better as often as
+# worse). Keeping no mantissa bit (power-of-two bins) was 0.65-0.85x but cost ~10% of mean
+# Hausdorff; keeping two was ~0.95x.
+_KEY_MASK = np.uint32(0xFFC00000)
+
 
 @njit(inline="always")
 def _node(e, key):
-    return (np.int64(np.float32(key).view(np.uint32)) << 32) | e
+    return (np.int64(np.float32(key).view(np.uint32) & _KEY_MASK) << 32) | e
 
 
 @njit(inline="always")
@@ -767,11 +781,12 @@ def collapse_loop(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead
             stats[1] += 1
             continue
         # a collapse that would leave a poor triangle waits once, behind collapses of similar
-        # error that do not (quality is part of the order, never a reason to go below target)
+        # error that do not (quality is part of the order, never a reason to go below target);
+        # the penalty is at least 1.5x so that the key lands in a later bin (_KEY_MASK)
         q_new = scratch_f[20]
         if q_new < soft_quality and plan[e, 6] == 0.0:
             plan[e, 6] = 1.0
-            pen = 1.0 + 10.0 * (soft_quality - q_new) / soft_quality
+            pen = 1.5 + 10.0 * (soft_quality - q_new) / soft_quality
             _heap_set(heap, hpos, hsize, e, (c + 1e-14) * pen)
             stats[2] += 1
             continue
