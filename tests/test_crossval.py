@@ -46,6 +46,21 @@ def test_simplify_against_the_anchors(case, ratio):
         assert mine.slivers == 0, report
 
 
+@pytest.mark.parametrize("path", ["boundary/camelhead.off", "boundary/beetle.off"])
+def test_open_meshes_at_one_percent(path):
+    # meshes with boundaries and input slivers, at 1%: meshkit keeps the border (pymeshlab's
+    # default does not), so its error may be a little higher, but not a different league (a
+    # per-face quality rule once trapped the input slivers here: 12x pymeshlab on camelhead,
+    # with 63% of the triangles under 10 degrees)
+    mesh = mk.read(shared_file(path))
+    c = crossval.compare(mesh, "simplify", against="pymeshlab", ratio=0.01, samples=50_000)
+    mine, pml = c.row("meshkit"), c.row("pymeshlab")
+    report = "\n" + c.table()
+    assert mine.hausdorff_mean <= 1.25 * pml.hausdorff_mean, report
+    assert mine.hausdorff_max <= 1.5 * pml.hausdorff_max, report
+    assert mine.slivers <= 0.2 and mine.nonmanifold_edges == 0, report
+
+
 def test_all_anchors_run_and_report():
     mesh = mk.read(shared_file("bunny/bunny_closed_small.off"))
     c = crossval.compare(mesh, "simplify", ratio=0.2, samples=5_000)

@@ -66,6 +66,28 @@ def bumpy_grid():
     return g
 
 
+def worst_quality(mesh):
+    """min over triangles of 4 sqrt(3) area / (sum of squared edge lengths), in numpy."""
+    v, f = mesh.to_faces()
+    p = np.asarray(v)[np.asarray(f)]
+    area = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
+    sq = sum(np.sum((p[:, (k + 1) % 3] - p[:, k]) ** 2, axis=1) for k in range(3))
+    return float(np.min(4.0 * np.sqrt(3.0) * area / sq))
+
+
+@pytest.mark.parametrize("name", ["noisy_icosphere4", "noisy_torus", "bumpy_grid", "torus"])
+@pytest.mark.parametrize("min_quality", [0.15, 0.4])
+def test_worst_quality_never_drops_below_min_quality_or_the_input(name, min_quality):
+    # the quality rule (a new triangle below min_quality only where the neighbourhood already
+    # had a worse one) keeps the mesh's worst triangle at min(min_quality, input's worst)
+    src = SHAPES[name]()
+    floor = min(min_quality, worst_quality(src.triangulate() if not src.is_triangle_mesh()
+                                           else src))
+    for ratio in (0.3, 0.05):
+        out = mk.simplify(src, ratio=ratio, min_quality=min_quality)
+        assert worst_quality(out) >= floor * (1 - 1e-9), (ratio, worst_quality(out), floor)
+
+
 @pytest.mark.parametrize("name", sorted(SHAPES))
 @pytest.mark.parametrize("ratio", [0.5, 0.1, 0.02])
 def test_shapes_stay_clean_and_hit_the_budget(name, ratio):

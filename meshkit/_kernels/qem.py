@@ -410,19 +410,19 @@ def _sq_edges(positions, i, j, k):
 
 @njit(**HELPER)
 def _ring_faces_ok(he_next, he_tail, he_face, positions, fnormal, g_start, g_stop, other, x, y,
-                   z, cos_max, min_quality, cos_fold, buf, state, new_normals):
+                   z, cos_max, cos_fold, buf, state, new_normals):
     """Check the faces around v = tail(g_start) that survive the collapse (those without
     ``other``), in clockwise order from g_start up to g_stop (exclusive), with v moved to
-    (x, y, z): each turns by at most the normal-deviation bound, stays non-degenerate, does not
-    drop below ``min_quality`` (unless it already was worse), and folds neither onto its outer
-    neighbour nor onto the previous face of the survivor's ring. ``buf``: [prev normal (3),
-    first normal (3), scratch (3)]; ``state``: [has_prev, has_first, ring open, worst squared
-    quality, |prev|^2, |first|^2, faces in new_normals (-1: more than fit)]; ``new_normals``
+    (x, y, z): each turns by at most the normal-deviation bound, stays non-degenerate, and
+    folds neither onto its outer neighbour nor onto the previous face of the survivor's ring;
+    the worst new and old squared qualities go to ``state`` for the caller's quality rule.
+    ``buf``: [prev normal (3), first normal (3), scratch (3)]; ``state``: [has_prev,
+    has_first, ring open, worst new squared quality, |prev|^2, |first|^2, faces in
+    new_normals (-1: more than fit), worst old squared quality]; ``new_normals``
     receives (face, new unnormalized normal) per surviving face, 4 floats each, for the caller
     to store once the collapse is done."""
     tmp = buf[6:9]
     g = g_start
-    mq2 = min_quality * min_quality
     while g != g_stop:
         f = he_face[g]
         if f < 0:
@@ -493,14 +493,16 @@ def _ring_faces_ok(he_next, he_tail, he_face, positions, fnormal, g_start, g_sto
                 den = (ax * ax + ay * ay + az * az + bx * bx + by * by + bz * bz
                        + cx * cx + cy * cy + cz * cz)
                 q2 = 12.0 * nn / (den * den) if den > 0.0 else 0.0
-                if q2 < mq2:
-                    q_old = _quality(positions[v, 0], positions[v, 1], positions[v, 2],
-                                     positions[u, 0], positions[u, 1], positions[u, 2],
-                                     positions[w, 0], positions[w, 1], positions[w, 2])
-                    if q2 < q_old * q_old:
-                        return False
                 if q2 < state[3]:
                     state[3] = q2
+                # the same face before the move (oo = its |normal|^2)
+                den = cx * cx + cy * cy + cz * cz
+                for r in range(3):
+                    den += ((positions[u, r] - positions[v, r]) ** 2
+                            + (positions[w, r] - positions[v, r]) ** 2)
+                q2 = 12.0 * oo / (den * den) if den > 0.0 else 0.0
+                if q2 < state[7]:
+                    state[7] = q2
                 k = np.int64(state[6])
                 if k >= 0:
                     if 4 * k + 4 <= new_normals.size:
@@ -522,7 +524,14 @@ def _collapse_geometry_ok(he_next, he_tail, he_face, positions, fnormal, h, x, y
     ring: a's faces clockwise after the twin's face, then b's faces clockwise after h's face
     (the two runs meet at the third vertices of the removed triangles). Afterwards
     ``state[3]`` is the worst new triangle quality and ``new_normals`` holds the survivor's
-    faces with their new normals (``state[6]`` of them, -1 if they did not fit)."""
+    faces with their new normals (``state[6]`` of them, -1 if they did not fit).
+
+    Quality rule: a new triangle may be below ``min_quality`` only if the worst triangle
+    around the edge (the removed two included) was already worse, so a collapse never lowers
+    the worst quality of its neighbourhood below ``min_quality``, but may replace a sliver by
+    a better poor triangle. (A rule per face -- each new face at least as good as itself
+    before -- trapped input slivers and the collapses around them: on camelhead at 1% it left
+    63% of the triangles under 10 degrees and a Hausdorff error 12x pymeshlab's.)"""
     t = h ^ 1
     a = he_tail[h]
     b = he_tail[t]
@@ -531,12 +540,20 @@ def _collapse_geometry_ok(he_next, he_tail, he_face, positions, fnormal, h, x, y
     state[2] = 0.0
     state[3] = 1.0
     state[6] = 0.0
+    state[7] = 1.0
+    for g in (h, t):
+        if he_face[g] >= 0:
+            k = he_tail[he_next[he_next[g]]]
+            q = _quality(positions[a, 0], positions[a, 1], positions[a, 2],
+                         positions[b, 0], positions[b, 1], positions[b, 2],
+                         positions[k, 0], positions[k, 1], positions[k, 2])
+            state[7] = min(state[7], q * q)
     if not _ring_faces_ok(he_next, he_tail, he_face, positions, fnormal,
-                          he_next[he_next[h ^ 1] ^ 1], h, b, x, y, z, cos_max, min_quality,
+                          he_next[he_next[h ^ 1] ^ 1], h, b, x, y, z, cos_max,
                           cos_fold, buf, state, new_normals):
         return False
     if not _ring_faces_ok(he_next, he_tail, he_face, positions, fnormal,
-                          he_next[he_next[h] ^ 1], t, a, x, y, z, cos_max, min_quality,
+                          he_next[he_next[h] ^ 1], t, a, x, y, z, cos_max,
                           cos_fold, buf, state, new_normals):
         return False
     # close the ring: last face against the first, unless it is open
@@ -544,6 +561,8 @@ def _collapse_geometry_ok(he_next, he_tail, he_face, positions, fnormal, h, x, y
         d = buf[0] * buf[3] + buf[1] * buf[4] + buf[2] * buf[5]
         if _angle_beyond(d, state[4], state[5], cos_fold):
             return False
+    if state[3] < min_quality * min_quality and state[3] < state[7]:
+        return False
     state[3] = np.sqrt(state[3])
     return True
 
@@ -776,7 +795,7 @@ def collapse_loop(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead
                 ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, ga_n, gb_n)
         if not _collapse_geometry_ok(he_next, he_tail, he_face, positions, fnormal, h, x, y, z,
                                      cos_max, min_quality, cos_fold, scratch_f[8:17],
-                                     scratch_f[17:24], new_normals):
+                                     scratch_f[17:25], new_normals):
             plan[e, 5] = 1.0
             stats[1] += 1
             continue
