@@ -39,7 +39,7 @@ def add_arguments(p):
                    help="degrees a face may turn in one collapse (default: 60)")
     p.add_argument("--min-quality", type=float, default=0.15,
                    help="triangle quality (1 = equilateral) below which no collapse may push "
-                        "a triangle (default: 0.15)")
+                        "a triangle, unless one next to it was already worse (default: 0.15)")
     p.add_argument("--samples", type=int, default=100_000,
                    help="surface samples for the Hausdorff estimate (0: skip it)")
     add_repair(p)

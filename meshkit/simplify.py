@@ -3,8 +3,8 @@
 ``mk.simplify(mesh, ratio=0.1)`` collapses edges, cheapest first, until the face budget is met.
 Every collapse passes the link condition and boundary rules of
 :meth:`Mesh.can_collapse_edge`, must not turn any face by more than ``max_normal_deviation``,
-must not create a triangle of quality below ``min_quality`` (unless it improves on the worst
-one it replaces), and respects features: boundaries, creases and UV seams are feature lines
+must not create a triangle of quality below ``min_quality`` (unless its neighbourhood already
+had a worse one), and respects features: boundaries, creases and UV seams are feature lines
 whose vertices only slide along them, into existing feature vertices, and feature corners
 never move. So the output keeps genus, boundary loops, sharp edges and UV charts.
 """
@@ -119,7 +119,9 @@ def simplify(mesh, *, target_faces=None, ratio=None, max_error=None, preserve_bo
         Degrees a face may turn in one collapse (prevents fold-overs).
     min_quality : float in [0, 1)
         Triangle quality 4 sqrt(3) area / (sum of squared edge lengths) (1 equilateral) below
-        which a collapse may not push a triangle, unless the triangle was already worse.
+        which a collapse may not push a triangle, unless a triangle around the collapsed edge
+        was already worse (so a sliver can be replaced by a better poor triangle, and the
+        mesh's worst triangle never gets worse than min(min_quality, the input's worst)).
     progress : callable, optional
         ``progress(faces_now, target_faces)`` called periodically.
     return_report : bool
