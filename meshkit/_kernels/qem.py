@@ -415,10 +415,10 @@ def _ring_faces_ok(he_next, he_tail, he_face, positions, fnormal, g_start, g_sto
     ``other``), in clockwise order from g_start up to g_stop (exclusive), with v moved to
     (x, y, z): each turns by at most the normal-deviation bound, stays non-degenerate, and
     folds neither onto its outer neighbour nor onto the previous face of the survivor's ring;
-    the worst new and old squared qualities go to ``state`` for the caller's quality rule.
+    the worst new squared quality goes to ``state`` for the caller's quality rule.
     ``buf``: [prev normal (3), first normal (3), scratch (3)]; ``state``: [has_prev,
     has_first, ring open, worst new squared quality, |prev|^2, |first|^2, faces in
-    new_normals (-1: more than fit), worst old squared quality]; ``new_normals``
+    new_normals (-1: more than fit)]; ``new_normals``
     receives (face, new unnormalized normal) per surviving face, 4 floats each, for the caller
     to store once the collapse is done."""
     tmp = buf[6:9]
@@ -495,14 +495,6 @@ def _ring_faces_ok(he_next, he_tail, he_face, positions, fnormal, g_start, g_sto
                 q2 = 12.0 * nn / (den * den) if den > 0.0 else 0.0
                 if q2 < state[3]:
                     state[3] = q2
-                # the same face before the move (oo = its |normal|^2)
-                den = cx * cx + cy * cy + cz * cz
-                for r in range(3):
-                    den += ((positions[u, r] - positions[v, r]) ** 2
-                            + (positions[w, r] - positions[v, r]) ** 2)
-                q2 = 12.0 * oo / (den * den) if den > 0.0 else 0.0
-                if q2 < state[7]:
-                    state[7] = q2
                 k = np.int64(state[6])
                 if k >= 0:
                     if 4 * k + 4 <= new_normals.size:
@@ -515,6 +507,26 @@ def _ring_faces_ok(he_next, he_tail, he_face, positions, fnormal, g_start, g_sto
                         state[6] = -1.0
         g = he_next[g ^ 1]
     return True
+
+
+@njit(**HELPER)
+def _worst_quality_at(he_next, he_tail, he_face, positions, g0):
+    """Worst quality of the triangles around tail(g0) (g0 outgoing)."""
+    worst = 1.0
+    v = he_tail[g0]
+    g = g0
+    while True:
+        if he_face[g] >= 0:
+            u = he_tail[g ^ 1]
+            w = he_tail[he_next[he_next[g]]]
+            q = _quality(positions[v, 0], positions[v, 1], positions[v, 2],
+                         positions[u, 0], positions[u, 1], positions[u, 2],
+                         positions[w, 0], positions[w, 1], positions[w, 2])
+            worst = min(worst, q)
+        g = he_next[g ^ 1]
+        if g == g0:
+            break
+    return worst
 
 
 @njit(inline="always")
@@ -540,14 +552,6 @@ def _collapse_geometry_ok(he_next, he_tail, he_face, positions, fnormal, h, x, y
     state[2] = 0.0
     state[3] = 1.0
     state[6] = 0.0
-    state[7] = 1.0
-    for g in (h, t):
-        if he_face[g] >= 0:
-            k = he_tail[he_next[he_next[g]]]
-            q = _quality(positions[a, 0], positions[a, 1], positions[a, 2],
-                         positions[b, 0], positions[b, 1], positions[b, 2],
-                         positions[k, 0], positions[k, 1], positions[k, 2])
-            state[7] = min(state[7], q * q)
     if not _ring_faces_ok(he_next, he_tail, he_face, positions, fnormal,
                           he_next[he_next[h ^ 1] ^ 1], h, b, x, y, z, cos_max,
                           cos_fold, buf, state, new_normals):
@@ -561,9 +565,12 @@ def _collapse_geometry_ok(he_next, he_tail, he_face, positions, fnormal, h, x, y
         d = buf[0] * buf[3] + buf[1] * buf[4] + buf[2] * buf[5]
         if _angle_beyond(d, state[4], state[5], cos_fold):
             return False
-    if state[3] < min_quality * min_quality and state[3] < state[7]:
-        return False
     state[3] = np.sqrt(state[3])
+    if state[3] < min_quality:
+        # rare: compare with the worst triangle around the edge now (before the move)
+        if state[3] < min(_worst_quality_at(he_next, he_tail, he_face, positions, h),
+                          _worst_quality_at(he_next, he_tail, he_face, positions, t)):
+            return False
     return True
 
 
@@ -795,7 +802,7 @@ def collapse_loop(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead
                 ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, ga_n, gb_n)
         if not _collapse_geometry_ok(he_next, he_tail, he_face, positions, fnormal, h, x, y, z,
                                      cos_max, min_quality, cos_fold, scratch_f[8:17],
-                                     scratch_f[17:25], new_normals):
+                                     scratch_f[17:24], new_normals):
             plan[e, 5] = 1.0
             stats[1] += 1
             continue
