@@ -66,7 +66,7 @@ _EDGE_BITS = 0xFFFFFFFF
 # are numbered along the input's faces, so the loop then sweeps through memory instead of
 # jumping to a random place for every collapse: same-process A/B against exact float32 keys,
 # 0.79-0.89x the time on 328k and 1.3M icospheres (clean and noisy); mean Hausdorff at 10% and
-# 1% within +-5% on bunny, armadillo, nefertiti, spot, bun_zipper and a noisy sphere (better as
+# 1% within +-6% on bunny, armadillo, nefertiti, spot, bun_zipper and a noisy sphere (better as
 # often as worse), fandisk +13% at 10% (still 0.72x pymeshlab's) and -7% at 1%. No mantissa
 # bit (power-of-two bins) was 0.65-0.85x but cost ~10% of mean Hausdorff; two bits ~0.95x.
 _KEY_MASK = np.uint32(0xFFC00000)
