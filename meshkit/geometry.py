@@ -154,11 +154,12 @@ def triangle_quality(mesh):
 
 
 def bounding_box(mesh):
-    """(2, 3) float: min and max corner of the live vertices' positions."""
-    p = mesh.positions[~mesh.v_dead]
-    if len(p) == 0:
-        return np.zeros((2, 3))
-    return np.stack([p.min(axis=0), p.max(axis=0)])
+    """(2, 3) float: min and max corner of the live vertices' positions (zeros if none)."""
+    from ._kernels import query
+
+    box = np.zeros((2, 3))
+    query.bounds(mesh.positions, mesh.v_dead, box[0], box[1])
+    return box
 
 
 def bounding_box_diagonal(mesh):

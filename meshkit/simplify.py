@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import geometry
 from .errors import InvalidInputError
 
 __all__ = ["simplify", "SimplifyReport", "face_quadrics"]
@@ -140,9 +141,9 @@ def simplify(mesh, *, target_faces=None, ratio=None, max_error=None, preserve_bo
     -----
     Garland & Heckbert 1997, "Surface simplification using quadric error metrics"; the link
     condition of Dey et al. 1999. The greedy loop runs in numba (meshkit/_kernels/qem.py)
-    with an indexed 8-ary heap (keys rounded to float32); an edge whose collapse fails a
-    check is set aside and tried again when its neighbourhood changes or when no other
-    collapse is left.
+    with an indexed 8-ary heap (costs within 1.5x of each other tie and pop in edge order,
+    for memory locality); an edge whose collapse fails a check is set aside and tried again
+    when its neighbourhood changes or when no other collapse is left.
     """
     t_start = time.perf_counter()
     if placement not in _PLACEMENTS:
@@ -205,8 +206,7 @@ class _State:
         self.mesh = mesh
         nv, ne = mesh.n_vertices, mesh.n_edges
         p = mesh.positions
-        lo, hi = np.empty(3), np.empty(3)
-        qem.bounds(p, lo, hi)
+        lo, hi = geometry.bounding_box(mesh)
         self.center = 0.5 * (lo + hi)
         self.scale = float(np.linalg.norm(hi - lo)) or 1.0
         # a vertex's position and quadric share one 128-byte row (two adjacent cache lines):

@@ -319,14 +319,15 @@ def test_face_quadrics_closed_form():
 
 
 def test_bounds_kernel_matches_numpy_and_handles_no_points():
-    from meshkit._kernels import qem
+    from meshkit._kernels import query
 
     p = np.random.default_rng(5).normal(size=(1000, 3)) * [1.0, 10.0, 0.1]
+    dead = np.random.default_rng(6).random(1000) < 0.3
     lo, hi = np.empty(3), np.empty(3)
-    qem.bounds(p, lo, hi)
-    np.testing.assert_array_equal(lo, p.min(axis=0))
-    np.testing.assert_array_equal(hi, p.max(axis=0))
-    qem.bounds(np.empty((0, 3)), lo, hi)
+    query.bounds(p, dead, lo, hi)
+    np.testing.assert_array_equal(lo, p[~dead].min(axis=0))
+    np.testing.assert_array_equal(hi, p[~dead].max(axis=0))
+    query.bounds(np.empty((0, 3)), np.zeros(0, np.bool_), lo, hi)
     assert not lo.any() and not hi.any()
     empty = mk.simplify(mk.Mesh.from_faces(np.zeros((0, 3)), np.zeros((0, 3), int)), ratio=0.5)
     assert empty.n_vertices == 0 and empty.n_faces == 0

@@ -1074,22 +1074,6 @@ def flat_flips(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f
 
 
 @njit(**NOALLOC)
-def bounds(p, lo, hi):
-    """Per-coordinate minimum and maximum of the (n, 3) points p (zeros when n = 0). One
-    pass; numpy's min/max along axis 0 of an (n, 3) array take ~10x longer."""
-    for r in range(3):
-        lo[r] = p[0, r] if p.shape[0] > 0 else 0.0
-        hi[r] = lo[r]
-    for v in range(1, p.shape[0]):
-        for r in range(3):
-            x = p[v, r]
-            if x < lo[r]:
-                lo[r] = x
-            if x > hi[r]:
-                hi[r] = x
-
-
-@njit(**NOALLOC)
 def setup_vertex_data(he_next, he_tail, f_he, f_dead, p_in, center, scale, regularization,
                       pos, Q, fnormal):
     """One pass over the faces of a triangle mesh: normalized positions

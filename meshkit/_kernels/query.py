@@ -115,3 +115,24 @@ def vertex_components(he_tail, e_dead, v_dead):
             n += 1
         labels[v] = labels[r]
     return labels, n
+
+
+@njit(cache=True)
+def bounds(p, v_dead, lo, hi):
+    """Per-coordinate minimum and maximum of the live points p[v] (not v_dead[v]) into lo and
+    hi; zeros when there is none. One pass: numpy's min/max along axis 0 of an (n, 3) array
+    take ~10x longer (and masking the dead ones first copies the array)."""
+    first = True
+    for r in range(3):
+        lo[r] = 0.0
+        hi[r] = 0.0
+    for v in range(p.shape[0]):
+        if v_dead[v]:
+            continue
+        for r in range(3):
+            x = p[v, r]
+            if first or x < lo[r]:
+                lo[r] = x
+            if first or x > hi[r]:
+                hi[r] = x
+        first = False
