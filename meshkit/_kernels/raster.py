@@ -1,0 +1,130 @@
+"""Triangle rasterization kernels: a z-buffer at image resolution (which triangle owns each
+pixel) and a coverage count of triangles in a square texture grid.
+
+Pixels are sampled at their centres: pixel (row i, column j) of a ``width x height`` grid has its
+centre at ``x = j + 0.5``, ``y = i + 0.5`` in the coordinates the caller passes. Triangles are
+given as three vertex rows into coordinate arrays.
+"""
+
+import numpy as np
+from numba import njit
+
+
+@njit(inline="always")
+def _owns_edge(dx, dy):
+    # tie rule for pixel centres exactly on an edge: of the two opposite directions of a shared
+    # edge exactly one owns it, so adjacent triangles never both cover such a pixel
+    return dy > 0.0 or (dy == 0.0 and dx < 0.0)
+
+
+@njit(cache=True)
+def zbuffer(x, y, depth, tris, active, width, height, owner, zbuf):
+    """Nearest active triangle per pixel centre.
+
+    x, y : (n_points,) float64 pixel coordinates (x right, y down); depth : (n_points,) float64,
+    affine in screen space (smaller is nearer); tris : (n_tris, 3) int64 rows into the points;
+    active : (n_tris,) bool, triangles to draw; owner : (height * width,) int64 output, -1 where
+    no triangle covers the pixel; zbuf : (height * width,) float64 scratch, any content.
+    Returns the number of covered pixels.
+    """
+    npix = width * height
+    for p in range(npix):
+        owner[p] = -1
+        zbuf[p] = np.inf
+    for t in range(tris.shape[0]):
+        if not active[t]:
+            continue
+        a = tris[t, 0]
+        b = tris[t, 1]
+        c = tris[t, 2]
+        ax, ay, az = x[a], y[a], depth[a]
+        bx, by, bz = x[b], y[b], depth[b]
+        cx, cy, cz = x[c], y[c], depth[c]
+        area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+        if area == 0.0 or not np.isfinite(area):
+            continue
+        if area < 0.0:
+            bx, by, bz, cx, cy, cz = cx, cy, cz, bx, by, bz
+            area = -area
+        j0 = max(int(np.floor(min(ax, bx, cx) - 0.5)), 0)
+        j1 = min(int(np.ceil(max(ax, bx, cx) - 0.5)), width - 1)
+        i0 = max(int(np.floor(min(ay, by, cy) - 0.5)), 0)
+        i1 = min(int(np.ceil(max(ay, by, cy) - 0.5)), height - 1)
+        inv = 1.0 / area
+        for i in range(i0, i1 + 1):
+            py = i + 0.5
+            for j in range(j0, j1 + 1):
+                px = j + 0.5
+                w0 = (cx - bx) * (py - by) - (cy - by) * (px - bx)
+                w1 = (ax - cx) * (py - cy) - (ay - cy) * (px - cx)
+                w2 = (bx - ax) * (py - ay) - (by - ay) * (px - ax)
+                if w0 < 0.0 or w1 < 0.0 or w2 < 0.0:
+                    continue
+                if w0 == 0.0 and not _owns_edge(cx - bx, cy - by):
+                    continue
+                if w1 == 0.0 and not _owns_edge(ax - cx, ay - cy):
+                    continue
+                if w2 == 0.0 and not _owns_edge(bx - ax, by - ay):
+                    continue
+                z = (w0 * az + w1 * bz + w2 * cz) * inv
+                p = i * width + j
+                if z < zbuf[p]:
+                    zbuf[p] = z
+                    owner[p] = t
+    n = 0
+    for p in range(npix):
+        if owner[p] >= 0:
+            n += 1
+    return n
+
+
+@njit(cache=True)
+def coverage(x, y, label, width, height, count, first, other):
+    """Count the triangles over each pixel centre of a ``width x height`` grid.
+
+    x, y : (n_tris, 3) float64 corner coordinates in pixels; label : (n_tris,) int64 (the UV
+    island of each triangle, < 0 to skip it). Outputs, (height * width,) each: count (int64, how
+    many triangles cover the pixel), first (int64, the label of the first one, -1 if none), other
+    (int64, the first label different from ``first`` seen there, -1 if none).
+    """
+    for p in range(width * height):
+        count[p] = 0
+        first[p] = -1
+        other[p] = -1
+    for t in range(x.shape[0]):
+        if label[t] < 0:
+            continue
+        ax, ay = x[t, 0], y[t, 0]
+        bx, by = x[t, 1], y[t, 1]
+        cx, cy = x[t, 2], y[t, 2]
+        area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+        if area == 0.0 or not np.isfinite(area):
+            continue
+        if area < 0.0:
+            bx, by, cx, cy = cx, cy, bx, by
+        j0 = max(int(np.floor(min(ax, bx, cx) - 0.5)), 0)
+        j1 = min(int(np.ceil(max(ax, bx, cx) - 0.5)), width - 1)
+        i0 = max(int(np.floor(min(ay, by, cy) - 0.5)), 0)
+        i1 = min(int(np.ceil(max(ay, by, cy) - 0.5)), height - 1)
+        lab = label[t]
+        for i in range(i0, i1 + 1):
+            py = i + 0.5
+            for j in range(j0, j1 + 1):
+                px = j + 0.5
+                w0 = (cx - bx) * (py - by) - (cy - by) * (px - bx)
+                w1 = (ax - cx) * (py - cy) - (ay - cy) * (px - cx)
+                w2 = (bx - ax) * (py - ay) - (by - ay) * (px - ax)
+                if w0 < 0.0 or w1 < 0.0 or w2 < 0.0:
+                    continue
+                if w0 == 0.0 and not _owns_edge(cx - bx, cy - by):
+                    continue
+                if w1 == 0.0 and not _owns_edge(ax - cx, ay - cy):
+                    continue
+                if w2 == 0.0 and not _owns_edge(bx - ax, by - ay):
+                    continue
+                p = i * width + j
+                count[p] += 1
+                if first[p] < 0:
+                    first[p] = lab
+                elif other[p] < 0 and lab != first[p]:
+                    other[p] = lab

@@ -1,0 +1,951 @@
+"""Texture-coordinate footprint analysis, mipmap level of detail and texture sampling.
+
+:func:`uv_footprint` measures, from the corner texture coordinates of a mesh
+(``mesh.corner_data["uv"]``, so seams are honoured), how the UV layout spends texels over the
+surface: the per-face Jacobian of the surface-to-texel map and its singular values, texel
+density, area and conformal distortion, stretch (Sander et al. 2001), flipped, degenerate and
+out-of-range faces, UV islands and seams, coverage and overlap of the unit square; and, for a
+:class:`Camera`, the screen-space footprint of a pixel in texture space (du/dx, dv/dx, du/dy,
+dv/dy), the mipmap level of detail D = log2 L and its histogram over the visible pixels.
+
+:class:`Texture` and :class:`MipPyramid` sample images (numpy arrays) with nearest, bilinear and
+trilinear lookup; :func:`sample_at_footprint` picks the level from a pixel's Jacobian.
+
+Conventions
+-----------
+- Texture coordinates (u, v) span the unit square, v pointing up; texel coordinates are
+  ``(u * width, v * height)``. Image row 0 is the top of the texture (v = 1): texel (row i,
+  column j) of a ``height x width`` image is centred at ``u = (j + 0.5) / width``,
+  ``v = 1 - (i + 0.5) / height``.
+- Polygons are split into a fan of triangles from corner 0 (the face's ``f_he``); every per-face
+  array has one row per triangle of that fan (``report.face`` names the face of each row). On a
+  triangle mesh the rows are the faces, in ``mesh.face_loops()`` order.
+- Screen pixels: x to the right, y down, pixel (row i, column j) centred at (j + 0.5, i + 0.5).
+"""
+
+import math
+
+import numpy as np
+
+from .errors import InvalidInputError, MeshIOError
+
+__all__ = ["Camera", "UVReport", "uv_footprint", "Texture", "MipPyramid", "lod",
+           "sample_at_footprint"]
+
+#: Two corners agree across an edge (no seam) when their UVs differ by at most this much.
+SEAM_TOLERANCE = 1e-10
+#: Relative threshold for a degenerate triangle (surface or UV): twice its area below this
+#: times the sum of its squared edge lengths.
+DEGENERATE_TOLERANCE = 1e-12
+
+
+# -- camera ----------------------------------------------------------------------------------
+
+def _vec3(x, name):
+    a = np.asarray(x, dtype=np.float64)
+    if a.shape != (3,) or not np.all(np.isfinite(a)):
+        raise InvalidInputError(f"camera {name} must be 3 finite numbers, got {x!r}")
+    return a
+
+
+def _size2(size, name):
+    if np.ndim(size) == 0:
+        size = (size, size)
+    try:
+        w, h = (int(s) for s in size)
+        ok = len(size) == 2 and all(float(s) == int(s) for s in size)
+    except (TypeError, ValueError):
+        ok = False
+    if not ok or w < 1 or h < 1:
+        raise InvalidInputError(f"{name} must be a positive integer or a pair (width, height), "
+                                f"got {size!r}")
+    return w, h
+
+
+class Camera:
+    """A pinhole camera, or any 4x4 view-projection matrix, with an image size in pixels.
+
+    Parameters
+    ----------
+    eye, target : (3,) float
+        Camera position and the point it looks at.
+    up : (3,) float, default (0, 1, 0)
+        Up direction (need not be orthogonal to the viewing direction, must not be parallel).
+    fov : float, default 45
+        Vertical field of view in degrees, in (0, 180).
+    size : int or (width, height), default (640, 480)
+        Image size in pixels.
+    near, far : float, optional
+        Clipping distances; default ``1e-3`` and ``1e6`` times the eye-target distance.
+    matrix : (4, 4) float, optional
+        Instead of eye/target/up/fov: an OpenGL-style view-projection matrix mapping homogeneous
+        world points to clip space (``ndc = clip[:3] / clip[3]``, visible in [-1, 1]^3, NDC y up,
+        NDC z increasing away from the viewer).
+
+    Raises
+    ------
+    InvalidInputError
+        Non-finite or degenerate parameters (eye == target, up parallel to the view direction,
+        fov outside (0, 180), non-positive size or clipping distances, a singular matrix).
+    """
+
+    def __init__(self, eye=None, target=None, up=(0.0, 1.0, 0.0), fov=45.0, size=(640, 480),
+                 *, near=None, far=None, matrix=None):
+        self.width, self.height = _size2(size, "camera size")
+        if matrix is not None:
+            if eye is not None or target is not None:
+                raise InvalidInputError("give either a matrix or eye/target, not both")
+            m = np.asarray(matrix, dtype=np.float64)
+            if m.shape != (4, 4) or not np.all(np.isfinite(m)):
+                raise InvalidInputError("camera matrix must be a finite 4x4 array")
+            if abs(np.linalg.det(m)) == 0.0:
+                raise InvalidInputError("camera matrix is singular")
+            self.matrix = m
+            self.eye = self.target = self.up = self.fov = None
+            return
+        if eye is None or target is None:
+            raise InvalidInputError("a pinhole camera needs eye and target")
+        self.eye, self.target, self.up = _vec3(eye, "eye"), _vec3(target, "target"), \
+            _vec3(up, "up")
+        fov = float(fov)
+        if not 0.0 < fov < 180.0:
+            raise InvalidInputError(f"camera fov must be in (0, 180) degrees, got {fov}")
+        self.fov = fov
+        f = self.target - self.eye
+        dist = float(np.linalg.norm(f))
+        if dist == 0.0:
+            raise InvalidInputError("camera eye and target coincide")
+        f /= dist
+        s = np.cross(f, self.up)
+        if np.linalg.norm(s) <= 1e-12 * np.linalg.norm(self.up):
+            raise InvalidInputError("camera up is parallel to the viewing direction")
+        s /= np.linalg.norm(s)
+        u = np.cross(s, f)
+        near = 1e-3 * dist if near is None else float(near)
+        far = 1e6 * dist if far is None else float(far)
+        if not 0.0 < near < far or not math.isfinite(far):
+            raise InvalidInputError(f"camera needs 0 < near < far, got near={near}, far={far}")
+        view = np.eye(4)
+        view[0, :3], view[1, :3], view[2, :3] = s, u, -f
+        view[:3, 3] = -view[:3, :3] @ self.eye
+        t = 1.0 / math.tan(math.radians(fov) / 2.0)
+        proj = np.zeros((4, 4))
+        proj[0, 0] = t * self.height / self.width
+        proj[1, 1] = t
+        proj[2, 2] = (far + near) / (near - far)
+        proj[2, 3] = 2.0 * far * near / (near - far)
+        proj[3, 2] = -1.0
+        self.near, self.far = near, far
+        self.matrix = proj @ view
+
+    @classmethod
+    def parse(cls, spec):
+        """A camera from ``"eye=X,Y,Z,target=X,Y,Z[,up=X,Y,Z][,fov=DEG][,size=WxH]"`` (the CLI's
+        ``--camera``); raises InvalidInputError naming the bad part."""
+        keys = {"eye": 3, "target": 3, "up": 3, "fov": 1, "size": 1, "near": 1, "far": 1}
+        out, key, vals = {}, None, []
+        for tok in str(spec).replace(" ", "").split(","):
+            if "=" in tok:
+                if key is not None:
+                    out[key] = vals
+                key, tok = tok.split("=", 1)
+                if key not in keys:
+                    raise InvalidInputError(f"camera: unknown key {key!r} (use "
+                                            f"{', '.join(keys)})")
+                if key in out:
+                    raise InvalidInputError(f"camera: {key} given twice")
+                vals = []
+            if key is None:
+                raise InvalidInputError(f"camera: expected key=value, got {tok!r}")
+            vals.append(tok)
+        if key is not None:
+            out[key] = vals
+        kw = {}
+        for k, v in out.items():
+            if len(v) != keys[k]:
+                raise InvalidInputError(f"camera: {k} needs {keys[k]} value(s), got {len(v)}")
+            if k == "size":
+                parts = v[0].lower().split("x")
+                try:
+                    kw["size"] = tuple(int(p) for p in parts)
+                except ValueError:
+                    raise InvalidInputError(f"camera: size must be WxH, got {v[0]!r}") from None
+                if len(parts) != 2:
+                    raise InvalidInputError(f"camera: size must be WxH, got {v[0]!r}")
+                continue
+            try:
+                nums = [float(x) for x in v]
+            except ValueError:
+                raise InvalidInputError(f"camera: {k} must be numbers, got {','.join(v)!r}") \
+                    from None
+            kw[k] = nums if keys[k] == 3 else nums[0]
+        for k in ("eye", "target"):
+            if k not in kw:
+                raise InvalidInputError(f"camera: missing {k}=X,Y,Z")
+        return cls(**kw)
+
+    def clip(self, points):
+        """(n, 4) float: clip-space coordinates of (n, 3) world points."""
+        p = np.asarray(points, dtype=np.float64)
+        return p @ self.matrix[:, :3].T + self.matrix[:, 3]
+
+    def to_pixels(self, clip):
+        """Pixel coordinates (x right, y down) and NDC depth of clip-space points:
+        ``(x, y, z)``, each (n,) float."""
+        w = clip[:, 3]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x = (clip[:, 0] / w + 1.0) * (0.5 * self.width)
+            y = (1.0 - clip[:, 1] / w) * (0.5 * self.height)
+            z = clip[:, 2] / w
+        return x, y, z
+
+    def as_dict(self):
+        d = {"size": [self.width, self.height]}
+        if self.eye is not None:
+            d.update(eye=self.eye.tolist(), target=self.target.tolist(), up=self.up.tolist(),
+                     fov=self.fov)
+        else:
+            d["matrix"] = self.matrix.tolist()
+        return d
+
+    def __repr__(self):
+        if self.eye is None:
+            return f"Camera(matrix=..., size=({self.width}, {self.height}))"
+        return (f"Camera(eye={self.eye.tolist()}, target={self.target.tolist()}, "
+                f"up={self.up.tolist()}, fov={self.fov}, size=({self.width}, {self.height}))")
+
+
+# -- the report ------------------------------------------------------------------------------
+
+class UVReport:
+    """What :func:`uv_footprint` measured.
+
+    Attributes
+    ----------
+    faces : dict of str -> ndarray
+        Per-row arrays (one row per triangle of the fan triangulation; see the module notes),
+        also reachable as attributes (``report.stretch_l2``). Always present: ``face`` (int, the
+        face of the row), ``corners`` ((n, 3) int, the halfedges of its corners), ``area``
+        (surface area), ``uv_area`` (signed area in texels^2), ``grad_u``, ``grad_v`` ((n, 3),
+        texels per unit length), ``jacobian`` ((n, 2, 2), texels per unit length, in the frame
+        ``t1 = (p1 - p0) / |p1 - p0|``, ``t2 = n x t1``), ``singular_values`` ((n, 2), s1 >= s2),
+        ``det``, ``density``, ``area_distortion``, ``conformal_distortion``, ``stretch_l2``,
+        ``stretch_linf``, ``sander_l2``, ``sander_linf``, ``flipped``, ``degenerate``,
+        ``outside``, ``island``. With a camera also ``visible``, ``front_facing``, ``pixels``,
+        ``screen_point`` ((n, 2)), ``dudx``, ``dvdx``, ``dudy``, ``dvdy`` (texels per pixel),
+        ``L`` and ``D``.
+    summary : dict
+        JSON-serializable mesh-wide numbers (see docs/uv.md).
+    pixel_face : (height, width) int or None
+        With a camera: the row whose triangle owns each pixel (-1: background).
+    """
+
+    def __init__(self, faces, summary, pixel_face=None):
+        self.faces = faces
+        self.summary = summary
+        self.pixel_face = pixel_face
+
+    def __getattr__(self, name):
+        faces = self.__dict__.get("faces", {})
+        if name in faces:
+            return faces[name]
+        raise AttributeError(name)
+
+    def as_dict(self, per_face=False):
+        """The summary (and with ``per_face=True`` every per-face array as lists), ready for
+        ``json.dumps``."""
+        d = dict(self.summary)
+        if per_face:
+            d["faces"] = {k: _jsonable(v) for k, v in self.faces.items()}
+        return d
+
+    def table(self):
+        """The summary as an aligned text table for the terminal."""
+        s = self.summary
+        rows = [
+            ("faces (triangles)", f"{s['faces']} ({s['triangles']})"),
+            ("texture size", "x".join(str(x) for x in s["texture_size"])),
+            ("surface area", _g(s["surface_area"])),
+            ("UV area (unit square share)", _g(s["uv_area"])),
+            ("texel density p5/p50/p95", "/".join(_g(s["density"][k])
+                                                  for k in ("p5", "p50", "p95"))
+             + " texels per unit"),
+            ("density spread p95/p5", _g(s["density"]["spread"])),
+            ("mean density (sqrt texels/area)", _g(s["density"]["mean"])),
+            ("stretch L2 (mesh) / Linf (max)", f"{_g(s['stretch']['l2'])} / "
+                                               f"{_g(s['stretch']['linf'])}"),
+            ("Sander L2 (mesh) / Linf (max)", f"{_g(s['stretch']['sander_l2'])} / "
+                                              f"{_g(s['stretch']['sander_linf'])}"),
+            ("conformal distortion p50/p95/max",
+             "/".join(_g(s["conformal_distortion"][k]) for k in ("p50", "p95", "max"))),
+            ("area distortion p5/p95", "/".join(_g(s["area_distortion"][k])
+                                                for k in ("p5", "p95"))),
+            ("flipped / degenerate / outside [0,1]^2",
+             f"{s['flipped_faces']} / {s['degenerate_faces']} / {s['outside_faces']}"),
+            ("UV islands", str(s["islands"])),
+            ("seam edges (length)", f"{s['seam_edges']} ({_g(s['seam_length'])})"),
+            (f"coverage at {s['coverage']['resolution']}^2",
+             f"{100 * s['coverage']['covered']:.1f}% covered, "
+             f"{100 * s['coverage']['overlap']:.2f}% overlapped"),
+            ("overlapping island pairs", str(s["coverage"]["overlapping_island_pairs"])),
+        ]
+        cam = s.get("camera")
+        if cam:
+            rows += [
+                ("camera image", "x".join(str(x) for x in cam["size"])),
+                ("visible / front-facing faces", f"{cam['visible_faces']} / "
+                                                 f"{cam['front_facing_faces']}"),
+                ("covered pixels", str(cam["covered_pixels"])),
+                ("D (log2 texels/pixel) p5/p50/p95",
+                 "/".join(_g(cam["D"][k]) for k in ("p5", "p50", "p95"))),
+                (f"minified (D > {_g(cam['minify_above'])})",
+                 f"{100 * cam['minified_share']:.1f}% of pixels"),
+                (f"magnified (D < {_g(cam['magnify_below'])})",
+                 f"{100 * cam['magnified_share']:.1f}% of pixels"),
+            ]
+        width = max(len(k) for k, _ in rows)
+        return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
+
+
+def _g(x):
+    if x is None:
+        return "-"
+    return f"{x:.4g}"
+
+
+def _jsonable(v):
+    if isinstance(v, np.ndarray):
+        if v.dtype.kind == "f":
+            return [None if not math.isfinite(x) else x for x in v.ravel().tolist()] \
+                if v.ndim == 1 else [_jsonable(r) for r in v]
+        return v.tolist()
+    return v
+
+
+def _num(x):
+    """A float for JSON: None for NaN/inf."""
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def _percentiles(x, weights=None):
+    x = np.asarray(x, dtype=np.float64)
+    ok = np.isfinite(x)
+    if weights is not None:
+        ok &= np.asarray(weights) > 0
+    x = x[ok]
+    if len(x) == 0:
+        return {"p5": None, "p50": None, "p95": None, "min": None, "max": None}
+    if weights is None:
+        p = np.percentile(x, [5, 50, 95])
+    else:
+        w = np.asarray(weights, dtype=np.float64)[ok]
+        order = np.argsort(x)
+        cw = np.cumsum(w[order])
+        p = x[order][np.minimum(np.searchsorted(cw, np.array([0.05, 0.5, 0.95]) * cw[-1]),
+                                len(x) - 1)]
+    return {"p5": _num(p[0]), "p50": _num(p[1]), "p95": _num(p[2]), "min": _num(x.min()),
+            "max": _num(x.max())}
+
+
+# -- footprint -------------------------------------------------------------------------------
+
+def _fan(mesh):
+    """Rows of the fan triangulation: (face of each row, (n, 3) corner halfedges, face_ids)."""
+    face_ids, offsets, hes = mesh.face_loops()
+    deg = np.diff(offsets)
+    if len(deg) and deg.min() == deg.max() == 3:
+        return face_ids, hes.reshape(-1, 3).astype(np.int64), face_ids
+    ntri = deg - 2
+    row_face = np.repeat(np.arange(len(deg)), ntri)
+    start = np.repeat(offsets[:-1], ntri)
+    k = np.arange(len(row_face)) - np.repeat(np.cumsum(ntri) - ntri, ntri) + 1
+    corners = np.stack([hes[start], hes[start + k], hes[start + k + 1]], 1).astype(np.int64)
+    return face_ids[row_face], corners, face_ids
+
+
+def _texture_size(texture_size):
+    if np.ndim(texture_size) == 0:
+        texture_size = (texture_size, texture_size)
+    try:
+        w, h = (float(s) for s in texture_size)
+        ok = len(texture_size) == 2
+    except (TypeError, ValueError):
+        ok = False
+    if not ok or not (w > 0 and h > 0 and math.isfinite(w) and math.isfinite(h)):
+        raise InvalidInputError(f"texture_size must be a positive number or a pair "
+                                f"(width, height), got {texture_size!r}")
+    return w, h
+
+
+def _jacobians(p, t):
+    """Per-triangle gradients of u and v (texel coordinates t, (n, 3, 2)) over the triangles
+    p ((n, 3, 3)): grad_u, grad_v (n, 3), the 2x2 Jacobian in the frame (t1, t2), areas, and
+    the surface-degenerate mask."""
+    e1 = p[:, 1] - p[:, 0]
+    e2 = p[:, 2] - p[:, 0]
+    a = np.einsum("ij,ij->i", e1, e1)
+    b = np.einsum("ij,ij->i", e1, e2)
+    c = np.einsum("ij,ij->i", e2, e2)
+    cr = np.cross(e1, e2)
+    area2 = np.linalg.norm(cr, axis=1)
+    gram = a * c - b * b
+    degenerate = ~(area2 > DEGENERATE_TOLERANCE * (a + c)) | ~(gram > 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = np.where(degenerate, np.nan, 1.0 / np.where(degenerate, 1.0, gram))
+        d1 = t[:, 1] - t[:, 0]          # (n, 2): du, dv along e1
+        d2 = t[:, 2] - t[:, 0]
+        alpha = (c[:, None] * d1 - b[:, None] * d2) * inv[:, None]   # (n, 2)
+        beta = (a[:, None] * d2 - b[:, None] * d1) * inv[:, None]
+        grad_u = alpha[:, :1] * e1 + beta[:, :1] * e2
+        grad_v = alpha[:, 1:] * e1 + beta[:, 1:] * e2
+        t1 = e1 / np.sqrt(a)[:, None]
+        nrm = cr / area2[:, None]
+        t2 = np.cross(nrm, t1)
+    jac = np.empty((len(p), 2, 2))
+    jac[:, 0, 0] = np.einsum("ij,ij->i", grad_u, t1)
+    jac[:, 0, 1] = np.einsum("ij,ij->i", grad_u, t2)
+    jac[:, 1, 0] = np.einsum("ij,ij->i", grad_v, t1)
+    jac[:, 1, 1] = np.einsum("ij,ij->i", grad_v, t2)
+    return grad_u, grad_v, jac, 0.5 * area2, degenerate
+
+
+def singular_values_2x2(jac):
+    """(n, 2) float: singular values s1 >= s2 >= 0 of (n, 2, 2) matrices, in closed form:
+    s1,2 = (sqrt(q + 2|det|) +- sqrt(q - 2|det|)) / 2 with q the squared Frobenius norm."""
+    q = np.einsum("nij,nij->n", jac, jac)
+    det = np.abs(jac[:, 0, 0] * jac[:, 1, 1] - jac[:, 0, 1] * jac[:, 1, 0])
+    a = np.sqrt(q + 2 * det)
+    b = np.sqrt(np.maximum(q - 2 * det, 0.0))
+    return np.stack([(a + b) / 2, (a - b) / 2], 1)
+
+
+def _islands(mesh, rows_face, face_ids, uv):
+    """UV islands of the faces (through interior edges whose two sides' corner UVs agree),
+    seam edges and their total length."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    ne = mesh.n_edge_slots
+    h = 2 * np.arange(ne)
+    tw = h + 1
+    hf = mesh.he_face
+    nxt = mesh.he_next
+    live = ~mesh.e_dead[:ne]
+    interior = live & (hf[h] >= 0) & (hf[tw] >= 0)
+    hi, ti = h[interior], tw[interior]
+    with np.errstate(invalid="ignore"):
+        agree = ((np.abs(uv[hi] - uv[nxt[ti]]).max(axis=1) <= SEAM_TOLERANCE)
+                 & (np.abs(uv[nxt[hi]] - uv[ti]).max(axis=1) <= SEAM_TOLERANCE))
+    seam = ~agree
+    pos = np.full(mesh.n_face_slots, -1, np.int64)
+    pos[face_ids] = np.arange(len(face_ids))
+    fa, fb = pos[hf[hi[agree]]], pos[hf[ti[agree]]]
+    n = len(face_ids)
+    graph = coo_matrix((np.ones(len(fa), np.int8), (fa, fb)), shape=(n, n))
+    n_islands, labels = connected_components(graph, directed=False)
+    ev = mesh.he_tail[np.stack([hi[seam], ti[seam]], 1)]
+    seam_len = float(np.linalg.norm(mesh.positions[ev[:, 0]] - mesh.positions[ev[:, 1]],
+                                    axis=1).sum()) if len(ev) else 0.0
+    return labels[pos[rows_face]], int(n_islands), int(seam.sum()), seam_len
+
+
+def _coverage(uv_rows, island, degenerate, resolution):
+    from ._kernels import raster
+
+    r = int(resolution)
+    x = np.ascontiguousarray(uv_rows[:, :, 0] * r)
+    y = np.ascontiguousarray((1.0 - uv_rows[:, :, 1]) * r)
+    label = np.where(degenerate, -1, island).astype(np.int64)
+    count = np.empty(r * r, np.int64)
+    first = np.empty(r * r, np.int64)
+    other = np.empty(r * r, np.int64)
+    raster.coverage(x, y, label, r, r, count, first, other)
+    both = other >= 0
+    pairs = np.unique(np.sort(np.stack([first[both], other[both]], 1), axis=1), axis=0) \
+        if both.any() else np.zeros((0, 2), np.int64)
+    return {"resolution": r,
+            "covered": float(np.count_nonzero(count) / (r * r)),
+            "overlap": float(np.count_nonzero(count > 1) / (r * r)),
+            "overlapping_island_pairs": int(len(pairs)),
+            "island_pairs": pairs[:20].tolist()}
+
+
+def _screen_derivatives(x, y, q, tu, tv, px, py):
+    """Derivatives of perspective-correct u, v (texels) w.r.t. pixel x, y at (px, py).
+
+    x, y, q : (n, 3) pixel coordinates and 1 / w of the corners; tu, tv : (n, 3) texel
+    coordinates. 1/w and u/w are affine in screen space, so u = (u/w) / (1/w) there.
+    """
+    m00, m01 = x[:, 1] - x[:, 0], y[:, 1] - y[:, 0]
+    m10, m11 = x[:, 2] - x[:, 0], y[:, 2] - y[:, 0]
+    det = m00 * m11 - m01 * m10
+
+    def grad(f):
+        f1, f2 = f[:, 1] - f[:, 0], f[:, 2] - f[:, 0]
+        return (m11 * f1 - m01 * f2) / det, (m00 * f2 - m10 * f1) / det
+
+    def at(f, g):
+        return f[:, 0] + g[0] * (px - x[:, 0]) + g[1] * (py - y[:, 0])
+
+    gq = grad(q)
+    qp = at(q, gq)
+    out = []
+    for t in (tu, tv):
+        f = t * q
+        gf = grad(f)
+        val = at(f, gf) / qp
+        out.append(((gf[0] - val * gq[0]) / qp, (gf[1] - val * gq[1]) / qp))
+    (dudx, dudy), (dvdx, dvdy) = out
+    return dudx, dvdx, dudy, dvdy
+
+
+def _camera_footprint(camera, p, t, degenerate, minify_above, magnify_below, bin_width):
+    from ._kernels import raster
+
+    n = len(p)
+    clip = camera.clip(p.reshape(-1, 3))
+    x, y, z = camera.to_pixels(clip)
+    w = clip[:, 3]
+    inside = (w > 0) & (clip[:, 2] >= -w) & (clip[:, 2] <= w)
+    inside = inside.reshape(n, 3).all(axis=1)
+    X, Y = x.reshape(n, 3), y.reshape(n, 3)
+    with np.errstate(invalid="ignore"):
+        signed = ((X[:, 1] - X[:, 0]) * (Y[:, 2] - Y[:, 0])
+                  - (Y[:, 1] - Y[:, 0]) * (X[:, 2] - X[:, 0]))
+    # counter-clockwise seen from the camera is clockwise in y-down pixel coordinates
+    front = inside & (signed < 0) & ~degenerate
+    W, H = camera.width, camera.height
+    owner = np.empty(W * H, np.int64)
+    zbuf = np.empty(W * H, np.float64)
+    tris = np.arange(3 * n, dtype=np.int64).reshape(n, 3)
+    raster.zbuffer(np.where(np.isfinite(x), x, 0.0), np.where(np.isfinite(y), y, 0.0),
+                   np.where(np.isfinite(z), z, 0.0), tris, front, W, H, owner, zbuf)
+    covered = owner >= 0
+    own = owner[covered]
+    pix = np.bincount(own, minlength=n)
+    pidx = np.flatnonzero(covered)
+    sx = np.bincount(own, weights=(pidx % W) + 0.5, minlength=n)
+    sy = np.bincount(own, weights=(pidx // W) + 0.5, minlength=n)
+    visible = pix > 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        px, py = sx / pix, sy / pix
+        q = 1.0 / w.reshape(n, 3)
+        dudx, dvdx, dudy, dvdy = _screen_derivatives(X, Y, q, t[:, :, 0], t[:, :, 1], px, py)
+        L = np.maximum(np.hypot(dudx, dvdx), np.hypot(dudy, dvdy))
+        D = np.log2(L)
+    nan = np.nan
+    for arr in (px, py, dudx, dvdx, dudy, dvdy, L, D):
+        arr[~visible] = nan
+    arrays = {"front_facing": front, "visible": visible, "pixels": pix,
+              "screen_point": np.stack([px, py], 1), "dudx": dudx, "dvdx": dvdx,
+              "dudy": dudy, "dvdy": dvdy, "L": L, "D": D}
+    total = int(pix.sum())
+    ok = visible & np.isfinite(D)
+    weights = pix[ok].astype(np.float64)
+    Dv = D[ok]
+    if len(Dv):
+        lo = math.floor(Dv.min() / bin_width) * bin_width
+        hi = math.ceil(Dv.max() / bin_width) * bin_width
+        edges = np.arange(lo, hi + 1.5 * bin_width, bin_width)
+        hist, edges = np.histogram(Dv, bins=edges, weights=weights)
+    else:
+        hist, edges = np.zeros(0), np.zeros(1)
+    summary = {
+        **camera.as_dict(),
+        "front_facing_faces": int(front.sum()),
+        "visible_faces": int(visible.sum()),
+        "occluded_faces": int((front & ~visible).sum()),
+        "covered_pixels": total,
+        "covered_share": total / (W * H),
+        "D": _percentiles(D[ok], weights),
+        "minify_above": float(minify_above),
+        "magnify_below": float(magnify_below),
+        "minified_share": float(weights[Dv > minify_above].sum() / total) if total else 0.0,
+        "magnified_share": float(weights[Dv < magnify_below].sum() / total) if total else 0.0,
+        "D_histogram": {"edges": edges.tolist(), "pixels": hist.astype(np.int64).tolist()},
+    }
+    return arrays, summary, owner.reshape(H, W)
+
+
+def uv_footprint(mesh, *, texture_size=(1024, 1024), uv="uv", camera=None,
+                 coverage_resolution=1024, minify_above=0.0, magnify_below=0.0,
+                 bin_width=0.5):
+    """Texture-space footprint of a mesh's UV layout, and of a camera's pixels.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        Any polygon mesh with per-corner texture coordinates in ``mesh.corner_data[uv]``.
+    texture_size : int or (width, height), default (1024, 1024)
+        Texture resolution in texels; u is scaled by width and v by height.
+    uv : str, default "uv"
+        Name of the corner attribute holding (n_halfedge_slots, 2) float texture coordinates.
+    camera : Camera, optional
+        With a camera: per-face screen-space derivatives, L, D, covered pixels and the D
+        histogram of the view (see Notes).
+    coverage_resolution : int, default 1024
+        Side of the grid over the unit UV square used for coverage and overlap.
+    minify_above, magnify_below : float, default 0
+        D thresholds of the minified (aliasing without mipmaps) and magnified (blurred) pixel
+        shares.
+    bin_width : float, default 0.5
+        Width of the D histogram bins.
+
+    Returns
+    -------
+    UVReport
+        Per-face arrays (one row per triangle of each face's fan), a JSON-serializable summary
+        and ``.table()``.
+
+    Raises
+    ------
+    InvalidInputError
+        No such corner attribute or wrong shape, bad texture size, resolution or camera.
+
+    Notes
+    -----
+    Per triangle with corners p0, p1, p2 and texel coordinates t_i = (u_i w, v_i h), the
+    gradients of the linear interpolants are ``grad f = alpha e1 + beta e2`` with
+    ``e_k = p_k - p0`` and ``[alpha, beta] = G^-1 [f1 - f0, f2 - f0]``, G the Gram matrix of
+    (e1, e2): the same per-face gradients as ``igl.grad``. The Jacobian J (2x2, texels per unit
+    length, in an orthonormal frame of the face) has singular values s1 >= s2; ``det J < 0`` is
+    a flipped face. With rho = sqrt(total texel area / total surface area) (the mesh-wide mean
+    density): ``density = sqrt(|det J|)``, ``area_distortion = |det J| / rho^2``,
+    ``conformal_distortion = s1 / s2``, ``stretch_l2 = sqrt((s1^2 + s2^2) / 2) / rho``,
+    ``stretch_linf = s1 / rho`` (Sander et al. 2001's L2 and Linf norms of the normalized
+    surface-to-texture map), and ``sander_l2``, ``sander_linf`` the same norms of the inverse
+    (texture-to-surface) map, Sander et al.'s original orientation (singular values rho / s2,
+    rho / s1). The mesh norms are area-weighted root mean squares; a map that is a similarity
+    everywhere scores 1 in both.
+
+    Camera: faces with all corners between the near and far planes, counter-clockwise on
+    screen and not degenerate are drawn into a z-buffer at the image resolution (pixel
+    centres); a face is visible when it owns at least one pixel. Its derivatives are the exact
+    perspective-correct derivatives at the centroid of its pixels, L = max(|(du/dx, dv/dx)|,
+    |(du/dy, dv/dy)|) in texels per pixel and D = log2 L (negative: magnification); the
+    histogram and shares weigh each face by its pixels.
+    """
+    from .mesh import Mesh
+
+    if not isinstance(mesh, Mesh):
+        raise InvalidInputError(f"uv_footprint needs a meshkit Mesh, got {type(mesh).__name__}")
+    if uv not in mesh.corner_data:
+        raise InvalidInputError(f"mesh has no corner attribute {uv!r} (texture coordinates); "
+                                f"corner attributes: {sorted(mesh.corner_data) or 'none'}")
+    uvs = np.asarray(mesh.corner_data[uv], dtype=np.float64)
+    if uvs.ndim != 2 or uvs.shape[1] != 2:
+        raise InvalidInputError(f"corner attribute {uv!r} must have 2 columns, got shape "
+                                f"{uvs.shape}")
+    tw, th = _texture_size(texture_size)
+    res = int(coverage_resolution) if float(coverage_resolution) == int(coverage_resolution) \
+        else 0
+    if not 1 <= res <= 16384:
+        raise InvalidInputError(f"coverage_resolution must be an integer in [1, 16384], got "
+                                f"{coverage_resolution!r}")
+    if camera is not None and not isinstance(camera, Camera):
+        raise InvalidInputError(f"camera must be a meshkit.texture.Camera, got "
+                                f"{type(camera).__name__}")
+    for name, val in (("minify_above", minify_above), ("magnify_below", magnify_below),
+                      ("bin_width", bin_width)):
+        if not math.isfinite(float(val)):
+            raise InvalidInputError(f"{name} must be finite")
+    if not bin_width > 0:
+        raise InvalidInputError("bin_width must be positive")
+
+    rows_face, corners, face_ids = _fan(mesh)
+    p = mesh.positions[mesh.he_tail[corners]]            # (n, 3, 3)
+    uv_rows = uvs[corners]                               # (n, 3, 2)
+    scale = np.array([tw, th])
+    t = uv_rows * scale
+    grad_u, grad_v, jac, area, surf_degen = _jacobians(p, t)
+    missing = ~np.isfinite(uv_rows).all(axis=(1, 2))
+    d1, d2 = uv_rows[:, 1] - uv_rows[:, 0], uv_rows[:, 2] - uv_rows[:, 0]
+    uv_cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
+    with np.errstate(invalid="ignore"):
+        uv_degen = ~(np.abs(uv_cross) > DEGENERATE_TOLERANCE
+                     * (np.einsum("ij,ij->i", d1, d1) + np.einsum("ij,ij->i", d2, d2)))
+    degenerate = surf_degen | uv_degen | missing
+    det = jac[:, 0, 0] * jac[:, 1, 1] - jac[:, 0, 1] * jac[:, 1, 0]
+    sv = singular_values_2x2(jac)
+    uv_area = 0.5 * uv_cross * tw * th
+    good = ~degenerate
+    total_area = float(area[good].sum())
+    total_texels = float(np.abs(uv_area[good]).sum())
+    rho = math.sqrt(total_texels / total_area) if total_area > 0 and total_texels > 0 \
+        else float("nan")
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s1n, s2n = sv[:, 0] / rho, sv[:, 1] / rho
+        density = np.sqrt(np.abs(det))
+        area_distortion = np.abs(det) / rho ** 2
+        conformal = sv[:, 0] / sv[:, 1]
+        stretch_l2 = np.sqrt((s1n ** 2 + s2n ** 2) / 2)
+        stretch_linf = s1n
+        sander_l2 = np.sqrt((1 / s1n ** 2 + 1 / s2n ** 2) / 2)
+        sander_linf = 1 / s2n
+    flipped = good & (det < 0)
+    with np.errstate(invalid="ignore"):
+        outside = ((uv_rows < 0) | (uv_rows > 1)).any(axis=(1, 2))
+    island, n_islands, n_seams, seam_len = _islands(mesh, rows_face, face_ids, uvs)
+
+    faces = {"face": rows_face, "corners": corners, "area": area, "uv_area": uv_area,
+             "grad_u": grad_u, "grad_v": grad_v, "jacobian": jac, "singular_values": sv,
+             "det": det, "density": density, "area_distortion": area_distortion,
+             "conformal_distortion": conformal, "stretch_l2": stretch_l2,
+             "stretch_linf": stretch_linf, "sander_l2": sander_l2, "sander_linf": sander_linf,
+             "flipped": flipped, "degenerate": degenerate, "outside": outside,
+             "island": island}
+    a_good = area[good]
+
+    def rms(x):
+        return _num(np.sqrt(np.sum(a_good * x[good] ** 2) / total_area)) if total_area > 0 \
+            else None
+
+    def stat_max(x):
+        return _num(x[good].max()) if good.any() else None
+
+    dens = _percentiles(density[good])
+    dens["mean"] = _num(rho)
+    dens["spread"] = _num(dens["p95"] / dens["p5"]) if dens["p5"] else None
+    summary = {
+        "faces": int(mesh.n_faces), "triangles": int(len(corners)),
+        "texture_size": [tw if tw != int(tw) else int(tw), th if th != int(th) else int(th)],
+        "uv": uv,
+        "surface_area": total_area,
+        "uv_area": total_texels / (tw * th),
+        "density": dens,
+        "stretch": {"l2": rms(stretch_l2), "linf": stat_max(stretch_linf),
+                    "sander_l2": rms(sander_l2), "sander_linf": stat_max(sander_linf)},
+        "conformal_distortion": _percentiles(conformal[good]),
+        "area_distortion": _percentiles(area_distortion[good]),
+        "flipped_faces": int(np.unique(rows_face[flipped]).size),
+        "degenerate_faces": int(np.unique(rows_face[degenerate]).size),
+        "outside_faces": int(np.unique(rows_face[outside]).size),
+        "missing_uv_faces": int(np.unique(rows_face[missing]).size),
+        "islands": n_islands, "seam_edges": n_seams, "seam_length": seam_len,
+        "coverage": _coverage(np.where(np.isfinite(uv_rows), uv_rows, 0.0), island,
+                              degenerate, res),
+    }
+    pixel_face = None
+    if camera is not None:
+        arrays, cam_summary, pixel_face = _camera_footprint(
+            camera, p, t, degenerate, minify_above, magnify_below, bin_width)
+        faces.update(arrays)
+        summary["camera"] = cam_summary
+    return UVReport(faces, summary, pixel_face)
+
+
+# -- sampling --------------------------------------------------------------------------------
+
+def _uv_array(uv):
+    a = np.asarray(uv, dtype=np.float64)
+    if a.shape[-1:] != (2,):
+        raise InvalidInputError(f"uv must have shape (..., 2), got {a.shape}")
+    return a
+
+
+class Texture:
+    """An image to sample at texture coordinates.
+
+    Parameters
+    ----------
+    image : (height, width) or (height, width, channels) array
+        Texel values (converted to float64; an 8-bit image keeps its 0..255 range). Row 0 is the
+        top of the texture (v = 1).
+    wrap : {"clamp", "repeat"}, default "clamp"
+        What lies outside [0, 1]: the edge texels repeated, or the texture tiled.
+
+    Raises
+    ------
+    InvalidInputError
+        Not a 2-D or 3-D non-empty numeric array, or an unknown wrap mode.
+    """
+
+    def __init__(self, image, *, wrap="clamp"):
+        img = np.asarray(image)
+        if img.ndim not in (2, 3) or img.shape[0] < 1 or img.shape[1] < 1 or \
+                img.dtype.kind not in "biuf":
+            raise InvalidInputError(f"texture image must be a (height, width[, channels]) "
+                                    f"numeric array, got shape {img.shape} dtype {img.dtype}")
+        if wrap not in ("clamp", "repeat"):
+            raise InvalidInputError(f"wrap must be 'clamp' or 'repeat', got {wrap!r}")
+        self.image = np.ascontiguousarray(img, dtype=np.float64)
+        self.wrap = wrap
+
+    @classmethod
+    def read(cls, path, **options):
+        """Read an image file (PNG, JPEG, ... through Pillow, the ``viz`` extra)."""
+        try:
+            from PIL import Image
+        except ImportError:   # pragma: no cover - pillow ships with matplotlib
+            raise InvalidInputError('reading image files needs pillow: pip install '
+                                    '"meshkit[viz]"') from None
+        try:
+            with Image.open(path) as im:
+                return cls(np.asarray(im), **options)
+        except OSError as exc:
+            raise MeshIOError(f"{path}: cannot read image ({exc})") from None
+
+    @property
+    def height(self):
+        return self.image.shape[0]
+
+    @property
+    def width(self):
+        return self.image.shape[1]
+
+    def _index(self, i, n):
+        if self.wrap == "repeat":
+            return np.mod(i, n)
+        return np.clip(i, 0, n - 1)
+
+    def nearest(self, uv):
+        """Value of the texel containing each (u, v): (...,) or (..., channels) float."""
+        a = _uv_array(uv)
+        j = self._index(np.floor(a[..., 0] * self.width).astype(np.int64), self.width)
+        i = self._index(np.floor((1.0 - a[..., 1]) * self.height).astype(np.int64),
+                        self.height)
+        return self.image[i, j]
+
+    def bilinear(self, uv):
+        """Bilinear interpolation between the four texel centres around each (u, v).
+
+        With x = u W - 1/2 and y = (1 - v) H - 1/2 (texel-centre coordinates, row y down),
+        j = floor(x), i = floor(y), a = x - j, b = y - i: two helper lerps along the rows i and
+        i + 1, ``top = lerp(T[i, j], T[i, j+1], a)``, ``bottom = lerp(T[i+1, j], T[i+1, j+1],
+        a)``, then the vertical lerp ``lerp(top, bottom, b)``, with lerp(p, q, s) = p + s (q - p).
+        """
+        a = _uv_array(uv)
+        x = a[..., 0] * self.width - 0.5
+        y = (1.0 - a[..., 1]) * self.height - 0.5
+        j0 = np.floor(x)
+        i0 = np.floor(y)
+        fx, fy = x - j0, y - i0
+        j0, i0 = j0.astype(np.int64), i0.astype(np.int64)
+        j1, i1 = self._index(j0 + 1, self.width), self._index(i0 + 1, self.height)
+        j0, i0 = self._index(j0, self.width), self._index(i0, self.height)
+        T = self.image
+        if T.ndim == 3:
+            fx, fy = fx[..., None], fy[..., None]
+        top = _lerp(T[i0, j0], T[i0, j1], fx)
+        bottom = _lerp(T[i1, j0], T[i1, j1], fx)
+        return _lerp(top, bottom, fy)
+
+
+def _lerp(p, q, s):
+    return p + s * (q - p)
+
+
+def _area_resample_matrix(n, m):
+    """(m, n) sparse matrix averaging n cells into m: output k is the mean over the input
+    interval [k n / m, (k + 1) n / m) (exact box filter, so the mean is preserved)."""
+    from scipy.sparse import csr_matrix
+
+    r = n / m
+    k = np.arange(m)
+    lo, hi = k * r, (k + 1) * r
+    base = np.floor(lo).astype(np.int64)
+    rows, cols, vals = [], [], []
+    for off in range(int(math.ceil(r)) + 1):
+        i = base + off
+        ov = np.minimum(i + 1, hi) - np.maximum(i, lo)
+        keep = (ov > 0) & (i < n)
+        rows.append(k[keep])
+        cols.append(i[keep])
+        vals.append(ov[keep] / r)
+    return csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                      shape=(m, n))
+
+
+class MipPyramid:
+    """Box-filtered mipmap levels of a texture, down to 1x1.
+
+    Level k + 1 has size ``max(1, n // 2)`` per axis of level k's n; each of its texels is the
+    exact area average of level k over its footprint (2 texels per axis for even n, 2 + 1/(n//2)
+    for odd n, the fractional texels weighted by their overlap), so every level keeps the mean
+    of level 0.
+
+    Parameters
+    ----------
+    texture : Texture or array
+        Level 0 (an array is wrapped in a :class:`Texture` with ``wrap``).
+    wrap : {"clamp", "repeat"}, default "clamp"
+        Wrap mode of an array given as level 0.
+    """
+
+    def __init__(self, texture, *, wrap="clamp"):
+        base = texture if isinstance(texture, Texture) else Texture(texture, wrap=wrap)
+        self.levels = [base]
+        img = base.image
+        while img.shape[0] > 1 or img.shape[1] > 1:
+            h, w = img.shape[:2]
+            mh, mw = max(1, h // 2), max(1, w // 2)
+            ay, ax = _area_resample_matrix(h, mh), _area_resample_matrix(w, mw)
+            rest = img.shape[2:]
+            tmp = (ay @ img.reshape(h, -1)).reshape((mh, w) + rest)
+            tmp = np.moveaxis(tmp, 1, 0).reshape(w, -1)
+            img = np.moveaxis((ax @ tmp).reshape((mw, mh) + rest), 0, 1)
+            img = np.ascontiguousarray(img)
+            self.levels.append(Texture(img, wrap=base.wrap))
+
+    def __len__(self):
+        return len(self.levels)
+
+    def __getitem__(self, k):
+        return self.levels[k]
+
+    def trilinear(self, uv, d):
+        """Trilinear lookup: bilinear on levels floor(D) and floor(D) + 1, blended by the
+        fraction of D. D is clamped to [0, len - 1] (magnification uses level 0).
+
+        uv : (..., 2) float; d : float or (...,) float. Returns (...,) or (..., channels).
+        """
+        a = _uv_array(uv)
+        d = np.broadcast_to(np.asarray(d, dtype=np.float64), a.shape[:-1])
+        if np.isnan(d).any():
+            raise InvalidInputError("level of detail D is NaN")
+        d = np.clip(d, 0.0, len(self.levels) - 1)
+        k0 = np.floor(d).astype(np.int64)
+        frac = d - k0
+        nch = self.levels[0].image.shape[2:]
+        out = np.empty(a.shape[:-1] + nch)
+        for k in np.unique(k0):
+            sel = k0 == k
+            lo = self.levels[k].bilinear(a[sel])
+            f = frac[sel]
+            if np.any(f > 0):
+                hi = self.levels[int(min(k + 1, len(self.levels) - 1))].bilinear(a[sel])
+                f = f.reshape(f.shape + (1,) * len(nch))
+                lo = np.where(f > 0, _lerp(lo, hi, f), lo)
+            out[sel] = lo
+        return out
+
+
+def lod(jacobian):
+    """Mipmap level of detail of pixel footprints.
+
+    jacobian : (..., 2, 2) float, ``[[du/dx, du/dy], [dv/dx, dv/dy]]`` in level-0 texels per
+    pixel. Returns D = log2 max(|(du/dx, dv/dx)|, |(du/dy, dv/dy)|), (...,) float (negative:
+    magnification, -inf for a zero footprint).
+    """
+    j = np.asarray(jacobian, dtype=np.float64)
+    if j.shape[-2:] != (2, 2):
+        raise InvalidInputError(f"jacobian must have shape (..., 2, 2), got {j.shape}")
+    L = np.maximum(np.hypot(j[..., 0, 0], j[..., 1, 0]), np.hypot(j[..., 0, 1], j[..., 1, 1]))
+    with np.errstate(divide="ignore"):
+        return np.log2(L)
+
+
+def sample_at_footprint(pyramid, uv, jacobian):
+    """Sample a texture the way a GPU does for a pixel: D from the pixel's Jacobian
+    (:func:`lod`), then a trilinear lookup at D.
+
+    pyramid : MipPyramid (or Texture / array, pyramid built here); uv : (..., 2) float;
+    jacobian : (..., 2, 2) float in level-0 texels per pixel. Returns ``(values, D)``.
+    """
+    if not isinstance(pyramid, MipPyramid):
+        pyramid = MipPyramid(pyramid)
+    d = lod(jacobian)
+    a = _uv_array(uv)
+    d = np.broadcast_to(d, a.shape[:-1])
+    return pyramid.trilinear(a, np.where(np.isneginf(d), 0.0, d)), d
