@@ -8,11 +8,12 @@ pyvista, pymeshlab, igl, trimesh) are imported lazily where used.
 from .errors import (InvalidInputError, MeshIOError, MeshkitError, NonManifoldError,
                      TopologyError)
 from .mesh import AttributeTable, Mesh, Topology
-from . import crossval, geometry, shapes, viz
+from . import crossval, geometry, shapes, texture, viz
 from .io import read, write
 from .subdivision import subdivide
 from .simplify import simplify
 from .remesh import remesh
+from .texture import Camera, MipPyramid, Texture, sample_at_footprint, uv_footprint
 
 __version__ = "0.1.0"
 
@@ -20,5 +21,6 @@ __all__ = [
     "Mesh", "AttributeTable", "Topology",
     "read", "write", "subdivide", "simplify", "remesh",
     "crossval", "geometry", "shapes", "viz",
+    "texture", "uv_footprint", "Camera", "Texture", "MipPyramid", "sample_at_footprint",
     "MeshkitError", "InvalidInputError", "TopologyError", "NonManifoldError", "MeshIOError",
 ]

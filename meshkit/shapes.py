@@ -72,9 +72,13 @@ def icosphere(subdivisions=3, radius=1.0):
     return Mesh.from_faces(v * radius, f)
 
 
-def uv_sphere(n_latitude=16, n_longitude=32, radius=1.0, *, quads=False):
+def uv_sphere(n_latitude=16, n_longitude=32, radius=1.0, *, quads=False, uv=False):
     """Latitude-longitude sphere: two pole vertices with triangle fans, and between them
-    ``n_latitude - 2`` rings of quads (split into triangles unless ``quads=True``)."""
+    ``n_latitude - 2`` rings of quads (split into triangles unless ``quads=True``).
+
+    With ``uv=True`` the corners carry the equirectangular map in ``corner_data["uv"]``:
+    u = longitude / 2 pi, v = 1 - colatitude / pi, a seam along longitude 0 (u = 0 on one side,
+    1 on the other), and each pole corner at the middle longitude of its triangle."""
     if n_latitude < 2 or n_longitude < 3:
         raise InvalidInputError("uv_sphere needs n_latitude >= 2 and n_longitude >= 3")
     theta = np.linspace(0, np.pi, n_latitude + 1)[1:-1]
@@ -93,12 +97,34 @@ def uv_sphere(n_latitude=16, n_longitude=32, radius=1.0, *, quads=False):
     b = idx[1:, j].ravel()
     c = idx[1:, jn].ravel()
     d = idx[:-1, jn].ravel()
+    corner_uv = None
+    if uv:
+        # (u, v) of ring r (0-based from the north), longitude step j
+        rr, jj = np.meshgrid(np.arange(n_rings - 1), j, indexing="ij")
+        rr, jj = rr.ravel(), jj.ravel()
+
+        def at(r, k):
+            r, k = np.broadcast_arrays(r, k)
+            return np.stack([k / n_longitude, 1.0 - (r + 1) / n_latitude], -1)
+
+        top_uv = np.stack([np.stack([(j + 0.5) / n_longitude, np.ones(n_longitude)], -1),
+                           at(0, j), at(0, j + 1)], 1)
+        bottom_uv = np.stack([np.stack([(j + 0.5) / n_longitude, np.zeros(n_longitude)], -1),
+                              at(n_rings - 1, j + 1), at(n_rings - 1, j)], 1)
+        ua, ub, uc, ud = at(rr, jj), at(rr + 1, jj), at(rr + 1, jj + 1), at(rr, jj + 1)
     if quads:
         body = np.stack([a, b, c, d], 1)
         faces = [list(x) for x in top] + [list(x) for x in body] + [list(x) for x in bottom]
-        return Mesh.from_faces(v, faces)
+        if uv:
+            corner_uv = {"uv": np.concatenate([top_uv.reshape(-1, 2),
+                                               np.stack([ua, ub, uc, ud], 1).reshape(-1, 2),
+                                               bottom_uv.reshape(-1, 2)])}
+        return Mesh.from_faces(v, faces, corner_data=corner_uv)
     body = np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
-    return Mesh.from_faces(v, np.concatenate([top, body, bottom]))
+    if uv:
+        body_uv = np.concatenate([np.stack([ua, ub, uc], 1), np.stack([ua, uc, ud], 1)])
+        corner_uv = {"uv": np.concatenate([top_uv, body_uv, bottom_uv]).reshape(-1, 2)}
+    return Mesh.from_faces(v, np.concatenate([top, body, bottom]), corner_data=corner_uv)
 
 
 def torus(major_radius=1.0, minor_radius=0.3, n_major=32, n_minor=16, *, quads=False):

@@ -187,7 +187,11 @@ class Camera:
     def clip(self, points):
         """(n, 4) float: clip-space coordinates of (n, 3) world points."""
         p = np.asarray(points, dtype=np.float64)
-        return p @ self.matrix[:, :3].T + self.matrix[:, 3]
+        m = self.matrix
+        out = np.empty((len(p), 4))
+        for r in range(4):   # column by column: a (n, 3) @ (3, 4) product is slow in BLAS here
+            out[:, r] = p[:, 0] * m[r, 0] + p[:, 1] * m[r, 1] + p[:, 2] * m[r, 2] + m[r, 3]
+        return out
 
     def to_pixels(self, clip):
         """Pixel coordinates (x right, y down) and NDC depth of clip-space points:
@@ -378,43 +382,59 @@ def _texture_size(texture_size):
     return w, h
 
 
-def _jacobians(p, t):
-    """Per-triangle gradients of u and v (texel coordinates t, (n, 3, 2)) over the triangles
-    p ((n, 3, 3)): grad_u, grad_v (n, 3), the 2x2 Jacobian in the frame (t1, t2), areas, and
-    the surface-degenerate mask."""
-    e1 = p[:, 1] - p[:, 0]
-    e2 = p[:, 2] - p[:, 0]
-    a = np.einsum("ij,ij->i", e1, e1)
-    b = np.einsum("ij,ij->i", e1, e2)
-    c = np.einsum("ij,ij->i", e2, e2)
-    cr = np.cross(e1, e2)
-    area2 = np.linalg.norm(cr, axis=1)
-    gram = a * c - b * b
-    degenerate = ~(area2 > DEGENERATE_TOLERANCE * (a + c)) | ~(gram > 0)
+def _jacobians(P, tu, tv):
+    """Per-triangle Jacobians, struct-of-arrays (every input and output row contiguous).
+
+    P : three (3, n) arrays, the x, y, z of corners 0, 1, 2; tu, tv : (3, n) texel coordinates.
+    Returns grad_u, grad_v ((n, 3), texels per unit length), the Jacobian entries j00, j01,
+    j10, j11 in the frame (t1, t2), det, twice the area, and the surface-degenerate mask.
+    """
+    e1 = [c[1] - c[0] for c in P]
+    e2 = [c[2] - c[0] for c in P]
+    a = e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2]
+    b = e1[0] * e2[0] + e1[1] * e2[1] + e1[2] * e2[2]
+    c = e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2]
+    cx = e1[1] * e2[2] - e1[2] * e2[1]
+    cy = e1[2] * e2[0] - e1[0] * e2[2]
+    cz = e1[0] * e2[1] - e1[1] * e2[0]
+    gram = cx * cx + cy * cy + cz * cz            # |e1 x e2|^2 = a c - b^2, without cancelling
+    area2 = np.sqrt(gram)
+    degenerate = ~(area2 > DEGENERATE_TOLERANCE * (a + c))
+    du1, dv1 = tu[1] - tu[0], tv[1] - tv[0]
+    du2, dv2 = tu[2] - tu[0], tv[2] - tv[0]
+    n = len(a)
     with np.errstate(divide="ignore", invalid="ignore"):
-        inv = np.where(degenerate, np.nan, 1.0 / np.where(degenerate, 1.0, gram))
-        d1 = t[:, 1] - t[:, 0]          # (n, 2): du, dv along e1
-        d2 = t[:, 2] - t[:, 0]
-        alpha = (c[:, None] * d1 - b[:, None] * d2) * inv[:, None]   # (n, 2)
-        beta = (a[:, None] * d2 - b[:, None] * d1) * inv[:, None]
-        grad_u = alpha[:, :1] * e1 + beta[:, :1] * e2
-        grad_v = alpha[:, 1:] * e1 + beta[:, 1:] * e2
-        t1 = e1 / np.sqrt(a)[:, None]
-        nrm = cr / area2[:, None]
-        t2 = np.cross(nrm, t1)
-    jac = np.empty((len(p), 2, 2))
-    jac[:, 0, 0] = np.einsum("ij,ij->i", grad_u, t1)
-    jac[:, 0, 1] = np.einsum("ij,ij->i", grad_u, t2)
-    jac[:, 1, 0] = np.einsum("ij,ij->i", grad_v, t1)
-    jac[:, 1, 1] = np.einsum("ij,ij->i", grad_v, t2)
-    return grad_u, grad_v, jac, 0.5 * area2, degenerate
+        inv = 1.0 / gram
+        inv[degenerate] = np.nan
+        # grad f = alpha e1 + beta e2 with G [alpha, beta] = [f1 - f0, f2 - f0]
+        grads = []
+        for d1, d2 in ((du1, du2), (dv1, dv2)):
+            alpha = (c * d1 - b * d2) * inv
+            beta = (a * d2 - b * d1) * inv
+            g = np.empty((n, 3))
+            for k in range(3):
+                g[:, k] = alpha * e1[k] + beta * e2[k]
+            grads.append(g)
+        # frame t1 = e1 / |e1|, t2 = n x t1 = (e2 - (b / a) e1) |e1| / (2 A): since
+        # grad f . e_k = df_k, grad f . t1 = df1 / |e1| and grad f . t2 = (df2 - (b/a) df1) |e1| / 2A
+        inv_sa = 1.0 / np.sqrt(a)
+        inv_sa[degenerate] = np.nan
+        ba = b / a
+        k2 = inv_sa * a / area2
+        j00, j10 = du1 * inv_sa, dv1 * inv_sa
+        j01, j11 = (du2 - ba * du1) * k2, (dv2 - ba * dv1) * k2
+        det = (du1 * dv2 - dv1 * du2) / area2
+        det[degenerate] = np.nan
+    return grads[0], grads[1], (j00, j01, j10, j11), det, area2, degenerate
 
 
-def singular_values_2x2(jac):
+def singular_values_2x2(jac, det=None):
     """(n, 2) float: singular values s1 >= s2 >= 0 of (n, 2, 2) matrices, in closed form:
     s1,2 = (sqrt(q + 2|det|) +- sqrt(q - 2|det|)) / 2 with q the squared Frobenius norm."""
     q = np.einsum("nij,nij->n", jac, jac)
-    det = np.abs(jac[:, 0, 0] * jac[:, 1, 1] - jac[:, 0, 1] * jac[:, 1, 0])
+    if det is None:
+        det = jac[:, 0, 0] * jac[:, 1, 1] - jac[:, 0, 1] * jac[:, 1, 0]
+    det = np.abs(det)
     a = np.sqrt(q + 2 * det)
     b = np.sqrt(np.maximum(q - 2 * det, 0.0))
     return np.stack([(a + b) / 2, (a - b) / 2], 1)
@@ -434,9 +454,12 @@ def _islands(mesh, rows_face, face_ids, uv):
     live = ~mesh.e_dead[:ne]
     interior = live & (hf[h] >= 0) & (hf[tw] >= 0)
     hi, ti = h[interior], tw[interior]
+    u, v = uv[:, 0], uv[:, 1]
+    a, b, c, d = hi, nxt[ti], nxt[hi], ti
     with np.errstate(invalid="ignore"):
-        agree = ((np.abs(uv[hi] - uv[nxt[ti]]).max(axis=1) <= SEAM_TOLERANCE)
-                 & (np.abs(uv[nxt[hi]] - uv[ti]).max(axis=1) <= SEAM_TOLERANCE))
+        agree = ((np.abs(u[a] - u[b]) <= SEAM_TOLERANCE) & (np.abs(v[a] - v[b]) <= SEAM_TOLERANCE)
+                 & (np.abs(u[c] - u[d]) <= SEAM_TOLERANCE)
+                 & (np.abs(v[c] - v[d]) <= SEAM_TOLERANCE))
     seam = ~agree
     pos = np.full(mesh.n_face_slots, -1, np.int64)
     pos[face_ids] = np.arange(len(face_ids))
@@ -450,12 +473,12 @@ def _islands(mesh, rows_face, face_ids, uv):
     return labels[pos[rows_face]], int(n_islands), int(seam.sum()), seam_len
 
 
-def _coverage(uv_rows, island, degenerate, resolution):
+def _coverage(uu, vv, island, degenerate, resolution):
     from ._kernels import raster
 
     r = int(resolution)
-    x = np.ascontiguousarray(uv_rows[:, :, 0] * r)
-    y = np.ascontiguousarray((1.0 - uv_rows[:, :, 1]) * r)
+    x = np.ascontiguousarray((uu * r).T)
+    y = np.ascontiguousarray(((1.0 - vv) * r).T)
     label = np.where(degenerate, -1, island).astype(np.int64)
     count = np.empty(r * r, np.int64)
     first = np.empty(r * r, np.int64)
@@ -474,53 +497,52 @@ def _coverage(uv_rows, island, degenerate, resolution):
 def _screen_derivatives(x, y, q, tu, tv, px, py):
     """Derivatives of perspective-correct u, v (texels) w.r.t. pixel x, y at (px, py).
 
-    x, y, q : (n, 3) pixel coordinates and 1 / w of the corners; tu, tv : (n, 3) texel
+    x, y, q : (3, n) pixel coordinates and 1 / w of the corners; tu, tv : (3, n) texel
     coordinates. 1/w and u/w are affine in screen space, so u = (u/w) / (1/w) there.
     """
-    m00, m01 = x[:, 1] - x[:, 0], y[:, 1] - y[:, 0]
-    m10, m11 = x[:, 2] - x[:, 0], y[:, 2] - y[:, 0]
-    det = m00 * m11 - m01 * m10
+    m00, m01 = x[1] - x[0], y[1] - y[0]
+    m10, m11 = x[2] - x[0], y[2] - y[0]
+    inv = 1.0 / (m00 * m11 - m01 * m10)
+    ox, oy = px - x[0], py - y[0]
 
-    def grad(f):
-        f1, f2 = f[:, 1] - f[:, 0], f[:, 2] - f[:, 0]
-        return (m11 * f1 - m01 * f2) / det, (m00 * f2 - m10 * f1) / det
+    def grad(f0, f1, f2):
+        d1, d2 = f1 - f0, f2 - f0
+        return (m11 * d1 - m01 * d2) * inv, (m00 * d2 - m10 * d1) * inv
 
-    def at(f, g):
-        return f[:, 0] + g[0] * (px - x[:, 0]) + g[1] * (py - y[:, 0])
-
-    gq = grad(q)
-    qp = at(q, gq)
+    gqx, gqy = grad(q[0], q[1], q[2])
+    inv_qp = 1.0 / (q[0] + gqx * ox + gqy * oy)
     out = []
     for t in (tu, tv):
-        f = t * q
-        gf = grad(f)
-        val = at(f, gf) / qp
-        out.append(((gf[0] - val * gq[0]) / qp, (gf[1] - val * gq[1]) / qp))
+        f0, f1, f2 = t[0] * q[0], t[1] * q[1], t[2] * q[2]
+        gx, gy = grad(f0, f1, f2)
+        val = (f0 + gx * ox + gy * oy) * inv_qp
+        out.append(((gx - val * gqx) * inv_qp, (gy - val * gqy) * inv_qp))
     (dudx, dudy), (dvdx, dvdy) = out
     return dudx, dvdx, dudy, dvdy
 
 
-def _camera_footprint(camera, p, t, degenerate, minify_above, magnify_below, bin_width):
+def _camera_footprint(camera, positions, tails, tu, tv, degenerate, minify_above,
+                      magnify_below, bin_width):
     from ._kernels import raster
 
-    n = len(p)
-    clip = camera.clip(p.reshape(-1, 3))
+    n = tails.shape[1]
+    clip = camera.clip(positions)                  # per vertex slot, gathered per corner below
     x, y, z = camera.to_pixels(clip)
     w = clip[:, 3]
-    inside = (w > 0) & (clip[:, 2] >= -w) & (clip[:, 2] <= w)
-    inside = inside.reshape(n, 3).all(axis=1)
-    X, Y = x.reshape(n, 3), y.reshape(n, 3)
     with np.errstate(invalid="ignore"):
-        signed = ((X[:, 1] - X[:, 0]) * (Y[:, 2] - Y[:, 0])
-                  - (Y[:, 1] - Y[:, 0]) * (X[:, 2] - X[:, 0]))
+        inside_v = (w > 0) & (clip[:, 2] >= -w) & (clip[:, 2] <= w)
+        inside = inside_v[tails]
+        inside = inside[0] & inside[1] & inside[2]
+        X, Y = x[tails], y[tails]
+        signed = (X[1] - X[0]) * (Y[2] - Y[0]) - (Y[1] - Y[0]) * (X[2] - X[0])
     # counter-clockwise seen from the camera is clockwise in y-down pixel coordinates
     front = inside & (signed < 0) & ~degenerate
     W, H = camera.width, camera.height
     owner = np.empty(W * H, np.int64)
     zbuf = np.empty(W * H, np.float64)
-    tris = np.arange(3 * n, dtype=np.int64).reshape(n, 3)
-    raster.zbuffer(np.where(np.isfinite(x), x, 0.0), np.where(np.isfinite(y), y, 0.0),
-                   np.where(np.isfinite(z), z, 0.0), tris, front, W, H, owner, zbuf)
+    fin = np.isfinite(x) & np.isfinite(y) & np.isfinite(z)
+    raster.zbuffer(np.where(fin, x, 0.0), np.where(fin, y, 0.0), np.where(fin, z, 0.0),
+                   np.ascontiguousarray(tails.T), front, W, H, owner, zbuf)
     covered = owner >= 0
     own = owner[covered]
     pix = np.bincount(own, minlength=n)
@@ -530,8 +552,8 @@ def _camera_footprint(camera, p, t, degenerate, minify_above, magnify_below, bin
     visible = pix > 0
     with np.errstate(divide="ignore", invalid="ignore"):
         px, py = sx / pix, sy / pix
-        q = 1.0 / w.reshape(n, 3)
-        dudx, dvdx, dudy, dvdy = _screen_derivatives(X, Y, q, t[:, :, 0], t[:, :, 1], px, py)
+        q = 1.0 / w[tails]
+        dudx, dvdx, dudy, dvdy = _screen_derivatives(X, Y, q, tu, tv, px, py)
         L = np.maximum(np.hypot(dudx, dvdx), np.hypot(dudy, dvdy))
         D = np.log2(L)
     nan = np.nan
@@ -654,38 +676,48 @@ def uv_footprint(mesh, *, texture_size=(1024, 1024), uv="uv", camera=None,
         raise InvalidInputError("bin_width must be positive")
 
     rows_face, corners, face_ids = _fan(mesh)
-    p = mesh.positions[mesh.he_tail[corners]]            # (n, 3, 3)
-    uv_rows = uvs[corners]                               # (n, 3, 2)
-    scale = np.array([tw, th])
-    t = uv_rows * scale
-    grad_u, grad_v, jac, area, surf_degen = _jacobians(p, t)
-    missing = ~np.isfinite(uv_rows).all(axis=(1, 2))
-    d1, d2 = uv_rows[:, 1] - uv_rows[:, 0], uv_rows[:, 2] - uv_rows[:, 0]
-    uv_cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
+    cT = np.ascontiguousarray(corners.T)                 # (3, n): corner k of every row
+    tails = mesh.he_tail[cT].astype(np.int64)           # (3, n) vertex of each corner
+    pos = mesh.positions
+    P = [np.ascontiguousarray(pos[:, k])[tails] for k in range(3)]
+    uu, vv = np.ascontiguousarray(uvs[:, 0])[cT], np.ascontiguousarray(uvs[:, 1])[cT]
+    tu, tv = uu * tw, vv * th
+    grad_u, grad_v, (j00, j01, j10, j11), det, area2, surf_degen = _jacobians(P, tu, tv)
+    area = 0.5 * area2
     with np.errstate(invalid="ignore"):
+        fin = np.isfinite(uu) & np.isfinite(vv)
+        missing = ~(fin[0] & fin[1] & fin[2])
+        out = (uu < 0) | (uu > 1) | (vv < 0) | (vv > 1)
+        outside = out[0] | out[1] | out[2]
+        d1u, d1v, d2u, d2v = uu[1] - uu[0], vv[1] - vv[0], uu[2] - uu[0], vv[2] - vv[0]
+        uv_cross = d1u * d2v - d1v * d2u
         uv_degen = ~(np.abs(uv_cross) > DEGENERATE_TOLERANCE
-                     * (np.einsum("ij,ij->i", d1, d1) + np.einsum("ij,ij->i", d2, d2)))
+                     * (d1u * d1u + d1v * d1v + d2u * d2u + d2v * d2v))
     degenerate = surf_degen | uv_degen | missing
-    det = jac[:, 0, 0] * jac[:, 1, 1] - jac[:, 0, 1] * jac[:, 1, 0]
-    sv = singular_values_2x2(jac)
-    uv_area = 0.5 * uv_cross * tw * th
+    jac = np.empty((len(det), 2, 2))
+    jac[:, 0, 0], jac[:, 0, 1], jac[:, 1, 0], jac[:, 1, 1] = j00, j01, j10, j11
+    with np.errstate(invalid="ignore"):
+        q = j00 * j00 + j01 * j01 + j10 * j10 + j11 * j11
+        absdet = np.abs(det)
+        ra, rb = np.sqrt(q + 2 * absdet), np.sqrt(np.maximum(q - 2 * absdet, 0.0))
+        s1, s2 = (ra + rb) * 0.5, (ra - rb) * 0.5
+    sv = np.stack([s1, s2], 1)
+    uv_area = (0.5 * tw * th) * uv_cross
     good = ~degenerate
     total_area = float(area[good].sum())
     total_texels = float(np.abs(uv_area[good]).sum())
     rho = math.sqrt(total_texels / total_area) if total_area > 0 and total_texels > 0 \
         else float("nan")
     with np.errstate(divide="ignore", invalid="ignore"):
-        s1n, s2n = sv[:, 0] / rho, sv[:, 1] / rho
-        density = np.sqrt(np.abs(det))
-        area_distortion = np.abs(det) / rho ** 2
-        conformal = sv[:, 0] / sv[:, 1]
-        stretch_l2 = np.sqrt((s1n ** 2 + s2n ** 2) / 2)
+        s1n, s2n = s1 / rho, s2 / rho
+        density = np.sqrt(absdet)
+        area_distortion = absdet / rho ** 2
+        conformal = s1 / s2
+        stretch_l2 = np.sqrt((s1n * s1n + s2n * s2n) * 0.5)
         stretch_linf = s1n
-        sander_l2 = np.sqrt((1 / s1n ** 2 + 1 / s2n ** 2) / 2)
         sander_linf = 1 / s2n
-    flipped = good & (det < 0)
-    with np.errstate(invalid="ignore"):
-        outside = ((uv_rows < 0) | (uv_rows > 1)).any(axis=(1, 2))
+        sander_l2 = np.sqrt((1 / (s1n * s1n) + sander_linf * sander_linf) * 0.5)
+        flipped = good & (det < 0)
     island, n_islands, n_seams, seam_len = _islands(mesh, rows_face, face_ids, uvs)
 
     faces = {"face": rows_face, "corners": corners, "area": area, "uv_area": uv_area,
@@ -704,6 +736,11 @@ def uv_footprint(mesh, *, texture_size=(1024, 1024), uv="uv", camera=None,
     def stat_max(x):
         return _num(x[good].max()) if good.any() else None
 
+    def n_faces_with(mask):
+        if len(corners) == len(face_ids):    # one row per face
+            return int(np.count_nonzero(mask))
+        return int(np.unique(rows_face[mask]).size)
+
     dens = _percentiles(density[good])
     dens["mean"] = _num(rho)
     dens["spread"] = _num(dens["p95"] / dens["p5"]) if dens["p5"] else None
@@ -718,18 +755,18 @@ def uv_footprint(mesh, *, texture_size=(1024, 1024), uv="uv", camera=None,
                     "sander_l2": rms(sander_l2), "sander_linf": stat_max(sander_linf)},
         "conformal_distortion": _percentiles(conformal[good]),
         "area_distortion": _percentiles(area_distortion[good]),
-        "flipped_faces": int(np.unique(rows_face[flipped]).size),
-        "degenerate_faces": int(np.unique(rows_face[degenerate]).size),
-        "outside_faces": int(np.unique(rows_face[outside]).size),
-        "missing_uv_faces": int(np.unique(rows_face[missing]).size),
+        "flipped_faces": n_faces_with(flipped),
+        "degenerate_faces": n_faces_with(degenerate),
+        "outside_faces": n_faces_with(outside),
+        "missing_uv_faces": n_faces_with(missing),
         "islands": n_islands, "seam_edges": n_seams, "seam_length": seam_len,
-        "coverage": _coverage(np.where(np.isfinite(uv_rows), uv_rows, 0.0), island,
-                              degenerate, res),
+        "coverage": _coverage(uu, vv, island, degenerate, res),
     }
     pixel_face = None
     if camera is not None:
         arrays, cam_summary, pixel_face = _camera_footprint(
-            camera, p, t, degenerate, minify_above, magnify_below, bin_width)
+            camera, mesh.positions, tails, tu, tv, degenerate, minify_above, magnify_below,
+            bin_width)
         faces.update(arrays)
         summary["camera"] = cam_summary
     return UVReport(faces, summary, pixel_face)
