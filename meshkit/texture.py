@@ -428,16 +428,21 @@ def _jacobians(P, tu, tv):
     return grads[0], grads[1], (j00, j01, j10, j11), det, area2, degenerate
 
 
-def singular_values_2x2(jac, det=None):
-    """(n, 2) float: singular values s1 >= s2 >= 0 of (n, 2, 2) matrices, in closed form:
-    s1,2 = (sqrt(q + 2|det|) +- sqrt(q - 2|det|)) / 2 with q the squared Frobenius norm."""
-    q = np.einsum("nij,nij->n", jac, jac)
-    if det is None:
-        det = jac[:, 0, 0] * jac[:, 1, 1] - jac[:, 0, 1] * jac[:, 1, 0]
-    det = np.abs(det)
-    a = np.sqrt(q + 2 * det)
-    b = np.sqrt(np.maximum(q - 2 * det, 0.0))
-    return np.stack([(a + b) / 2, (a - b) / 2], 1)
+def _sv2(a, b, c, d):
+    # [[a, b], [c, d]] = rotation-scale parts: with E, F, G, H below, s1 = Q + R and
+    # s2 = |Q - R|, Q = |(E, H)|, R = |(F, G)| (no cancellation of squares, unlike the
+    # formula through the trace and determinant of J^T J)
+    q = np.hypot((a + d) * 0.5, (c - b) * 0.5)
+    r = np.hypot((a - d) * 0.5, (c + b) * 0.5)
+    return q + r, np.abs(q - r)
+
+
+def singular_values_2x2(jac):
+    """(n, 2) float: singular values s1 >= s2 >= 0 of (n, 2, 2) matrices, in closed form
+    (Blinn's decomposition into a rotation-scale and a reflection-scale part)."""
+    j = np.asarray(jac, dtype=np.float64)
+    s1, s2 = _sv2(j[..., 0, 0], j[..., 0, 1], j[..., 1, 0], j[..., 1, 1])
+    return np.stack([s1, s2], -1)
 
 
 def _islands(mesh, rows_face, face_ids, uv):
@@ -696,11 +701,8 @@ def uv_footprint(mesh, *, texture_size=(1024, 1024), uv="uv", camera=None,
     degenerate = surf_degen | uv_degen | missing
     jac = np.empty((len(det), 2, 2))
     jac[:, 0, 0], jac[:, 0, 1], jac[:, 1, 0], jac[:, 1, 1] = j00, j01, j10, j11
-    with np.errstate(invalid="ignore"):
-        q = j00 * j00 + j01 * j01 + j10 * j10 + j11 * j11
-        absdet = np.abs(det)
-        ra, rb = np.sqrt(q + 2 * absdet), np.sqrt(np.maximum(q - 2 * absdet, 0.0))
-        s1, s2 = (ra + rb) * 0.5, (ra - rb) * 0.5
+    s1, s2 = _sv2(j00, j01, j10, j11)
+    absdet = np.abs(det)
     sv = np.stack([s1, s2], 1)
     uv_area = (0.5 * tw * th) * uv_cross
     good = ~degenerate
