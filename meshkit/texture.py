@@ -244,10 +244,84 @@ class UVReport:
         With a camera: the row whose triangle owns each pixel (-1: background).
     """
 
-    def __init__(self, faces, summary, pixel_face=None):
+    def __init__(self, faces, summary, pixel_face=None, n_face_slots=None):
         self.faces = faces
         self.summary = summary
         self.pixel_face = pixel_face
+        self.n_face_slots = n_face_slots
+
+    def face_values(self, name):
+        """(n_face_slots,) float: a per-row quantity per mesh face slot, ready for
+        ``mesh.face_data`` or ``viz.screenshot(scalars=...)``: the area-weighted mean over the
+        face's fan triangles (the value itself on a triangle mesh); NaN on dead faces and
+        where the value is not finite."""
+        x = np.asarray(self.faces[name], dtype=np.float64)
+        if x.ndim != 1:
+            raise InvalidInputError(f"{name!r} is not a scalar per-face quantity")
+        n = self.n_face_slots
+        out = np.full(n, np.nan)
+        ok = np.isfinite(x)
+        if len(x) == len(np.unique(self.face)):
+            out[self.face[ok]] = x[ok]
+            return out
+        w = self.area * ok
+        num = np.bincount(self.face, weights=np.where(ok, x, 0.0) * w, minlength=n)
+        den = np.bincount(self.face, weights=w, minlength=n)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            res = num / den
+        out[den > 0] = res[den > 0]
+        return out
+
+    def plot(self, path, *, title=None):
+        """Histograms of texel density, stretch (L2 per face) and, with a camera, D weighted
+        by pixels, written to a PNG file (atomically). Needs matplotlib (``meshkit[viz]``)."""
+        import os
+
+        try:
+            import matplotlib
+
+            matplotlib.use("Agg")
+            import matplotlib.pyplot as plt
+        except ImportError:
+            raise InvalidInputError('plotting needs matplotlib: pip install "meshkit[viz]"') \
+                from None
+        path = os.fspath(path)
+        directory = os.path.dirname(os.path.abspath(path))
+        if not os.path.isdir(directory):
+            raise InvalidInputError(f"{path}: directory {directory} does not exist")
+        good = ~self.degenerate
+        cam = self.summary.get("camera")
+        n = 3 if cam else 2
+        fig, axes = plt.subplots(1, n, figsize=(4.2 * n, 3.4), constrained_layout=True)
+        dens = self.density[good]
+        axes[0].hist(dens, bins=60, weights=self.area[good], color="tab:blue")
+        axes[0].set_xlabel("texel density (texels per unit length)")
+        axes[0].set_ylabel("surface area")
+        st = self.stretch_l2[good]
+        st = st[np.isfinite(st)]
+        hi = np.percentile(st, 99.5) if len(st) else 1.0
+        axes[1].hist(np.minimum(st, hi), bins=60, weights=self.area[good][np.isfinite(
+            self.stretch_l2[good])], color="tab:orange")
+        axes[1].set_xlabel("stretch L2 (1 = uniform; clipped at p99.5)")
+        if cam:
+            h = cam["D_histogram"]
+            e = np.asarray(h["edges"])
+            axes[2].bar(e[:-1], h["pixels"], width=np.diff(e), align="edge", color="tab:green")
+            axes[2].axvline(0.0, color="k", lw=0.8)
+            axes[2].set_xlabel("D = log2 texels per pixel (< 0 magnified)")
+            axes[2].set_ylabel("pixels")
+        if title:
+            fig.suptitle(title)
+        root, ext = os.path.splitext(path)
+        tmp = f"{root}.tmp{os.getpid()}{ext or '.png'}"
+        try:
+            fig.savefig(tmp, dpi=110)
+            os.replace(tmp, path)
+        finally:
+            plt.close(fig)
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+        return path
 
     def __getattr__(self, name):
         faces = self.__dict__.get("faces", {})
@@ -771,7 +845,7 @@ def uv_footprint(mesh, *, texture_size=(1024, 1024), uv="uv", camera=None,
             bin_width)
         faces.update(arrays)
         summary["camera"] = cam_summary
-    return UVReport(faces, summary, pixel_face)
+    return UVReport(faces, summary, pixel_face, mesh.n_face_slots)
 
 
 # -- sampling --------------------------------------------------------------------------------
