@@ -522,34 +522,23 @@ def singular_values_2x2(jac):
 def _islands(mesh, rows_face, face_ids, uv):
     """UV islands of the faces (through interior edges whose two sides' corner UVs agree),
     seam edges and their total length."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
+    from ._kernels import charts
 
     ne = mesh.n_edge_slots
-    h = 2 * np.arange(ne)
-    tw = h + 1
-    hf = mesh.he_face
-    nxt = mesh.he_next
-    live = ~mesh.e_dead[:ne]
-    interior = live & (hf[h] >= 0) & (hf[tw] >= 0)
-    hi, ti = h[interior], tw[interior]
-    u, v = uv[:, 0], uv[:, 1]
-    a, b, c, d = hi, nxt[ti], nxt[hi], ti
-    with np.errstate(invalid="ignore"):
-        agree = ((np.abs(u[a] - u[b]) <= SEAM_TOLERANCE) & (np.abs(v[a] - v[b]) <= SEAM_TOLERANCE)
-                 & (np.abs(u[c] - u[d]) <= SEAM_TOLERANCE)
-                 & (np.abs(v[c] - v[d]) <= SEAM_TOLERANCE))
-    seam = ~agree
+    nh = mesh.n_halfedge_slots
     pos = np.full(mesh.n_face_slots, -1, np.int64)
     pos[face_ids] = np.arange(len(face_ids))
-    fa, fb = pos[hf[hi[agree]]], pos[hf[ti[agree]]]
-    n = len(face_ids)
-    graph = coo_matrix((np.ones(len(fa), np.int8), (fa, fb)), shape=(n, n))
-    n_islands, labels = connected_components(graph, directed=False)
-    ev = mesh.he_tail[np.stack([hi[seam], ti[seam]], 1)]
+    labels = np.empty(len(face_ids), np.int64)
+    seam = np.empty(ne, np.bool_)
+    n_islands = charts.uv_islands(mesh.he_next, mesh.he_face, mesh.e_dead[:ne],
+                                  np.ascontiguousarray(uv[:nh, 0]),
+                                  np.ascontiguousarray(uv[:nh, 1]), SEAM_TOLERANCE, pos,
+                                  labels, seam)
+    se = np.flatnonzero(seam)
+    ev = mesh.he_tail[np.stack([2 * se, 2 * se + 1], 1)]
     seam_len = float(np.linalg.norm(mesh.positions[ev[:, 0]] - mesh.positions[ev[:, 1]],
-                                    axis=1).sum()) if len(ev) else 0.0
-    return labels[pos[rows_face]], int(n_islands), int(seam.sum()), seam_len
+                                    axis=1).sum()) if len(se) else 0.0
+    return labels[pos[rows_face]], int(n_islands), int(len(se)), seam_len
 
 
 def _coverage(uu, vv, island, degenerate, resolution):
@@ -621,23 +610,22 @@ def _camera_footprint(camera, positions, tails, tu, tv, degenerate, minify_above
     zbuf = np.empty(W * H, np.float64)
     fin = np.isfinite(x) & np.isfinite(y) & np.isfinite(z)
     raster.zbuffer(np.where(fin, x, 0.0), np.where(fin, y, 0.0), np.where(fin, z, 0.0),
-                   np.ascontiguousarray(tails.T), front, W, H, owner, zbuf)
-    covered = owner >= 0
-    own = owner[covered]
-    pix = np.bincount(own, minlength=n)
-    pidx = np.flatnonzero(covered)
-    sx = np.bincount(own, weights=(pidx % W) + 0.5, minlength=n)
-    sy = np.bincount(own, weights=(pidx // W) + 0.5, minlength=n)
+                   tails, front, W, H, owner, zbuf)
+    pix = np.empty(n, np.int64)
+    sx, sy = np.empty(n), np.empty(n)
+    raster.owner_stats(owner, W, pix, sx, sy)
     visible = pix > 0
+    vis = np.flatnonzero(visible)
+    dudx, dvdx, dudy, dvdy, L, D, px, py = (np.full(n, np.nan) for _ in range(8))
     with np.errstate(divide="ignore", invalid="ignore"):
-        px, py = sx / pix, sy / pix
-        q = 1.0 / w[tails]
-        dudx, dvdx, dudy, dvdy = _screen_derivatives(X, Y, q, tu, tv, px, py)
-        L = np.maximum(np.hypot(dudx, dvdx), np.hypot(dudy, dvdy))
-        D = np.log2(L)
-    nan = np.nan
-    for arr in (px, py, dudx, dvdx, dudy, dvdy, L, D):
-        arr[~visible] = nan
+        # derivatives only where they are used: the visible rows
+        px[vis], py[vis] = sx[vis] / pix[vis], sy[vis] / pix[vis]
+        q = 1.0 / w[tails[:, vis]]
+        d = _screen_derivatives(X[:, vis], Y[:, vis], q, tu[:, vis], tv[:, vis], px[vis],
+                                py[vis])
+        dudx[vis], dvdx[vis], dudy[vis], dvdy[vis] = d
+        L[vis] = np.maximum(np.hypot(d[0], d[1]), np.hypot(d[2], d[3]))
+        D[vis] = np.log2(L[vis])
     arrays = {"front_facing": front, "visible": visible, "pixels": pix,
               "screen_point": np.stack([px, py], 1), "dudx": dudx, "dvdx": dvdx,
               "dudy": dudy, "dvdy": dvdy, "L": L, "D": D}
@@ -780,8 +768,13 @@ def uv_footprint(mesh, *, texture_size=(1024, 1024), uv="uv", camera=None,
     sv = np.stack([s1, s2], 1)
     uv_area = (0.5 * tw * th) * uv_cross
     good = ~degenerate
-    total_area = float(area[good].sum())
-    total_texels = float(np.abs(uv_area[good]).sum())
+    all_good = bool(good.all())
+
+    def G(x):      # the non-degenerate rows (no copy when that is all of them)
+        return x if all_good else x[good]
+
+    total_area = float(G(area).sum())
+    total_texels = float(np.abs(G(uv_area)).sum())
     rho = math.sqrt(total_texels / total_area) if total_area > 0 and total_texels > 0 \
         else float("nan")
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -803,21 +796,21 @@ def uv_footprint(mesh, *, texture_size=(1024, 1024), uv="uv", camera=None,
              "stretch_linf": stretch_linf, "sander_l2": sander_l2, "sander_linf": sander_linf,
              "flipped": flipped, "degenerate": degenerate, "outside": outside,
              "island": island}
-    a_good = area[good]
+    a_good = G(area)
 
     def rms(x):
-        return _num(np.sqrt(np.sum(a_good * x[good] ** 2) / total_area)) if total_area > 0 \
+        return _num(np.sqrt(np.dot(a_good, G(x) ** 2) / total_area)) if total_area > 0 \
             else None
 
     def stat_max(x):
-        return _num(x[good].max()) if good.any() else None
+        return _num(G(x).max()) if good.any() else None
 
     def n_faces_with(mask):
         if len(corners) == len(face_ids):    # one row per face
             return int(np.count_nonzero(mask))
         return int(np.unique(rows_face[mask]).size)
 
-    dens = _percentiles(density[good])
+    dens = _percentiles(G(density))
     dens["mean"] = _num(rho)
     dens["spread"] = _num(dens["p95"] / dens["p5"]) if dens["p5"] else None
     summary = {
@@ -829,8 +822,8 @@ def uv_footprint(mesh, *, texture_size=(1024, 1024), uv="uv", camera=None,
         "density": dens,
         "stretch": {"l2": rms(stretch_l2), "linf": stat_max(stretch_linf),
                     "sander_l2": rms(sander_l2), "sander_linf": stat_max(sander_linf)},
-        "conformal_distortion": _percentiles(conformal[good]),
-        "area_distortion": _percentiles(area_distortion[good]),
+        "conformal_distortion": _percentiles(G(conformal)),
+        "area_distortion": _percentiles(G(area_distortion)),
         "flipped_faces": n_faces_with(flipped),
         "degenerate_faces": n_faces_with(degenerate),
         "outside_faces": n_faces_with(outside),

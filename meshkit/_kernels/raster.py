@@ -22,7 +22,8 @@ def zbuffer(x, y, depth, tris, active, width, height, owner, zbuf):
     """Nearest active triangle per pixel centre.
 
     x, y : (n_points,) float64 pixel coordinates (x right, y down); depth : (n_points,) float64,
-    affine in screen space (smaller is nearer); tris : (n_tris, 3) int64 rows into the points;
+    affine in screen space (smaller is nearer); tris : (3, n_tris) int64, corner k of triangle t
+    is point ``tris[k, t]``;
     active : (n_tris,) bool, triangles to draw; owner : (height * width,) int64 output, -1 where
     no triangle covers the pixel; zbuf : (height * width,) float64 scratch, any content.
     Returns the number of covered pixels.
@@ -31,12 +32,12 @@ def zbuffer(x, y, depth, tris, active, width, height, owner, zbuf):
     for p in range(npix):
         owner[p] = -1
         zbuf[p] = np.inf
-    for t in range(tris.shape[0]):
+    for t in range(tris.shape[1]):
         if not active[t]:
             continue
-        a = tris[t, 0]
-        b = tris[t, 1]
-        c = tris[t, 2]
+        a = tris[0, t]
+        b = tris[1, t]
+        c = tris[2, t]
         ax, ay, az = x[a], y[a], depth[a]
         bx, by, bz = x[b], y[b], depth[b]
         cx, cy, cz = x[c], y[c], depth[c]
@@ -128,3 +129,22 @@ def coverage(x, y, label, width, height, count, first, other):
                     first[p] = lab
                 elif other[p] < 0 and lab != first[p]:
                     other[p] = lab
+
+
+@njit(cache=True)
+def owner_stats(owner, width, count, sum_x, sum_y):
+    """Per triangle: how many pixels it owns and the sums of their centres' x and y.
+
+    owner : (height * width,) int64 from :func:`zbuffer`; count (int64), sum_x, sum_y
+    (float64) : (n_tris,) outputs.
+    """
+    for t in range(count.size):
+        count[t] = 0
+        sum_x[t] = 0.0
+        sum_y[t] = 0.0
+    for p in range(owner.size):
+        t = owner[p]
+        if t >= 0:
+            count[t] += 1
+            sum_x[t] += (p % width) + 0.5
+            sum_y[t] += (p // width) + 0.5
