@@ -59,6 +59,7 @@ def main():
     viz._save(p, OUT / "catmull_clark_creases.png", None)
     simplification_images()
     remeshing_images()
+    uv_images()
     print("wrote", sorted(p.name for p in OUT.glob("*.png")))
 
 
@@ -94,6 +95,66 @@ def remeshing_images():
                 titles=(f"{title}: {src.n_faces:,} triangles",
                         f"mk.remesh(feature_angle=40): {out.n_faces:,}"), camera="iso",
                 options_b={"highlight_edges": np.flatnonzero(out.edge_data["feature"] > 0)})
+
+
+#: The two views of docs/uv.md (spot faces -z, y up): a close-up of the head and the whole cow
+#: seen from about 8 times farther with the same lens.
+UV_CLOSE = dict(eye=(-0.7, 0.9, -1.6), target=(0.0, 0.6, -0.3), up=(0, 1, 0), fov=40,
+                size=(1920, 1080))
+UV_FAR = dict(eye=(-5.6, 3.0, -11.2), target=(0.0, 0.1, 0.15), up=(0, 1, 0), fov=40,
+              size=(1920, 1080))
+
+
+def uv_images():
+    """Spot coloured by stretch, and the D histograms of a close and a far view (spot is in
+    ../shared; without it the bundled UV sphere stands in)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import pyvista as pv
+
+    spot = Path(__file__).resolve().parents[2] / "shared" / "data" / "keenan" / \
+        "spot_triangulated.obj"
+    if not spot.exists():
+        print("uv images need ../shared/data/keenan/spot_triangulated.obj: skipped")
+        return
+    mesh = mk.read(spot)
+    rep = mk.uv_footprint(mesh, texture_size=1024)
+    stretch = rep.face_values("stretch_l2")
+    flipped = rep.face_values("flipped") > 0
+    p = pv.Plotter(shape=(1, 2), off_screen=True, window_size=[1500, 620])
+    views = [[(2.6, 1.2, 3.2), (0, 0.1, 0.15), (0, 1, 0)],
+             [(-2.6, 1.2, -3.2), (0, 0.1, 0.15), (0, 1, 0)]]
+    for k, view in enumerate(views):
+        p.subplot(0, k)
+        poly = viz.to_pyvista(mesh)
+        poly.cell_data["stretch L2"] = np.log2(np.clip(stretch[mesh.face_loops()[0]],
+                                                       2 ** -2, 2 ** 2))
+        p.add_mesh(poly, scalars="stretch L2", cmap="coolwarm", clim=(-2, 2),
+                   show_edges=False, scalar_bar_args={"title": "log2 stretch L2 (> 0: more texels than average)"})
+        p.add_mesh(viz.to_pyvista(mesh).extract_cells(np.flatnonzero(flipped[
+            mesh.face_loops()[0]])), style="wireframe", color="black", line_width=1)
+        p.add_text("spot, texture 1024^2: stretch L2 per face (from behind)" if k == 0 else
+                   "from the front; wireframe: the flipped (mirrored) ear", font_size=11)
+        p.camera_position = view
+    viz._save(p, OUT / "uv_spot_stretch.png", None)
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.4), constrained_layout=True, sharey=False)
+    for ax, (name, view) in zip(axes, (("close", UV_CLOSE), ("far", UV_FAR))):
+        r = mk.uv_footprint(mesh, texture_size=1024, camera=mk.Camera(**view))
+        h = r.summary["camera"]["D_histogram"]
+        e = np.asarray(h["edges"])
+        ax.bar(e[:-1], h["pixels"], width=np.diff(e), align="edge", color="tab:green")
+        ax.axvline(0, color="k", lw=0.8)
+        c = r.summary["camera"]
+        ax.set_title(f"{name} view: {c['covered_pixels']:,} pixels, "
+                     f"{100 * c['magnified_share']:.0f}% magnified, "
+                     f"{100 * c['minified_share']:.0f}% minified", fontsize=10)
+        ax.set_xlabel("D = log2 texels per pixel (1024^2 texture, 1920x1080 image)")
+        ax.set_ylabel("pixels")
+    fig.savefig(OUT / "uv_spot_lod.png", dpi=110)
+    plt.close(fig)
 
 
 if __name__ == "__main__":
