@@ -644,7 +644,7 @@ def _camera_footprint(camera, positions, tails, tu, tv, degenerate, minify_above
         **camera.as_dict(),
         "front_facing_faces": int(front.sum()),
         "visible_faces": int(visible.sum()),
-        "occluded_faces": int((front & ~visible).sum()),
+        "hidden_faces": int((front & ~visible).sum()),
         "covered_pixels": total,
         "covered_share": total / (W * H),
         "D": _percentiles(D[ok], weights),

@@ -304,7 +304,7 @@ def test_camera_footprint_matches_software_rasterizer(view):
     hidden = (counts == 0) & r.front_facing
     assert hidden.sum() > 20
     assert not r.visible[hidden].any()
-    assert r.summary["camera"]["occluded_faces"] >= hidden.sum() - 5
+    assert r.summary["camera"]["hidden_faces"] >= hidden.sum() - 5
     assert r.summary["camera"]["covered_pixels"] == int(r.pixels.sum())
     hist = r.summary["camera"]["D_histogram"]
     assert sum(hist["pixels"]) == r.summary["camera"]["covered_pixels"]
