@@ -456,12 +456,13 @@ def _texture_size(texture_size):
     return w, h
 
 
-def _jacobians(P, tu, tv):
+def _jacobians(P, du1, dv1, du2, dv2):
     """Per-triangle Jacobians, struct-of-arrays (every input and output row contiguous).
 
-    P : three (3, n) arrays, the x, y, z of corners 0, 1, 2; tu, tv : (3, n) texel coordinates.
-    Returns grad_u, grad_v ((n, 3), texels per unit length), the Jacobian entries j00, j01,
-    j10, j11 in the frame (t1, t2), det, twice the area, and the surface-degenerate mask.
+    P : three (3, n) arrays, the x, y, z of corners 0, 1, 2; du1, dv1, du2, dv2 : (n,) texel
+    coordinate differences corner 1 - corner 0 and corner 2 - corner 0. Returns grad_u, grad_v
+    ((n, 3) views, texels per unit length), the Jacobian entries j00, j01, j10, j11 in the frame
+    (t1, t2), twice the area, and the surface-degenerate mask.
     """
     e1 = [c[1] - c[0] for c in P]
     e2 = [c[2] - c[0] for c in P]
@@ -474,8 +475,6 @@ def _jacobians(P, tu, tv):
     gram = cx * cx + cy * cy + cz * cz            # |e1 x e2|^2 = a c - b^2, without cancelling
     area2 = np.sqrt(gram)
     degenerate = ~(area2 > DEGENERATE_TOLERANCE * (a + c))
-    du1, dv1 = tu[1] - tu[0], tv[1] - tv[0]
-    du2, dv2 = tu[2] - tu[0], tv[2] - tv[0]
     n = len(a)
     with np.errstate(divide="ignore", invalid="ignore"):
         inv = 1.0 / gram
@@ -485,10 +484,11 @@ def _jacobians(P, tu, tv):
         for d1, d2 in ((du1, du2), (dv1, dv2)):
             alpha = (c * d1 - b * d2) * inv
             beta = (a * d2 - b * d1) * inv
-            g = np.empty((n, 3))
+            g = np.empty((3, n))
             for k in range(3):
-                g[:, k] = alpha * e1[k] + beta * e2[k]
-            grads.append(g)
+                np.multiply(alpha, e1[k], out=g[k])
+                g[k] += beta * e2[k]
+            grads.append(g.T)
         # frame t1 = e1 / |e1|, t2 = n x t1 = (e2 - (b / a) e1) |e1| / (2 A): since
         # grad f . e_k = df_k, grad f . t1 = df1 / |e1| and grad f . t2 = (df2 - (b/a) df1) |e1| / 2A
         inv_sa = 1.0 / np.sqrt(a)
@@ -497,9 +497,7 @@ def _jacobians(P, tu, tv):
         k2 = inv_sa * a / area2
         j00, j10 = du1 * inv_sa, dv1 * inv_sa
         j01, j11 = (du2 - ba * du1) * k2, (dv2 - ba * dv1) * k2
-        det = (du1 * dv2 - dv1 * du2) / area2
-        det[degenerate] = np.nan
-    return grads[0], grads[1], (j00, j01, j10, j11), det, area2, degenerate
+    return grads[0], grads[1], (j00, j01, j10, j11), area2, degenerate
 
 
 def _sv2(a, b, c, d):
@@ -519,7 +517,7 @@ def singular_values_2x2(jac):
     return np.stack([s1, s2], -1)
 
 
-def _islands(mesh, rows_face, face_ids, uv):
+def _islands(mesh, rows_face, face_ids, u, v):
     """UV islands of the faces (through interior edges whose two sides' corner UVs agree),
     seam edges and their total length."""
     from ._kernels import charts
@@ -530,10 +528,8 @@ def _islands(mesh, rows_face, face_ids, uv):
     pos[face_ids] = np.arange(len(face_ids))
     labels = np.empty(len(face_ids), np.int64)
     seam = np.empty(ne, np.bool_)
-    n_islands = charts.uv_islands(mesh.he_next, mesh.he_face, mesh.e_dead[:ne],
-                                  np.ascontiguousarray(uv[:nh, 0]),
-                                  np.ascontiguousarray(uv[:nh, 1]), SEAM_TOLERANCE, pos,
-                                  labels, seam)
+    n_islands = charts.uv_islands(mesh.he_next, mesh.he_face, mesh.e_dead[:ne], u[:nh],
+                                  v[:nh], SEAM_TOLERANCE, pos, labels, seam)
     se = np.flatnonzero(seam)
     ev = mesh.he_tail[np.stack([2 * se, 2 * se + 1], 1)]
     seam_len = float(np.linalg.norm(mesh.positions[ev[:, 0]] - mesh.positions[ev[:, 1]],
@@ -545,13 +541,11 @@ def _coverage(uu, vv, island, degenerate, resolution):
     from ._kernels import raster
 
     r = int(resolution)
-    x = np.ascontiguousarray((uu * r).T)
-    y = np.ascontiguousarray(((1.0 - vv) * r).T)
     label = np.where(degenerate, -1, island).astype(np.int64)
-    count = np.empty(r * r, np.int64)
-    first = np.empty(r * r, np.int64)
-    other = np.empty(r * r, np.int64)
-    raster.coverage(x, y, label, r, r, count, first, other)
+    count = np.empty(r * r, np.int32)
+    first = np.empty(r * r, np.int32)
+    other = np.empty(r * r, np.int32)
+    raster.coverage(uu, vv, label, r, count, first, other)
     both = other >= 0
     pairs = np.unique(np.sort(np.stack([first[both], other[both]], 1), axis=1), axis=0) \
         if both.any() else np.zeros((0, 2), np.int64)
@@ -616,7 +610,7 @@ def _camera_footprint(camera, positions, tails, tu, tv, degenerate, minify_above
     raster.owner_stats(owner, W, pix, sx, sy)
     visible = pix > 0
     vis = np.flatnonzero(visible)
-    dudx, dvdx, dudy, dvdy, L, D, px, py = (np.full(n, np.nan) for _ in range(8))
+    dudx, dvdx, dudy, dvdy, L, D, px, py = np.full((8, n), np.nan)   # one allocation
     with np.errstate(divide="ignore", invalid="ignore"):
         # derivatives only where they are used: the visible rows
         px[vis], py[vis] = sx[vis] / pix[vis], sy[vis] / pix[vis]
@@ -747,25 +741,35 @@ def uv_footprint(mesh, *, texture_size=(1024, 1024), uv="uv", camera=None,
     tails = mesh.he_tail[cT].astype(np.int64)           # (3, n) vertex of each corner
     pos = mesh.positions
     P = [np.ascontiguousarray(pos[:, k])[tails] for k in range(3)]
-    uu, vv = np.ascontiguousarray(uvs[:, 0])[cT], np.ascontiguousarray(uvs[:, 1])[cT]
-    tu, tv = uu * tw, vv * th
-    grad_u, grad_v, (j00, j01, j10, j11), det, area2, surf_degen = _jacobians(P, tu, tv)
-    area = 0.5 * area2
+    ucol, vcol = np.ascontiguousarray(uvs[:, 0]), np.ascontiguousarray(uvs[:, 1])
+    uu, vv = ucol[cT], vcol[cT]
     with np.errstate(invalid="ignore"):
-        fin = np.isfinite(uu) & np.isfinite(vv)
-        missing = ~(fin[0] & fin[1] & fin[2])
-        out = (uu < 0) | (uu > 1) | (vv < 0) | (vv > 1)
-        outside = out[0] | out[1] | out[2]
         d1u, d1v, d2u, d2v = uu[1] - uu[0], vv[1] - vv[0], uu[2] - uu[0], vv[2] - vv[0]
+        grad_u, grad_v, (j00, j01, j10, j11), area2, surf_degen = _jacobians(
+            P, d1u * tw, d1v * th, d2u * tw, d2v * th)
+        area = 0.5 * area2
+        umin, umax = np.minimum(np.minimum(uu[0], uu[1]), uu[2]), \
+            np.maximum(np.maximum(uu[0], uu[1]), uu[2])
+        vmin, vmax = np.minimum(np.minimum(vv[0], vv[1]), vv[2]), \
+            np.maximum(np.maximum(vv[0], vv[1]), vv[2])
+        missing = ~(np.isfinite(umin) & np.isfinite(umax) & np.isfinite(vmin)
+                    & np.isfinite(vmax))        # min / max propagate NaN
+        outside = (umin < 0) | (umax > 1) | (vmin < 0) | (vmax > 1)
         uv_cross = d1u * d2v - d1v * d2u
         uv_degen = ~(np.abs(uv_cross) > DEGENERATE_TOLERANCE
                      * (d1u * d1u + d1v * d1v + d2u * d2u + d2v * d2v))
     degenerate = surf_degen | uv_degen | missing
-    jac = np.empty((len(det), 2, 2))
-    jac[:, 0, 0], jac[:, 0, 1], jac[:, 1, 0], jac[:, 1, 1] = j00, j01, j10, j11
+    with np.errstate(divide="ignore", invalid="ignore"):
+        det = uv_cross * (tw * th) / area2     # = j00 j11 - j01 j10
+        det[surf_degen] = np.nan
+    jac4 = np.empty((2, 2, len(det)))
+    jac4[0, 0], jac4[0, 1], jac4[1, 0], jac4[1, 1] = j00, j01, j10, j11
+    jac = jac4.transpose(2, 0, 1)
     s1, s2 = _sv2(j00, j01, j10, j11)
     absdet = np.abs(det)
-    sv = np.stack([s1, s2], 1)
+    sv2 = np.empty((2, len(det)))
+    sv2[0], sv2[1] = s1, s2
+    sv = sv2.T
     uv_area = (0.5 * tw * th) * uv_cross
     good = ~degenerate
     all_good = bool(good.all())
@@ -787,7 +791,7 @@ def uv_footprint(mesh, *, texture_size=(1024, 1024), uv="uv", camera=None,
         sander_linf = 1 / s2n
         sander_l2 = np.sqrt((1 / (s1n * s1n) + sander_linf * sander_linf) * 0.5)
         flipped = good & (det < 0)
-    island, n_islands, n_seams, seam_len = _islands(mesh, rows_face, face_ids, uvs)
+    island, n_islands, n_seams, seam_len = _islands(mesh, rows_face, face_ids, ucol, vcol)
 
     faces = {"face": rows_face, "corners": corners, "area": area, "uv_area": uv_area,
              "grad_u": grad_u, "grad_v": grad_v, "jacobian": jac, "singular_values": sv,
@@ -834,8 +838,8 @@ def uv_footprint(mesh, *, texture_size=(1024, 1024), uv="uv", camera=None,
     pixel_face = None
     if camera is not None:
         arrays, cam_summary, pixel_face = _camera_footprint(
-            camera, mesh.positions, tails, tu, tv, degenerate, minify_above, magnify_below,
-            bin_width)
+            camera, mesh.positions, tails, uu * tw, vv * th, degenerate, minify_above,
+            magnify_below, bin_width)
         faces.update(arrays)
         summary["camera"] = cam_summary
     return UVReport(faces, summary, pixel_face, mesh.n_face_slots)

@@ -80,24 +80,28 @@ def zbuffer(x, y, depth, tris, active, width, height, owner, zbuf):
 
 
 @njit(cache=True)
-def coverage(x, y, label, width, height, count, first, other):
-    """Count the triangles over each pixel centre of a ``width x height`` grid.
+def coverage(u, v, label, resolution, count, first, other):
+    """Count the triangles over each pixel centre of a ``resolution``-square grid on the unit
+    UV square (row 0 at v = 1).
 
-    x, y : (n_tris, 3) float64 corner coordinates in pixels; label : (n_tris,) int64 (the UV
-    island of each triangle, < 0 to skip it). Outputs, (height * width,) each: count (int64, how
-    many triangles cover the pixel), first (int64, the label of the first one, -1 if none), other
-    (int64, the first label different from ``first`` seen there, -1 if none).
+    u, v : (3, n_tris) float64 corner texture coordinates; label : (n_tris,) int64 (the UV
+    island of each triangle, < 0 to skip it). Outputs, (resolution ** 2,) int32 each: count
+    (how many triangles cover the pixel), first (the label of the first one, -1 if none), other
+    (the first label different from ``first`` seen there, -1 if none).
     """
+    width = resolution
+    height = resolution
+    r = float(resolution)
     for p in range(width * height):
         count[p] = 0
         first[p] = -1
         other[p] = -1
-    for t in range(x.shape[0]):
+    for t in range(u.shape[1]):
         if label[t] < 0:
             continue
-        ax, ay = x[t, 0], y[t, 0]
-        bx, by = x[t, 1], y[t, 1]
-        cx, cy = x[t, 2], y[t, 2]
+        ax, ay = u[0, t] * r, (1.0 - v[0, t]) * r
+        bx, by = u[1, t] * r, (1.0 - v[1, t]) * r
+        cx, cy = u[2, t] * r, (1.0 - v[2, t]) * r
         area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
         if area == 0.0 or not np.isfinite(area):
             continue
