@@ -583,8 +583,8 @@ def _screen_derivatives(x, y, q, tu, tv, px, py):
     return dudx, dvdx, dudy, dvdy
 
 
-def _camera_footprint(camera, positions, tails, tu, tv, degenerate, minify_above,
-                      magnify_below, bin_width):
+def _camera_footprint(camera, positions, tails, uu, vv, texture_size, degenerate,
+                      minify_above, magnify_below, bin_width):
     from ._kernels import raster
 
     n = tails.shape[1]
@@ -593,35 +593,32 @@ def _camera_footprint(camera, positions, tails, tu, tv, degenerate, minify_above
     w = clip[:, 3]
     with np.errstate(invalid="ignore"):
         inside_v = (w > 0) & (clip[:, 2] >= -w) & (clip[:, 2] <= w)
-        inside = inside_v[tails]
-        inside = inside[0] & inside[1] & inside[2]
-        X, Y = x[tails], y[tails]
-        signed = (X[1] - X[0]) * (Y[2] - Y[0]) - (Y[1] - Y[0]) * (X[2] - X[0])
-    # counter-clockwise seen from the camera is clockwise in y-down pixel coordinates
-    front = inside & (signed < 0) & ~degenerate
+        inside_v &= np.isfinite(x) & np.isfinite(y) & np.isfinite(z)
     W, H = camera.width, camera.height
-    owner = np.empty(W * H, np.int64)
+    owner = np.empty(W * H, np.int32)
     zbuf = np.empty(W * H, np.float64)
-    fin = np.isfinite(x) & np.isfinite(y) & np.isfinite(z)
-    raster.zbuffer(np.where(fin, x, 0.0), np.where(fin, y, 0.0), np.where(fin, z, 0.0),
-                   tails, front, W, H, owner, zbuf)
+    front = np.empty(n, np.bool_)
+    # culling (frustum, back faces) happens in the kernel, as the rasterizer does it
+    raster.zbuffer(x, y, z, inside_v, tails, degenerate, W, H, owner, zbuf, front)
     pix = np.empty(n, np.int64)
     sx, sy = np.empty(n), np.empty(n)
     raster.owner_stats(owner, W, pix, sx, sy)
     visible = pix > 0
     vis = np.flatnonzero(visible)
-    dudx, dvdx, dudy, dvdy, L, D, px, py = np.full((8, n), np.nan)   # one allocation
+    block = np.full((8, n), np.nan)                # one allocation for the per-face results
+    dudx, dvdx, dudy, dvdy, L, D, px, py = block
     with np.errstate(divide="ignore", invalid="ignore"):
         # derivatives only where they are used: the visible rows
         px[vis], py[vis] = sx[vis] / pix[vis], sy[vis] / pix[vis]
-        q = 1.0 / w[tails[:, vis]]
-        d = _screen_derivatives(X[:, vis], Y[:, vis], q, tu[:, vis], tv[:, vis], px[vis],
-                                py[vis])
+        tvis = tails[:, vis]
+        q = 1.0 / w[tvis]
+        d = _screen_derivatives(x[tvis], y[tvis], q, uu[:, vis] * texture_size[0],
+                                vv[:, vis] * texture_size[1], px[vis], py[vis])
         dudx[vis], dvdx[vis], dudy[vis], dvdy[vis] = d
         L[vis] = np.maximum(np.hypot(d[0], d[1]), np.hypot(d[2], d[3]))
         D[vis] = np.log2(L[vis])
     arrays = {"front_facing": front, "visible": visible, "pixels": pix,
-              "screen_point": np.stack([px, py], 1), "dudx": dudx, "dvdx": dvdx,
+              "screen_point": block[6:8].T, "dudx": dudx, "dvdx": dvdx,
               "dudy": dudy, "dvdy": dvdy, "L": L, "D": D}
     total = int(pix.sum())
     ok = visible & np.isfinite(D)
@@ -838,7 +835,7 @@ def uv_footprint(mesh, *, texture_size=(1024, 1024), uv="uv", camera=None,
     pixel_face = None
     if camera is not None:
         arrays, cam_summary, pixel_face = _camera_footprint(
-            camera, mesh.positions, tails, uu * tw, vv * th, degenerate, minify_above,
+            camera, mesh.positions, tails, uu, vv, (tw, th), degenerate, minify_above,
             magnify_below, bin_width)
         faces.update(arrays)
         summary["camera"] = cam_summary

@@ -18,35 +18,40 @@ def _owns_edge(dx, dy):
 
 
 @njit(cache=True)
-def zbuffer(x, y, depth, tris, active, width, height, owner, zbuf):
-    """Nearest active triangle per pixel centre.
+def zbuffer(x, y, depth, inside, tris, skip, width, height, owner, zbuf, front):
+    """Cull and z-buffer triangles: the nearest front-facing triangle per pixel centre.
 
     x, y : (n_points,) float64 pixel coordinates (x right, y down); depth : (n_points,) float64,
-    affine in screen space (smaller is nearer); tris : (3, n_tris) int64, corner k of triangle t
-    is point ``tris[k, t]``;
-    active : (n_tris,) bool, triangles to draw; owner : (height * width,) int64 output, -1 where
-    no triangle covers the pixel; zbuf : (height * width,) float64 scratch, any content.
-    Returns the number of covered pixels.
+    affine in screen space (smaller is nearer); inside : (n_points,) bool, the point lies
+    between the near and far planes; tris : (3, n_tris) int64, corner k of triangle t is point
+    ``tris[k, t]``; skip : (n_tris,) bool, triangles not to draw. A triangle is drawn when its
+    three points are inside and it is counter-clockwise on screen (negative signed area in
+    these y-down coordinates); ``front`` ((n_tris,) bool output) says which were. owner :
+    (height * width,) int32 output, -1 where no triangle covers the pixel; zbuf :
+    (height * width,) float64 scratch. Returns the number of covered pixels.
     """
     npix = width * height
     for p in range(npix):
         owner[p] = -1
         zbuf[p] = np.inf
     for t in range(tris.shape[1]):
-        if not active[t]:
+        front[t] = False
+        if skip[t]:
             continue
         a = tris[0, t]
         b = tris[1, t]
         c = tris[2, t]
+        if not (inside[a] and inside[b] and inside[c]):
+            continue
         ax, ay, az = x[a], y[a], depth[a]
         bx, by, bz = x[b], y[b], depth[b]
         cx, cy, cz = x[c], y[c], depth[c]
         area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
-        if area == 0.0 or not np.isfinite(area):
+        if not area < 0.0:         # back-facing, edge-on or not finite
             continue
-        if area < 0.0:
-            bx, by, bz, cx, cy, cz = cx, cy, cz, bx, by, bz
-            area = -area
+        front[t] = True
+        bx, by, bz, cx, cy, cz = cx, cy, cz, bx, by, bz
+        area = -area
         j0 = max(int(np.floor(min(ax, bx, cx) - 0.5)), 0)
         j1 = min(int(np.ceil(max(ax, bx, cx) - 0.5)), width - 1)
         i0 = max(int(np.floor(min(ay, by, cy) - 0.5)), 0)
@@ -139,7 +144,7 @@ def coverage(u, v, label, resolution, count, first, other):
 def owner_stats(owner, width, count, sum_x, sum_y):
     """Per triangle: how many pixels it owns and the sums of their centres' x and y.
 
-    owner : (height * width,) int64 from :func:`zbuffer`; count (int64), sum_x, sum_y
+    owner : (height * width,) int32 from :func:`zbuffer`; count (int64), sum_x, sum_y
     (float64) : (n_tris,) outputs.
     """
     for t in range(count.size):
