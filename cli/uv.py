@@ -103,7 +103,8 @@ def run(args):
         except ImportError:
             raise mk.InvalidInputError('--screenshot needs pyvista: pip install '
                                        '"meshkit[viz]"') from None
-    mesh = read_mesh(args.input, repair=args.repair, kernels=(("raster", "coverage"),))
+    mesh = read_mesh(args.input, repair=args.repair, kernels=(("raster", "coverage"),
+                                                                ("charts", "uv_islands")))
     report = mk.uv_footprint(mesh, texture_size=args.texture_size, uv=args.uv, camera=camera,
                              coverage_resolution=args.coverage_resolution)
     if args.plot:

@@ -501,9 +501,10 @@ def _jacobians(P, du1, dv1, du2, dv2):
 
 
 def _sv2(a, b, c, d):
-    # [[a, b], [c, d]] = rotation-scale parts: with E, F, G, H below, s1 = Q + R and
-    # s2 = |Q - R|, Q = |(E, H)|, R = |(F, G)| (no cancellation of squares, unlike the
-    # formula through the trace and determinant of J^T J)
+    # [[a, b], [c, d]] is the sum of a rotation-scale [[E, -H], [H, E]] and a reflection-scale
+    # [[F, G], [G, -F]] part (Blinn 1996, "Consider the lowly 2x2 matrix"); with Q = |(E, H)|
+    # and R = |(F, G)|, s1 = Q + R and s2 = |Q - R|. Unlike the formula through the trace and
+    # determinant of J^T J, nothing cancels when s1 and s2 are close.
     q = np.hypot((a + d) * 0.5, (c - b) * 0.5)
     r = np.hypot((a - d) * 0.5, (c + b) * 0.5)
     return q + r, np.abs(q - r)
@@ -733,6 +734,8 @@ def uv_footprint(mesh, *, texture_size=(1024, 1024), uv="uv", camera=None,
     if not bin_width > 0:
         raise InvalidInputError("bin_width must be positive")
 
+    if mesh.n_faces == 0:
+        raise InvalidInputError("mesh has no faces")
     rows_face, corners, face_ids = _fan(mesh)
     cT = np.ascontiguousarray(corners.T)                 # (3, n): corner k of every row
     tails = mesh.he_tail[cT].astype(np.int64)           # (3, n) vertex of each corner

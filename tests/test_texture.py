@@ -241,6 +241,13 @@ def test_polygon_faces_are_fans():
     assert np.array_equal(np.bincount(b.face, minlength=quad.n_face_slots)[
         quad.face_loops()[0]], deg - 2)
     assert a.summary["islands"] == b.summary["islands"] == 1
+    # one value per face slot: the area-weighted mean over the face's fan
+    fv = b.face_values("stretch_l2")
+    for f in quad.face_loops()[0][:40]:
+        rows = b.face == f
+        want = np.sum(b.area[rows] * b.stretch_l2[rows]) / np.sum(b.area[rows])
+        assert abs(fv[f] - want) <= 1e-12 * want
+    assert np.array_equal(a.face_values("stretch_l2")[tri.face_loops()[0]], a.stretch_l2)
 
 
 def test_coverage_and_overlap():
@@ -369,6 +376,10 @@ def test_bad_input():
         mk.uv_footprint(m, camera="eye=0,0,1")
     with pytest.raises(InvalidInputError):
         mk.uv_footprint(m, coverage_resolution=0)
+    empty = mk.Mesh.from_faces(np.zeros((3, 3)), np.zeros((0, 3), int))
+    empty.corner_data["uv"] = np.zeros((empty.n_halfedge_slots, 2))
+    with pytest.raises(InvalidInputError, match="no faces"):
+        mk.uv_footprint(empty)
 
 
 # -- sampling ----------------------------------------------------------------------------------
