@@ -132,7 +132,8 @@ def uv_images():
         poly.cell_data["stretch L2"] = np.log2(np.clip(stretch[mesh.face_loops()[0]],
                                                        2 ** -2, 2 ** 2))
         p.add_mesh(poly, scalars="stretch L2", cmap="coolwarm", clim=(-2, 2),
-                   show_edges=False, scalar_bar_args={"title": "log2 stretch L2 (> 0: more texels than average)"})
+                   show_edges=False,
+                   scalar_bar_args={"title": "log2 stretch L2 (> 0: more texels than average)"})
         p.add_mesh(viz.to_pyvista(mesh).extract_cells(np.flatnonzero(flipped[
             mesh.face_loops()[0]])), style="wireframe", color="black", line_width=1)
         p.add_text("spot, texture 1024^2: stretch L2 per face (from behind)" if k == 0 else

@@ -490,7 +490,8 @@ def _jacobians(P, du1, dv1, du2, dv2):
                 g[k] += beta * e2[k]
             grads.append(g.T)
         # frame t1 = e1 / |e1|, t2 = n x t1 = (e2 - (b / a) e1) |e1| / (2 A): since
-        # grad f . e_k = df_k, grad f . t1 = df1 / |e1| and grad f . t2 = (df2 - (b/a) df1) |e1| / 2A
+        # grad f . e_k = df_k, grad f . t1 = df1 / |e1| and
+        # grad f . t2 = (df2 - (b / a) df1) |e1| / (2 A)
         inv_sa = 1.0 / np.sqrt(a)
         inv_sa[degenerate] = np.nan
         ba = b / a

@@ -313,6 +313,7 @@ def test_camera_footprint_matches_software_rasterizer(view):
     assert not r.visible[hidden].any()
     assert r.summary["camera"]["hidden_faces"] >= hidden.sum() - 5
     assert r.summary["camera"]["covered_pixels"] == int(r.pixels.sum())
+    assert abs(int(r.pixels.sum()) - np.count_nonzero(face >= 0)) <= 0.002 * W * H
     hist = r.summary["camera"]["D_histogram"]
     assert sum(hist["pixels"]) == r.summary["camera"]["covered_pixels"]
     # per-face L against finite differences, on pixels away from the face's edges
