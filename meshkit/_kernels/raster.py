@@ -59,13 +59,17 @@ def zbuffer(x, y, depth, inside, tris, skip, width, height, owner, zbuf, front):
         inv = 1.0 / area
         for i in range(i0, i1 + 1):
             py = i + 0.5
+            entered = False
             for j in range(j0, j1 + 1):
                 px = j + 0.5
                 w0 = (cx - bx) * (py - by) - (cy - by) * (px - bx)
                 w1 = (ax - cx) * (py - cy) - (ay - cy) * (px - cx)
                 w2 = (bx - ax) * (py - ay) - (by - ay) * (px - ax)
                 if w0 < 0.0 or w1 < 0.0 or w2 < 0.0:
+                    if entered:     # a triangle is convex: its row span has ended
+                        break
                     continue
+                entered = True
                 if w0 == 0.0 and not _owns_edge(cx - bx, cy - by):
                     continue
                 if w1 == 0.0 and not _owns_edge(ax - cx, ay - cy):
@@ -119,13 +123,17 @@ def coverage(u, v, label, resolution, count, first, other):
         lab = label[t]
         for i in range(i0, i1 + 1):
             py = i + 0.5
+            entered = False
             for j in range(j0, j1 + 1):
                 px = j + 0.5
                 w0 = (cx - bx) * (py - by) - (cy - by) * (px - bx)
                 w1 = (ax - cx) * (py - cy) - (ay - cy) * (px - cx)
                 w2 = (bx - ax) * (py - ay) - (by - ay) * (px - ax)
                 if w0 < 0.0 or w1 < 0.0 or w2 < 0.0:
+                    if entered:     # a triangle is convex: its row span has ended
+                        break
                     continue
+                entered = True
                 if w0 == 0.0 and not _owns_edge(cx - bx, cy - by):
                     continue
                 if w1 == 0.0 and not _owns_edge(ax - cx, ay - cy):
