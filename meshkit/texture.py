@@ -852,6 +852,8 @@ def _uv_array(uv):
     a = np.asarray(uv, dtype=np.float64)
     if a.shape[-1:] != (2,):
         raise InvalidInputError(f"uv must have shape (..., 2), got {a.shape}")
+    if not np.isfinite(a).all():
+        raise InvalidInputError("uv must be finite (a NaN or infinite texture coordinate)")
     return a
 
 

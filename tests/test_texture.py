@@ -457,3 +457,7 @@ def test_texture_read(tmp_path):
         Texture.read(tmp_path / "missing.png")
     with pytest.raises(InvalidInputError):
         Texture(np.zeros((0, 3)))
+    with pytest.raises(InvalidInputError, match="finite"):
+        Texture(img).bilinear([np.nan, 0.5])
+    with pytest.raises(InvalidInputError, match="NaN"):
+        MipPyramid(img[..., 0]).trilinear([0.5, 0.5], np.nan)
