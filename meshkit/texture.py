@@ -650,7 +650,7 @@ def _camera_footprint(camera, positions, tails, uu, vv, texture_size, degenerate
     return arrays, summary, owner.reshape(H, W)
 
 
-def uv_footprint(mesh, *, texture_size=(1024, 1024), uv="uv", camera=None,
+def uv_footprint(mesh, *, texture_size=(2048, 2048), uv="uv", camera=None,
                  coverage_resolution=1024, minify_above=0.0, magnify_below=0.0,
                  bin_width=0.5):
     """Texture-space footprint of a mesh's UV layout, and of a camera's pixels.
@@ -659,7 +659,7 @@ def uv_footprint(mesh, *, texture_size=(1024, 1024), uv="uv", camera=None,
     ----------
     mesh : Mesh
         Any polygon mesh with per-corner texture coordinates in ``mesh.corner_data[uv]``.
-    texture_size : int or (width, height), default (1024, 1024)
+    texture_size : int or (width, height), default (2048, 2048)
         Texture resolution in texels; u is scaled by width and v by height.
     uv : str, default "uv"
         Name of the corner attribute holding (n_halfedge_slots, 2) float texture coordinates.
