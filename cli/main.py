@@ -61,7 +61,13 @@ def main(argv=None):
 
         if debug():
             raise
-        if isinstance(exc, MeshkitError):
+        from meshkit._optional import EXTRAS, missing_message
+
+        missing = isinstance(exc, ModuleNotFoundError) and (exc.name or "").split(".")[0] in EXTRAS
+        if missing:     # an optional library imported without meshkit._optional.require
+            print(f"error: {missing_message(exc.name, 'meshkit ' + args.command)}",
+                  file=sys.stderr)
+        elif isinstance(exc, MeshkitError):
             msg = " ".join(str(exc).split())
             print(f"error: {msg}", file=sys.stderr)
         elif isinstance(exc, OSError):

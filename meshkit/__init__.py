@@ -9,6 +9,8 @@ from .errors import (InvalidInputError, MeshIOError, MeshkitError, NonManifoldEr
                      TopologyError)
 from .mesh import AttributeTable, Mesh, Topology
 from . import crossval, geometry, shapes, viz
+from . import interop
+from ._optional import MissingDependencyError
 from .io import read, write
 from .subdivision import subdivide
 from .simplify import simplify
@@ -21,4 +23,5 @@ __all__ = [
     "read", "write", "subdivide", "simplify", "remesh",
     "crossval", "geometry", "shapes", "viz",
     "MeshkitError", "InvalidInputError", "TopologyError", "NonManifoldError", "MeshIOError",
+    "interop", "MissingDependencyError",
 ]

@@ -1,6 +1,7 @@
 """PyVista conversion, plotting, off-screen screenshots and side-by-side comparison.
 
-PyVista is imported when a function here is first called. Off-screen rendering works without a
+PyVista (extra ``meshkit[viz]``) is imported when a function here is first called; without
+it they raise :class:`meshkit.MissingDependencyError`. Off-screen rendering works without a
 display (``screenshot`` and ``compare(..., path=...)`` always render off-screen).
 """
 
@@ -8,6 +9,7 @@ import os
 
 import numpy as np
 
+from ._optional import require
 from .errors import InvalidInputError
 
 __all__ = ["to_pyvista", "plot", "screenshot", "compare"]
@@ -19,7 +21,7 @@ def to_pyvista(mesh, *, point_data=True, cell_data=True):
     Vertex attributes with one value or one vector per vertex become point data and face
     attributes cell data (``position`` excluded).
     """
-    import pyvista as pv
+    pv = require("pyvista", "meshkit.viz")
 
     verts, faces = mesh.to_faces()
     if isinstance(faces, np.ndarray):
@@ -45,7 +47,7 @@ def to_pyvista(mesh, *, point_data=True, cell_data=True):
 
 
 def _edge_lines(mesh, edges):
-    import pyvista as pv
+    pv = require("pyvista", "meshkit.viz")
 
     edges = np.asarray(edges, dtype=np.int64)
     ev = mesh.edge_vertices()[edges]
@@ -87,7 +89,7 @@ def plot(mesh, *, off_screen=None, **options):
     ``highlight_edges`` / ``highlight_vertices`` (indices drawn in red / orange), ``title``.
     Returns the ``pyvista.Plotter`` after showing it.
     """
-    import pyvista as pv
+    pv = require("pyvista", "meshkit.viz")
 
     p = pv.Plotter(off_screen=off_screen)
     _add(p, mesh, **options)
@@ -116,7 +118,7 @@ def _save(plotter, path, camera):
 def screenshot(mesh, path, *, window_size=(800, 600), camera=None, **options):
     """Render a mesh off-screen to a PNG file (written atomically). Options as :func:`plot`;
     ``camera`` is anything ``Plotter.camera_position`` accepts ("xy", "iso", or a triple)."""
-    import pyvista as pv
+    pv = require("pyvista", "meshkit.viz")
 
     p = pv.Plotter(off_screen=True, window_size=list(window_size))
     _add(p, mesh, **options)
@@ -127,7 +129,7 @@ def compare(a, b, path=None, *, titles=("before", "after"), window_size=(1200, 5
             camera=None, options_a=None, options_b=None):
     """Two meshes side by side with linked cameras; written to ``path`` (PNG, off-screen) if
     given, else shown interactively."""
-    import pyvista as pv
+    pv = require("pyvista", "meshkit.viz")
 
     p = pv.Plotter(shape=(1, 2), off_screen=path is not None, window_size=list(window_size))
     for k, (m, title, opts) in enumerate(((a, titles[0], options_a), (b, titles[1], options_b))):
