@@ -9,15 +9,17 @@ The convention (docs are for users, so what they show must work):
   (``pip install ...``) do not run;
 - ```text fences, and fences of any other language or none, never run;
 - blocks use the bundled meshes (``data/...``) only, never ``../shared``, and write files under
-  ``out/`` only (gitignored; create it in the block).
+  ``out/`` only (gitignored): a python block creates it (``os.makedirs("out", exist_ok=True)``),
+  a bash block says ``mkdir -p out`` for the reader (the test creates it before meshkit lines).
 
 A file whose blocks fail is reported with the block's line number in the Markdown file.
 """
 
+import contextlib
+import io
 import os
 import re
 import shlex
-import subprocess
 import sys
 from pathlib import Path
 
@@ -84,6 +86,20 @@ def meshkit_commands(code):
     return commands
 
 
+def _run_meshkit(args):
+    """Run the meshkit command in this process (saves a Python start per line): (exit code,
+    stderr)."""
+    from meshkit_cli.main import main
+
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            code = main(list(args))
+        except SystemExit as exc:       # argparse: --help, usage errors
+            code = exc.code if isinstance(exc.code, int) else 1
+    return code, err.getvalue()
+
+
 def _tree():
     out = set()
     for dirpath, dirnames, filenames in os.walk(ROOT):
@@ -138,10 +154,11 @@ def test_code_blocks_run(doc, monkeypatch):
             except Exception as exc:  # noqa: BLE001 - report where in the docs it failed
                 pytest.fail(f"{where} raised {type(exc).__name__}: {exc}\n{code}")
         else:
+            # a bash block's `mkdir -p out` line does not run (only meshkit lines do)
+            (ROOT / "out").mkdir(exist_ok=True)
             for args in meshkit_commands(code):
-                r = subprocess.run([sys.executable, "-m", "meshkit", *args], cwd=ROOT,
-                                   capture_output=True, text=True, timeout=900)
-                assert r.returncode == 0, (f"{where}: meshkit {shlex.join(args)} exited "
-                                           f"{r.returncode}\n{r.stderr}")
+                code_, err = _run_meshkit(args)
+                assert code_ == 0, (f"{where}: meshkit {shlex.join(args)} exited {code_}\n"
+                                    f"{err}")
     stray = sorted(_tree() - before)
     assert not stray, f"{rel}: blocks wrote outside out/: {stray}"
