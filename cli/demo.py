@@ -75,14 +75,15 @@ class Context:
 
 
 def _data_dir():
-    """The bundled meshes: package ``meshkit_data`` (the source tree's data/ folder)."""
+    """The bundled meshes: package ``meshkit_data`` (the source tree's data/ folder, installed
+    as a namespace package), else data/ next to cli/ in a bare source tree."""
     try:
-        from importlib.resources import files
+        import meshkit_data
 
-        here = Path(str(files("meshkit_data")))
-        if (here / "bumpy_torus.obj").is_file():
-            return here
-    except (ImportError, TypeError):    # not installed as a package: a bare source tree
+        for location in meshkit_data.__path__:
+            if (Path(location) / "bumpy_torus.obj").is_file():
+                return Path(location)
+    except ImportError:
         pass
     return Path(__file__).resolve().parent.parent / "data"
 
