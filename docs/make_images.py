@@ -59,6 +59,7 @@ def main():
     viz._save(p, OUT / "catmull_clark_creases.png", None)
     simplification_images()
     remeshing_images()
+    view_images()
     print("wrote", sorted(p.name for p in OUT.glob("*.png")))
 
 
@@ -94,6 +95,21 @@ def remeshing_images():
                 titles=(f"{title}: {src.n_faces:,} triangles",
                         f"mk.remesh(feature_angle=40): {out.n_faces:,}"), camera="iso",
                 options_b={"highlight_edges": np.flatnonzero(out.edge_data["feature"] > 0)})
+
+
+def view_images():
+    """What `meshkit view` highlights, and a distance colouring (docs/guide.md)."""
+    data = Path(__file__).resolve().parents[1] / "data"
+    fin = mk.Mesh.from_faces([[0, 0, 0], [1, 0, 0], [0.5, 0.8, 0], [0.5, -0.8, 0],
+                              [0.5, 0.2, 0.8]], [[0, 1, 2], [1, 0, 3], [0, 1, 4]], repair=True)
+    viz.view([mk.read(data / "grid_open.obj"), mk.read(data / "cube_creases.obj"), fin],
+             OUT / "view_highlights.png", window_size=(1500, 500),
+             titles=["boundary (grid_open.obj)", "creases (cube_creases.obj)",
+                     "non-manifold edge, cut open"])
+    torus = mk.read(data / "bumpy_torus.obj")
+    low = mk.simplify(torus, ratio=0.1)
+    viz.view([torus, low], OUT / "view_distance.png", scalars="distance",
+             titles=["input: distance to the 10%", "10%: distance to the input"], window_size=(1400, 600))
 
 
 if __name__ == "__main__":

@@ -387,8 +387,11 @@ def view(meshes, path=None, *, titles=None, scalars=None, show_edges=False, high
     for k, m in enumerate(meshes):
         p.subplot(0, k)
         marks = highlights(m) if highlight else {}
+        boundary = marks.get("boundary")
+        if boundary is not None and "non-manifold" in marks:    # drawn in their own colour
+            boundary = np.setdiff1d(boundary, marks["non-manifold"][0])
         _add(p, m, scalars=fields[k], show_edges=show_edges, color=color,
-             highlight_edges=marks.get("boundary"), title=titles[k] if titles else None,
+             highlight_edges=boundary, title=titles[k] if titles else None,
              scalars_on=None if scalars is None else _location(m, scalars),
              scalar_name=scalars or "scalars", clim=clim)
         if "crease" in marks:
