@@ -47,7 +47,8 @@ def test_view_two_meshes_by_distance_and_highlight_off(tmp_path):
     cube = BUNDLED / "cube_creases.obj"
     r = run("view", cube, cube, "--scalars", "distance", "--screenshot", a,
             "--window-size", "400x200")
-    assert r.returncode == 0, r.stderr and "5 crease edges" in r.stdout
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.count("5 crease edges") == 2
     r = run("view", cube, cube, "--scalars", "distance", "--screenshot", b,
             "--window-size", "400x200", "--no-highlight")
     assert r.returncode == 0, r.stderr
