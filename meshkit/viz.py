@@ -218,7 +218,9 @@ def highlights(mesh):
         if len(c):
             out["crease"] = c
     info = getattr(mesh, "build_info", None)
-    if info is not None and mesh.is_compact:
+    # the origin maps describe the mesh as built: skip them once it has changed size
+    if (info is not None and mesh.is_compact
+            and len(info.vertex_origin) == mesh.n_vertex_slots):
         origin = np.asarray(info.vertex_origin)
         split = np.flatnonzero(np.bincount(origin)[origin] > 1)
         edges = np.zeros(0, np.int64)
