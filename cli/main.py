@@ -7,7 +7,7 @@ Set ``MESHKIT_DEBUG=1`` to see the traceback of an unexpected error.
 import argparse
 import sys
 
-from . import compare, convert, info, remesh, simplify, subdivide, uv
+from . import compare, convert, demo, info, remesh, simplify, subdivide, uv, view
 from ._common import UsageError, debug
 
 COMMANDS = {
@@ -18,6 +18,8 @@ COMMANDS = {
     "remesh": remesh,
     "compare": compare,
     "uv": uv,
+    "view": view,
+    "demo": demo,
 }
 
 
@@ -62,7 +64,13 @@ def main(argv=None):
 
         if debug():
             raise
-        if isinstance(exc, MeshkitError):
+        from meshkit._optional import EXTRAS, missing_message
+
+        missing = isinstance(exc, ModuleNotFoundError) and (exc.name or "").split(".")[0] in EXTRAS
+        if missing:     # an optional library imported without meshkit._optional.require
+            print(f"error: {missing_message(exc.name, 'meshkit ' + args.command)}",
+                  file=sys.stderr)
+        elif isinstance(exc, MeshkitError):
             msg = " ".join(str(exc).split())
             print(f"error: {msg}", file=sys.stderr)
         elif isinstance(exc, OSError):

@@ -60,6 +60,7 @@ def main():
     simplification_images()
     remeshing_images()
     uv_images()
+    view_images()
     print("wrote", sorted(p.name for p in OUT.glob("*.png")))
 
 
@@ -156,6 +157,19 @@ def uv_images():
         ax.set_ylabel("pixels")
     fig.savefig(OUT / "uv_spot_lod.png", dpi=110)
     plt.close(fig)
+def view_images():
+    """What `meshkit view` highlights, and a distance colouring (docs/guide.md)."""
+    data = Path(__file__).resolve().parents[1] / "data"
+    fin = mk.Mesh.from_faces([[0, 0, 0], [1, 0, 0], [0.5, 0.8, 0], [0.5, -0.8, 0],
+                              [0.5, 0.2, 0.8]], [[0, 1, 2], [1, 0, 3], [0, 1, 4]], repair=True)
+    viz.view([mk.read(data / "grid_open.obj"), mk.read(data / "cube_creases.obj"), fin],
+             OUT / "view_highlights.png", window_size=(1500, 500),
+             titles=["boundary (grid_open.obj)", "creases (cube_creases.obj)",
+                     "non-manifold edge, cut open"])
+    torus = mk.read(data / "bumpy_torus.obj")
+    low = mk.simplify(torus, ratio=0.1)
+    viz.view([torus, low], OUT / "view_distance.png", scalars="distance",
+             titles=["input: distance to the 10%", "10%: distance to the input"], window_size=(1400, 600))
 
 
 if __name__ == "__main__":

@@ -9,6 +9,8 @@ from .errors import (InvalidInputError, MeshIOError, MeshkitError, NonManifoldEr
                      TopologyError)
 from .mesh import AttributeTable, Mesh, Topology
 from . import crossval, geometry, shapes, texture, viz
+from . import interop
+from ._optional import MissingDependencyError
 from .io import read, write
 from .subdivision import subdivide
 from .simplify import simplify
@@ -23,4 +25,5 @@ __all__ = [
     "crossval", "geometry", "shapes", "viz",
     "texture", "uv_footprint", "Camera", "Texture", "MipPyramid", "sample_at_footprint",
     "MeshkitError", "InvalidInputError", "TopologyError", "NonManifoldError", "MeshIOError",
+    "interop", "MissingDependencyError",
 ]
