@@ -13,14 +13,16 @@ Vertex rules: a vertex with sharpness > 0 is a corner; otherwise by its number o
 incident edges: 0 smooth, 1 dart, 2 crease, more corner. Per level a sharpness s becomes 0 if
 s <= 1, s - 1 if 1 < s < 10, and stays 10 if s >= 10 (uniform rule); with the Chaikin rule the
 child edge at an end vertex gets 0.75 s + 0.25 (mean of the other semi-sharp edges there) - 1
-when that vertex has two or more semi-sharp edges.
+when that vertex has two or more semi-sharp edges. Edge points blend with the unclamped parent
+sharpness whenever a child half goes smooth (see :func:`edge_point_crease_weight`), and float32
+sums of three or more terms follow OpenSubdiv's order (:func:`ordered_sum`).
 """
 
 import numpy as np
 
 __all__ = ["RULE_SMOOTH", "RULE_DART", "RULE_CREASE", "RULE_CORNER", "SHARP_INFINITE",
            "parent_sharpness", "decrement", "child_edge_sharpness", "vertex_rules",
-           "edge_point_crease_weight", "vertex_mask_weights"]
+           "edge_point_crease_weight", "vertex_mask_weights", "ordered_sum"]
 
 RULE_SMOOTH, RULE_DART, RULE_CREASE, RULE_CORNER = 1, 2, 4, 8
 SHARP_INFINITE = np.float32(10.0)
@@ -69,7 +71,7 @@ def child_edge_sharpness(mesh, s_e, crease_rule):
     semi = (s_h > 0) & (s_h < SHARP_INFINITE)
     # outgoing halfedges of v are exactly those with tail v: one per incident edge
     count = np.bincount(tails, weights=semi, minlength=nv)
-    total = np.bincount(tails, weights=np.where(semi, s_h, 0.0), minlength=nv).astype(F32)
+    total = ordered_sum(mesh, np.where(semi, s_h, F32(0.0)), count)
     n = count[tails]
     valence = np.bincount(tails, minlength=nv)[tails]
     other = (total[tails] - s_h) / np.maximum(n - 1, 1).astype(F32)
@@ -101,17 +103,60 @@ def vertex_rules(mesh, s_e, s_v, child_h, crease_rule):
         trans = (s_h > 0) & (s_h <= F32(1.0))
     else:
         trans = (s_h > 0) & (child_h <= 0)
-    t_count = np.bincount(tails, weights=trans, minlength=nv)
-    t_sum = np.bincount(tails, weights=np.where(trans, s_h, 0.0), minlength=nv)
     v_trans = (s_v > 0) & (c_s_v <= 0)
-    t_count = t_count + v_trans
-    t_sum = (t_sum + np.where(v_trans, s_v, 0.0)).astype(F32)
+    t_count = np.bincount(tails, weights=trans, minlength=nv) + v_trans
+    # OpenSubdiv starts the sum with the vertex's own sharpness, then adds the edges in order
+    t_sum = ordered_sum(mesh, np.where(trans, s_h, F32(0.0)), t_count,
+                        first=np.where(v_trans, s_v, F32(0.0)))
     with np.errstate(invalid="ignore", divide="ignore"):
         w = np.where(t_count > 0, t_sum / t_count.astype(F32), F32(0.0)).astype(F32)
     w = np.minimum(w, F32(1.0))
     same = (p_rule == c_rule) | (p_rule == RULE_SMOOTH) | (p_rule == RULE_DART)
     weight = np.where(same, 1.0, w.astype(np.float64))
     return p_rule, c_rule, weight
+
+
+def ordered_sum(mesh, values_h, n_terms, first=None):
+    """Per-vertex float32 sum of ``values_h`` over the outgoing halfedges, added one by one in
+    OpenSubdiv's order, float32 (V,).
+
+    Sharpness sums are float32 in OpenSubdiv, so with three or more terms the result depends on
+    the order of the additions (one ulp, ~1e-10 of the diagonal in positions after a few
+    levels). ``Vtr::Level::orderVertexFacesAndEdges`` orders the edges of an interior vertex
+    from its outgoing edge in its lowest-numbered face, of a boundary vertex from the boundary
+    edge whose face lies ahead of it, then walks from each outgoing halfedge h to
+    twin(prev(h)). Child faces are numbered parent face first, so the order carries over to
+    later levels. ``first`` (V,) is added before the edges; vertices with fewer than three
+    terms (``n_terms``) take the exactly rounded sum, which is then the same.
+    """
+    nv = mesh.n_vertices
+    tails = mesh.he_tail
+    values_h = np.asarray(values_h, F32)
+    exact = np.bincount(tails, weights=values_h, minlength=nv)
+    if first is not None:
+        exact = exact + first
+    total = exact.astype(F32)
+    many = np.asarray(n_terms) >= 3
+    if not many.any():
+        return total
+    face = mesh.he_face
+    inner = np.flatnonzero((face >= 0) & many[tails])
+    inner = inner[np.lexsort((face[inner], tails[inner]))]
+    verts, at = np.unique(tails[inner], return_index=True)
+    start = np.full(nv, -1, np.int64)
+    start[verts] = inner[at]
+    bnd = np.flatnonzero(many & mesh.is_boundary_vertex())
+    start[bnd] = mesh.he_prev[mesh.v_he[bnd]] ^ 1
+    verts = np.flatnonzero(many & (start >= 0))
+    cur = start[verts]
+    acc = np.zeros(len(verts), F32) if first is None else np.asarray(first, F32)[verts]
+    valence = np.bincount(tails, minlength=nv)[verts]
+    for k in range(int(valence.max())):
+        live = k < valence
+        acc[live] = acc[live] + values_h[cur[live]]
+        cur = np.where(live, mesh.he_prev[cur] ^ 1, cur)
+    total[verts] = acc
+    return total
 
 
 def _rule(s_v, sharp_count):
@@ -123,14 +168,20 @@ def _rule(s_v, sharp_count):
 
 
 def edge_point_crease_weight(s_e, child_h, crease_rule):
-    """Weight of the crease (midpoint) mask in each edge point, float64 (E,): 0 smooth, 1 crease,
-    the parent sharpness s for a transition (``Scheme::ComputeEdgeVertexMask``): s >= 1 is a
-    crease, and with the Chaikin rule an edge with s < 1 whose both child halves stay sharp."""
-    p = np.where(s_e >= F32(1.0), 1.0, s_e.astype(np.float64))
+    """Weight of the crease (midpoint) mask in each edge point, float64 (E,).
+
+    Follows ``Far::PrimvarRefiner`` + ``Sdc::Scheme::ComputeEdgeVertexMask``: the parent rule
+    is crease when s > 0 and the child rule is that of the new edge vertex, which is a crease
+    exactly when both child halves stay sharp. Smooth parent: 0. Both halves sharp: 1.
+    Otherwise (the new vertex is smooth or a dart) the smooth mask is blended with the parent
+    sharpness s itself as the crease weight, *not* clamped to 1: with the Chaikin rule an edge
+    of s slightly above 1 can lose one child half (its neighbours' sharpness pulls the
+    average under 1), and OpenSubdiv then extrapolates with weight s > 1. ``crease_rule`` only
+    matters through ``child_h``: under the uniform rule both halves stay sharp iff s > 1.
+    """
+    both = (child_h[0::2] > 0) & (child_h[1::2] > 0)
+    p = np.where(both, 1.0, s_e.astype(np.float64))
     p[s_e <= 0] = 0.0
-    if crease_rule != "uniform":
-        both = (child_h[0::2] > 0) & (child_h[1::2] > 0) & (s_e > 0)
-        p[both] = 1.0
     return p
 
 
