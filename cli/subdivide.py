@@ -13,6 +13,7 @@ EXAMPLES = """examples:
   meshkit subdivide data/sphere_uv.obj sphere4.obj --scheme loop --levels 2
   meshkit subdivide scan.ply scan_loop.ply --scheme loop --weights warren   # like igl.loop
   meshkit subdivide quads.obj tris.obj --scheme loop --triangulate
+  meshkit subdivide part.off part_cc.obj --levels 2 --feature-angle 40   # keep CAD edges sharp
 """
 
 
@@ -29,6 +30,9 @@ def add_arguments(p):
                    help="boundary interpolation (edge_and_corner pins corners of one face)")
     p.add_argument("--crease-rule", choices=["uniform", "chaikin"], default="uniform",
                    help="how sharpness decays per level")
+    p.add_argument("--feature-angle", type=float, metavar="DEG",
+                   help="edges whose dihedral angle exceeds DEG become infinitely sharp "
+                        "(corners where 3 or more meet); crease tags in the file win")
     p.add_argument("--triangulate", action="store_true",
                    help="triangulate polygons first (Loop needs triangles)")
     add_repair(p)
@@ -43,13 +47,17 @@ def run(args):
         raise UsageError("--levels must be >= 0")
     if args.scheme == "catmull-clark" and args.weights != "loop":
         raise UsageError("--weights applies to --scheme loop only")
+    try:
+        mk.subdivision.check_feature_angle(args.feature_angle)
+    except mk.InvalidInputError as exc:
+        raise UsageError(str(exc)) from None
     mesh = read_mesh(args.input, repair=args.repair)
     if args.triangulate:
         mesh = mesh.triangulate()
     with timed() as t, progress(args.levels, f"{args.scheme} levels") as bar:
         out = mk.subdivide(mesh, args.scheme, args.levels, weights=args.weights,
                            boundary=args.boundary, crease_rule=args.crease_rule,
-                           progress=lambda level, total: bar.update(1))
+                           feature_angle=args.feature_angle, progress=lambda level, total: bar.update(1))
     mk.write(out, args.output)
     print(f"{args.scheme} x{args.levels}: {mesh.n_faces:,} -> {out.n_faces:,} faces, "
           f"{out.n_vertices:,} vertices in {t['seconds']:.2f} s; wrote {args.output}")

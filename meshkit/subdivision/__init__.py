@@ -8,7 +8,7 @@ import numpy as np
 
 from ..errors import InvalidInputError
 
-__all__ = ["subdivide", "SCHEMES"]
+__all__ = ["subdivide", "SCHEMES", "tag_features", "check_feature_angle"]
 
 SCHEMES = ("loop", "catmull-clark")
 _ALIASES = {"loop": "loop", "catmull-clark": "catmull-clark", "catmull_clark": "catmull-clark",
@@ -23,7 +23,7 @@ def _choice(name, value, allowed):
 
 
 def subdivide(mesh, scheme="loop", levels=1, *, weights="loop", boundary="edge_only",
-              crease_rule="uniform", return_operator=False, progress=None):
+              crease_rule="uniform", feature_angle=None, return_operator=False, progress=None):
     """Subdivide a mesh ``levels`` times (a new mesh; the input is not changed).
 
     Parameters
@@ -43,6 +43,13 @@ def subdivide(mesh, scheme="loop", levels=1, *, weights="loop", boundary="edge_o
         vertices that have a single incident face (OpenSubdiv VTX_BOUNDARY_EDGE_AND_CORNER).
     crease_rule : {"uniform", "chaikin"}
         How sharpness decreases per level (OpenSubdiv CREASE_UNIFORM / CREASE_CHAIKIN).
+    feature_angle : float, optional
+        Degrees in (0, 180). Interior edges whose dihedral angle (the angle between their two
+        faces' normals) exceeds it become infinitely sharp, and vertices where three or more
+        infinitely sharp edges meet (boundary edges included) become infinitely sharp corners:
+        untagged CAD meshes keep their feature lines. Sharpness already present wins: an edge
+        with ``crease > 0`` or a vertex with ``corner > 0`` keeps its value. Applied once, to
+        the input (the child levels inherit the sharpness). Default None: off.
     return_operator : bool
         Also return the sparse matrix S (scipy CSR, n_child_vertices x n_vertices) with
         ``child_positions = S @ positions``; any vertex attribute can be pushed through it.
@@ -83,7 +90,10 @@ def subdivide(mesh, scheme="loop", levels=1, *, weights="loop", boundary="edge_o
     _choice("crease_rule", crease_rule, ("uniform", "chaikin"))
     if key == "catmull-clark" and weights != "loop":
         raise InvalidInputError("weights applies to Loop subdivision only")
+    check_feature_angle(feature_angle)
     current = mesh if mesh.is_compact else mesh.compacted()
+    if feature_angle is not None:
+        current = tag_features(current, feature_angle)
     if key == "loop" and not current.is_triangle_mesh():
         deg = current.face_degrees()
         f = int(np.flatnonzero(deg != 3)[0])
@@ -111,6 +121,74 @@ def subdivide(mesh, scheme="loop", levels=1, *, weights="loop", boundary="edge_o
         if progress is not None:
             progress(level + 1, levels)
     return (current, operator) if return_operator else current
+
+
+def check_feature_angle(feature_angle):
+    """Raise InvalidInputError unless ``feature_angle`` is None or a number of degrees in
+    (0, 180)."""
+    if feature_angle is None:
+        return
+    try:
+        a = float(feature_angle)
+    except (TypeError, ValueError):
+        a = float("nan")
+    if isinstance(feature_angle, bool) or not 0.0 < a < 180.0:
+        raise InvalidInputError(f"feature_angle must lie in (0, 180) degrees, got "
+                                f"{feature_angle!r}")
+
+
+def tag_features(mesh, feature_angle):
+    """A copy of ``mesh`` whose sharp features are tagged infinitely sharp.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        Compact mesh, any polygons.
+    feature_angle : float
+        Degrees in (0, 180): interior edges whose two face normals (Newell normals for
+        polygons) differ by more than this get ``edge_data["crease"] = inf``.
+
+    Returns
+    -------
+    Mesh
+        Copy with ``edge_data["crease"]`` and ``vertex_data["corner"]`` set: the detected
+        edges, and a corner of ``inf`` where three or more infinitely sharp edges (boundary
+        edges included) meet. Edges with a crease > 0 and vertices with a corner > 0 keep
+        their values (tags in the file win). Faces of zero area never make a feature.
+
+    Raises
+    ------
+    InvalidInputError
+        ``feature_angle`` outside (0, 180).
+    """
+    from .. import geometry
+
+    check_feature_angle(feature_angle)
+    out = mesh.copy()
+    ne, nv = out.n_edges, out.n_vertices
+    hf = out.he_face.reshape(-1, 2)
+    boundary = (hf < 0).any(axis=1)
+    n = geometry.face_normals(out)
+    inner = np.flatnonzero(~boundary)
+    a, b = n[hf[inner, 0]], n[hf[inner, 1]]
+    cosang = np.einsum("ij,ij->i", a, b)
+    valid = (np.einsum("ij,ij->i", a, a) > 0) & (np.einsum("ij,ij->i", b, b) > 0)
+    feature = np.zeros(ne, bool)
+    feature[inner] = valid & (cosang < np.cos(np.radians(float(feature_angle))))
+    crease = (np.array(out.edge_data["crease"], np.float64) if "crease" in out.edge_data
+              else np.zeros(ne))
+    tagged = np.nan_to_num(crease, nan=0.0) > 0
+    crease[feature & ~tagged] = np.inf
+    sharp = boundary | (crease >= 10)
+    ev = out.he_tail.reshape(-1, 2)[sharp]
+    n_sharp = np.bincount(ev.ravel(), minlength=nv)
+    corner = (np.array(out.vertex_data["corner"], np.float64) if "corner" in out.vertex_data
+              else np.zeros(nv))
+    corner[(n_sharp >= 3) & ~(np.nan_to_num(corner, nan=0.0) > 0)] = np.inf
+    out.edge_data["crease"] = crease
+    if (corner > 0).any() or "corner" in out.vertex_data:
+        out.vertex_data["corner"] = corner
+    return out
 
 
 def _identity(n):

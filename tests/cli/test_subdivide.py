@@ -47,3 +47,20 @@ def test_subdivide_errors(tmp_path):
     assert r.returncode == 2
     r = run_cli("subdivide", "--help")
     assert r.returncode == 0 and "examples:" in r.stdout
+
+
+def test_subdivide_feature_angle(tmp_path):
+    from ..conftest import shared_file
+
+    src = shared_file("pmp/fandisk_quads.off")
+    out = tmp_path / "f.obj"
+    r = run_cli("subdivide", src, out, "--levels", "2", "--feature-angle", "40")
+    assert r.returncode == 0, r.stderr
+    m = mk.read(out)
+    api = mk.subdivide(mk.read(src), "catmull-clark", 2, feature_angle=40)
+    assert_same_geometry(m, *api.to_faces(), tol=1e-15)
+    assert (m.edge_data["crease"] >= 10).sum() == 4 * 265     # 265 input edges over 40 deg
+    for bad in ("0", "180", "nan"):
+        r = run_cli("subdivide", src, tmp_path / "bad.obj", "--feature-angle", bad)
+        assert r.returncode == 2 and "feature_angle must lie in (0, 180)" in r.stderr
+        assert not (tmp_path / "bad.obj").exists()
