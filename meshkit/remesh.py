@@ -15,7 +15,7 @@ import numpy as np
 
 from .errors import InvalidInputError
 
-__all__ = ["remesh", "RemeshReport", "remesh_quality"]
+__all__ = ["remesh", "check_options", "RemeshReport", "remesh_quality"]
 
 _SPLIT = 4.0 / 3.0
 _COLLAPSE = 4.0 / 5.0
@@ -142,6 +142,35 @@ def remesh_quality(mesh, feature=None):
     }
 
 
+def check_options(*, edge_length=None, iterations=10, feature_angle=None, diagonal=None):
+    """Validate the options of :func:`remesh` (the CLI and :func:`meshkit.crossval.compare`
+    call it too, so every entry point refuses the same values with the same message).
+
+    Parameters
+    ----------
+    diagonal : float, optional
+        The input's bounding-box diagonal: with it, an edge_length under 1e-4 of it (more
+        than ~10^8 triangles) is refused too.
+
+    Raises
+    ------
+    InvalidInputError
+        iterations not a non-negative integer, feature_angle outside (0, 180), edge_length
+        not a positive number or too small for the mesh.
+    """
+    if isinstance(iterations, bool) or iterations != int(iterations) or iterations < 0:
+        raise InvalidInputError(f"iterations must be a non-negative integer, got {iterations}")
+    if feature_angle is not None and not 0.0 < float(feature_angle) < 180.0:
+        raise InvalidInputError(f"feature_angle must lie in (0, 180) degrees, got "
+                                f"{feature_angle}")
+    if edge_length is not None and not (np.isfinite(edge_length) and edge_length > 0):
+        raise InvalidInputError(f"edge_length must be a positive number, got {edge_length}")
+    if edge_length is not None and diagonal is not None and edge_length < 1e-4 * diagonal:
+        raise InvalidInputError(f"edge_length {edge_length:g} is below 1e-4 of the "
+                                f"bounding-box diagonal ({diagonal:g}): that would make more "
+                                f"than ~10^8 triangles")
+
+
 def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
            feature_angle=None, preserve_creases=True, project=True, adaptive=False,
            progress=None, return_report=False):
@@ -199,13 +228,7 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
     from ._kernels import remesh as kr
 
     t_start = time.perf_counter()
-    if iterations != int(iterations) or iterations < 0:
-        raise InvalidInputError(f"iterations must be a non-negative integer, got {iterations}")
-    if feature_angle is not None and not 0.0 < float(feature_angle) < 180.0:
-        raise InvalidInputError(f"feature_angle must lie in (0, 180) degrees, got "
-                                f"{feature_angle}")
-    if edge_length is not None and not (np.isfinite(edge_length) and edge_length > 0):
-        raise InvalidInputError(f"edge_length must be a positive number, got {edge_length}")
+    check_options(edge_length=edge_length, iterations=iterations, feature_angle=feature_angle)
     work = mesh if mesh.is_compact else mesh.compacted()
     work = work.triangulate() if not work.is_triangle_mesh() else work.copy()
     if work.n_faces == 0:
@@ -221,9 +244,7 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
         edge_length = float(np.linalg.norm(v0[ev0[:, 0]] - v0[ev0[:, 1]], axis=1).mean())
     L = float(edge_length)
     diag = float(np.linalg.norm(np.ptp(v0, axis=0))) or 1.0
-    if L < 1e-4 * diag:
-        raise InvalidInputError(f"edge_length {L:g} is below 1e-4 of the bounding-box diagonal "
-                                f"({diag:g}): that would make more than ~10^8 triangles")
+    check_options(edge_length=L, diagonal=diag)
     feat0 = _feature_edges(work, preserve_boundary, preserve_creases, feature_angle)
     # projection targets: the input triangles, and its feature edges for line vertices
     import igl

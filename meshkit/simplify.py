@@ -17,7 +17,7 @@ import numpy as np
 from . import geometry
 from .errors import InvalidInputError
 
-__all__ = ["simplify", "SimplifyReport", "face_quadrics"]
+__all__ = ["simplify", "check_options", "SimplifyReport", "face_quadrics"]
 
 _PLACEMENTS = {"optimal": 0, "midpoint": 1, "endpoint": 2}
 # a collapse may not make two adjacent faces fold onto each other (normals at more than
@@ -78,6 +78,39 @@ _REGULARIZATION = 1e-4
 def _scatter(target, index, values):
     for k in range(values.shape[1]):
         target[:, k] += np.bincount(index, weights=values[:, k], minlength=target.shape[0])
+
+
+def check_options(*, target_faces=None, ratio=None, max_error=None, placement="optimal",
+                  min_quality=0.15, max_normal_deviation=60.0):
+    """Validate the options of :func:`simplify` without a mesh (the CLI and
+    :func:`meshkit.crossval.compare` call it too, so every entry point refuses the same values
+    with the same message).
+
+    Raises
+    ------
+    InvalidInputError
+        No budget (target_faces, ratio or max_error), both target_faces and ratio, ratio
+        outside (0, 1], target_faces not a non-negative integer, max_error < 0, unknown
+        placement, min_quality outside [0, 1), max_normal_deviation outside (0, 180].
+    """
+    if placement not in _PLACEMENTS:
+        raise InvalidInputError(f"placement must be one of {sorted(_PLACEMENTS)}, got "
+                                f"{placement!r}")
+    if target_faces is None and ratio is None and max_error is None:
+        raise InvalidInputError("give target_faces, ratio or max_error")
+    if target_faces is not None and ratio is not None:
+        raise InvalidInputError("give target_faces or ratio, not both")
+    if ratio is not None and not (0.0 < float(ratio) <= 1.0):
+        raise InvalidInputError(f"ratio must lie in (0, 1], got {ratio}")
+    if target_faces is not None and (int(target_faces) != target_faces or target_faces < 0):
+        raise InvalidInputError(f"target_faces must be a non-negative integer, got "
+                                f"{target_faces}")
+    if max_error is not None and not max_error >= 0:
+        raise InvalidInputError(f"max_error must be >= 0, got {max_error}")
+    if not 0.0 <= float(min_quality) < 1.0:
+        raise InvalidInputError(f"min_quality must lie in [0, 1), got {min_quality}")
+    if not 0.0 < float(max_normal_deviation) <= 180.0:
+        raise InvalidInputError("max_normal_deviation must lie in (0, 180] degrees")
 
 
 def simplify(mesh, *, target_faces=None, ratio=None, max_error=None, preserve_boundary=True,
@@ -146,24 +179,9 @@ def simplify(mesh, *, target_faces=None, ratio=None, max_error=None, preserve_bo
     when its neighbourhood changes or when no other collapse is left.
     """
     t_start = time.perf_counter()
-    if placement not in _PLACEMENTS:
-        raise InvalidInputError(f"placement must be one of {sorted(_PLACEMENTS)}, got "
-                                f"{placement!r}")
-    if target_faces is None and ratio is None and max_error is None:
-        raise InvalidInputError("give target_faces, ratio or max_error")
-    if target_faces is not None and ratio is not None:
-        raise InvalidInputError("give target_faces or ratio, not both")
-    if ratio is not None and not (0.0 < float(ratio) <= 1.0):
-        raise InvalidInputError(f"ratio must lie in (0, 1], got {ratio}")
-    if target_faces is not None and (int(target_faces) != target_faces or target_faces < 0):
-        raise InvalidInputError(f"target_faces must be a non-negative integer, got "
-                                f"{target_faces}")
-    if max_error is not None and not max_error >= 0:
-        raise InvalidInputError(f"max_error must be >= 0, got {max_error}")
-    if not 0.0 <= float(min_quality) < 1.0:
-        raise InvalidInputError(f"min_quality must lie in [0, 1), got {min_quality}")
-    if not 0.0 < float(max_normal_deviation) <= 180.0:
-        raise InvalidInputError("max_normal_deviation must lie in (0, 180] degrees")
+    check_options(target_faces=target_faces, ratio=ratio, max_error=max_error,
+                  placement=placement, min_quality=min_quality,
+                  max_normal_deviation=max_normal_deviation)
 
     work = mesh if mesh.is_compact else mesh.compacted()
     triangulated = not work.is_triangle_mesh()

@@ -8,7 +8,8 @@ import numpy as np
 
 from ..errors import InvalidInputError
 
-__all__ = ["subdivide", "SCHEMES", "tag_features", "check_feature_angle"]
+__all__ = ["subdivide", "SCHEMES", "check_options", "check_mesh", "tag_features",
+           "check_feature_angle"]
 
 SCHEMES = ("loop", "catmull-clark")
 _ALIASES = {"loop": "loop", "catmull-clark": "catmull-clark", "catmull_clark": "catmull-clark",
@@ -78,29 +79,13 @@ def subdivide(mesh, scheme="loop", levels=1, *, weights="loop", boundary="edge_o
     (FVAR_LINEAR_ALL), so UV seams stay seams. Sharpness arithmetic is single precision, like
     OpenSubdiv's.
     """
-    key = _ALIASES.get(str(scheme).lower().replace(" ", "-"))
-    if key is None:
-        raise InvalidInputError(f"unknown subdivision scheme {scheme!r}; use 'loop' or "
-                                f"'catmull-clark'")
-    if isinstance(levels, bool) or int(levels) != levels or levels < 0:
-        raise InvalidInputError(f"levels must be a non-negative integer, got {levels!r}")
+    key = check_options(scheme, levels, weights=weights, boundary=boundary,
+                        crease_rule=crease_rule, feature_angle=feature_angle)
     levels = int(levels)
-    _choice("weights", weights, ("loop", "warren"))
-    _choice("boundary", boundary, ("edge_only", "edge_and_corner"))
-    _choice("crease_rule", crease_rule, ("uniform", "chaikin"))
-    if key == "catmull-clark" and weights != "loop":
-        raise InvalidInputError("weights applies to Loop subdivision only")
-    check_feature_angle(feature_angle)
     current = mesh if mesh.is_compact else mesh.compacted()
+    check_mesh(current, key)
     if feature_angle is not None:
         current = tag_features(current, feature_angle)
-    if key == "loop" and not current.is_triangle_mesh():
-        deg = current.face_degrees()
-        f = int(np.flatnonzero(deg != 3)[0])
-        raise InvalidInputError(
-            f"Loop subdivision needs triangles, but face {f} has {int(deg[f])} sides; "
-            f"triangulate first (mesh.triangulate(), CLI: --triangulate) or use "
-            f"scheme='catmull-clark'")
     if levels == 0:
         out = current.copy()
         return (out, _identity(out.n_vertices)) if return_operator else out
@@ -121,6 +106,49 @@ def subdivide(mesh, scheme="loop", levels=1, *, weights="loop", boundary="edge_o
         if progress is not None:
             progress(level + 1, levels)
     return (current, operator) if return_operator else current
+
+
+def check_options(scheme="loop", levels=1, *, weights="loop", boundary="edge_only",
+                  crease_rule="uniform", feature_angle=None):
+    """Validate the options of :func:`subdivide` without a mesh and return the canonical
+    scheme name (the CLI and :func:`meshkit.crossval.compare` call it too, so every entry
+    point refuses the same values with the same message).
+
+    Raises
+    ------
+    InvalidInputError
+        Unknown scheme, weights, boundary or crease_rule; levels not a non-negative integer;
+        weights other than "loop" with Catmull-Clark; feature_angle outside (0, 180).
+    """
+    key = _ALIASES.get(str(scheme).lower().replace(" ", "-"))
+    if key is None:
+        raise InvalidInputError(f"unknown subdivision scheme {scheme!r}; use 'loop' or "
+                                f"'catmull-clark'")
+    try:
+        ok = not isinstance(levels, bool) and int(levels) == levels and levels >= 0
+    except (TypeError, ValueError, OverflowError):
+        ok = False
+    if not ok:
+        raise InvalidInputError(f"levels must be a non-negative integer, got {levels!r}")
+    _choice("weights", weights, ("loop", "warren"))
+    _choice("boundary", boundary, ("edge_only", "edge_and_corner"))
+    _choice("crease_rule", crease_rule, ("uniform", "chaikin"))
+    if key == "catmull-clark" and weights != "loop":
+        raise InvalidInputError("weights applies to Loop subdivision only")
+    check_feature_angle(feature_angle)
+    return key
+
+
+def check_mesh(mesh, scheme):
+    """Raise InvalidInputError if the compact ``mesh`` cannot be subdivided with ``scheme``
+    (canonical name): Loop needs triangles (the message names the first other face)."""
+    if scheme == "loop" and not mesh.is_triangle_mesh():
+        deg = mesh.face_degrees()
+        f = int(np.flatnonzero(deg != 3)[0])
+        raise InvalidInputError(
+            f"Loop subdivision needs triangles, but face {f} has {int(deg[f])} sides; "
+            f"triangulate first (mesh.triangulate(), CLI: --triangulate) or use "
+            f"scheme='catmull-clark'")
 
 
 def check_feature_angle(feature_angle):
