@@ -2,32 +2,52 @@
 
 from ._common import add_repair, emit_json, read_mesh
 
-HELP = "cross-validate simplify or remesh against pymeshlab, fast-simplification, libigl"
+HELP = "cross-validate loop, catmull-clark, simplify or remesh against the anchor libraries"
 DESCRIPTION = (
-    "Run the same job on IN through meshkit and the established libraries and print a table: "
-    "time, faces, symmetric Hausdorff distance to the input (max and mean, as a fraction of "
-    "the bounding-box diagonal), min angle, share of triangles under 10 degrees, non-manifold "
-    "and folded edges (and for remesh the edge-length CV and valence-6 share). Nothing is "
-    "written.")
+    "Run the same job on IN through meshkit and the established libraries (pymeshlab, "
+    "libigl, trimesh, fast-simplification, and OpenSubdiv's osd_ref oracle when it is built) "
+    "and print a table: time, faces, largest vertex deviation from meshkit where the rules "
+    "coincide (subdivision), symmetric Hausdorff distance to the input (max and mean, as a "
+    "fraction of the bounding-box diagonal), min angle, share of faces under 10 degrees, "
+    "non-manifold and folded edges, and for remesh the valence-6 share, edge-length CV and "
+    "mean edge length over the target. Options are checked by the operation's own rules "
+    "before anything runs. Nothing is written.")
 EXAMPLES = """examples:
+  meshkit compare data/bumpy_torus.obj --operation loop --levels 2
+  meshkit compare data/cube_creases.obj --operation catmull-clark --against opensubdiv
   meshkit compare scan.ply --operation simplify --ratio 0.1
   meshkit compare scan.ply --operation simplify --faces 5000 --against pymeshlab
-  meshkit compare part.obj --operation remesh --feature-angle 40 --json
+  meshkit compare part.obj --operation remesh --edge-length 0.02 --feature-angle 40 --json
 """
+
+_APPLIES = {
+    "ratio": ("simplify",), "faces": ("simplify",),
+    "edge_length": ("remesh",), "iterations": ("remesh",),
+    "levels": ("loop", "catmull-clark"), "crease_rule": ("loop", "catmull-clark"),
+    "boundary": ("loop", "catmull-clark"),
+}
 
 
 def add_arguments(p):
     p.add_argument("input", metavar="IN", help="input mesh")
-    p.add_argument("--operation", choices=["simplify", "remesh"], default="simplify",
-                   help="the job (default: simplify)")
+    p.add_argument("--operation", choices=["loop", "catmull-clark", "simplify", "remesh"],
+                   default="simplify", help="the job (default: simplify)")
     p.add_argument("--against", action="append",
-                   choices=["pymeshlab", "fast-simplification", "libigl"],
-                   help="library to compare with (repeatable; default: all that apply)")
+                   choices=["pymeshlab", "fast-simplification", "libigl", "trimesh",
+                            "opensubdiv"],
+                   help="library to compare with (repeatable; default: all that have the "
+                        "operation and are installed)")
     p.add_argument("--ratio", type=float, help="simplify: keep this fraction of the faces")
     p.add_argument("--faces", type=int, help="simplify: face budget")
     p.add_argument("--edge-length", type=float, help="remesh: target edge length")
-    p.add_argument("--iterations", type=int, default=10, help="remesh: iterations")
-    p.add_argument("--feature-angle", type=float, help="remesh: feature dihedral angle")
+    p.add_argument("--iterations", type=int, help="remesh: iterations (default 10)")
+    p.add_argument("--levels", type=int, help="loop, catmull-clark: levels (default 1)")
+    p.add_argument("--crease-rule", choices=["uniform", "chaikin"],
+                   help="loop, catmull-clark: sharpness decay (meshkit and OpenSubdiv)")
+    p.add_argument("--boundary", choices=["edge_only", "edge_and_corner"],
+                   help="loop, catmull-clark: boundary mode (meshkit and OpenSubdiv)")
+    p.add_argument("--feature-angle", type=float,
+                   help="remesh, loop, catmull-clark: feature dihedral angle in degrees")
     p.add_argument("--samples", type=int, default=100_000,
                    help="surface samples per side for the Hausdorff distance")
     p.add_argument("--json", action="store_true", help="rows as JSON")
@@ -39,25 +59,40 @@ def run(args):
 
     from ._common import UsageError
 
-    params = {}
-    if args.operation == "simplify":
+    op = args.operation
+    given = {"ratio": args.ratio, "faces": args.faces, "edge_length": args.edge_length,
+             "iterations": args.iterations, "levels": args.levels,
+             "crease_rule": args.crease_rule, "boundary": args.boundary}
+    for name, value in given.items():
+        if value is not None and op not in _APPLIES[name]:
+            raise UsageError(f"--{name.replace('_', '-')} applies to --operation "
+                             f"{' or '.join(_APPLIES[name])}")
+    if args.feature_angle is not None and op == "simplify":
+        raise UsageError("--feature-angle applies to --operation remesh, loop or "
+                         "catmull-clark")
+    if args.samples < 0:
+        raise UsageError("--samples must be >= 0")
+    if op == "simplify":
         if (args.ratio is None) == (args.faces is None):
             raise UsageError("simplify: give exactly one of --ratio and --faces")
-        if args.edge_length is not None or args.feature_angle is not None:
-            raise UsageError("--edge-length and --feature-angle apply to --operation remesh")
-        params = {"ratio": args.ratio} if args.ratio is not None else {"target_faces": args.faces}
-    else:
-        if args.ratio is not None or args.faces is not None:
-            raise UsageError("--ratio and --faces apply to --operation simplify")
+        params = {"ratio": args.ratio, "target_faces": args.faces}
+    elif op == "remesh":
         params = {"edge_length": args.edge_length, "iterations": args.iterations,
                   "feature_angle": args.feature_angle}
-    kernels = ((("qem", "collapse_loop"),) if args.operation == "simplify"
-               else (("remesh", "split_long"),))
+    else:
+        params = {"levels": args.levels, "crease_rule": args.crease_rule,
+                  "boundary": args.boundary, "feature_angle": args.feature_angle}
+    params = {k: v for k, v in params.items() if v is not None}
+    # the operation's own validator, before the mesh is read or any library runs: the same
+    # values are refused with the same message and exit status as by the operation's command
+    crossval.check_params(op, dict(params))
+    crossval.implementations(op, args.against)
+    kernels = {"simplify": (("qem", "collapse_loop"),),
+               "remesh": (("remesh", "split_long"),)}.get(op, ())
     mesh = read_mesh(args.input, repair=args.repair, kernels=kernels)
-    c = crossval.compare(mesh, args.operation, against=args.against, samples=args.samples,
-                         **params)
+    c = crossval.compare(mesh, op, against=args.against, samples=args.samples, **params)
     if args.json:
-        emit_json({"operation": c.operation, "input_faces": c.input_faces,
+        emit_json({"operation": c.operation, "input_faces": c.input_faces, "params": c.params,
                    "rows": [r.as_dict() for r in c.rows]})
     else:
         print(c.table())

@@ -103,9 +103,56 @@ def test_quality_measures_closed_form():
 
 def test_bad_arguments():
     m = shapes.icosphere(2)
-    with pytest.raises(mk.InvalidInputError, match="exactly one"):
+    with pytest.raises(mk.InvalidInputError, match="face budget"):
         crossval.compare(m, "simplify")
-    with pytest.raises(mk.InvalidInputError, match="against"):
+    with pytest.raises(mk.InvalidInputError, match="not 'blender'"):
         crossval.compare(m, "simplify", against="blender", ratio=0.5)
     with pytest.raises(mk.InvalidInputError, match="operation"):
         crossval.compare(m, "smooth", ratio=0.5)
+    # the operation's own validator and message, before any library runs
+    for params in ({"ratio": 2}, {"ratio": 0}, {"target_faces": -1}, {"ratio": float("nan")}):
+        with pytest.raises(mk.InvalidInputError) as mine:
+            crossval.compare(m, "simplify", **params)
+        with pytest.raises(mk.InvalidInputError) as theirs:
+            mk.simplify(m, **params)
+        assert str(mine.value) == str(theirs.value)
+    for op, params, call in [("remesh", {"edge_length": 0}, lambda: mk.remesh(m, edge_length=0)),
+                             ("loop", {"levels": -1}, lambda: mk.subdivide(m, "loop", -1)),
+                             ("catmull-clark", {"feature_angle": 0},
+                              lambda: mk.subdivide(m, "catmull-clark", feature_angle=0))]:
+        with pytest.raises(mk.InvalidInputError) as mine:
+            crossval.compare(m, op, **params)
+        with pytest.raises(mk.InvalidInputError) as theirs:
+            call()
+        assert str(mine.value) == str(theirs.value)
+    with pytest.raises(mk.InvalidInputError, match="no parameter 'ratio'"):
+        crossval.compare(m, "loop", ratio=0.5)
+
+
+def test_one_adapter_per_library_and_operation():
+    for op, libraries in crossval.AGAINST.items():
+        assert (op, "meshkit") in crossval.ADAPTERS
+        for impls in libraries.values():
+            for name in impls:
+                assert (op, name) in crossval.ADAPTERS
+
+
+def test_loop_rows_agree_where_the_rules_coincide():
+    # valences 4 to 8 on a jittered, subdivided octahedron-like mesh: Loop != Warren here
+    m = mk.subdivide(shapes.cube(), "catmull-clark").triangulate()
+    c = crossval.compare(m, "loop", against=("pymeshlab", "trimesh", "libigl"), levels=1,
+                         samples=2000)
+    assert c.row("pymeshlab").extra["max dev"] < 1e-12
+    assert c.row("trimesh").extra["max dev"] < 1e-12
+    assert c.row("igl.loop").extra["max dev"] < 1e-12
+    mk_loop = mk.subdivide(m, "loop").positions
+    mk_warren = mk.subdivide(m, "loop", weights="warren").positions
+    assert np.abs(mk_loop - mk_warren).max() > 1e-3
+    assert "max dev" in c.table() and "| max dev |" in c.markdown()
+
+
+def test_empty_output_is_measured_not_crashed():
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0.0]])
+    f = np.array([[0, 1, 2]])
+    assert all(np.isnan(crossval.hausdorff((v, f), (v, f[:0]))))
+    assert crossval.face_list_quality(v, f[:0])[2:] == (0, 0)
