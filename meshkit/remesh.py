@@ -78,6 +78,15 @@ def _feature_edges(mesh, preserve_boundary, preserve_creases, feature_angle):
     return feat
 
 
+def _mean_edge_length(mesh):
+    """Mean length of the live edges of a (possibly non-compact) mesh."""
+    ne = mesh.n_edge_slots
+    live = np.flatnonzero(~mesh._e_dead[:ne])
+    ends = mesh._he_tail[: 2 * ne].reshape(-1, 2)[live]
+    p = mesh.vertex_data.raw("position")
+    return float(np.linalg.norm(p[ends[:, 0]] - p[ends[:, 1]], axis=1).mean())
+
+
 def _sizing(mesh, L, adaptive):
     """Per-vertex target edge length. Adaptive: from the largest absolute principal curvature
     k (libigl's quadric fitting), the length whose chord deviates from a circle of radius 1/k
@@ -224,6 +233,9 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
     clusters of 5-7 pairs (docs/remeshing.md). After the iterations, edges between nearly
     coplanar triangles (within 15 degrees) are flipped where that raises the smaller minimum
     angle, followed by one smoothing and projection step.
+    After each iteration the sizing is rescaled by L / (mean edge length), within [0.8, 1.5]
+    of L overall (not with ``adaptive``), so the mean edge length lands on L (within 3% on the
+    tested meshes): the split and collapse thresholds alone settle 2-15% under it.
     """
     from ._kernels import remesh as kr
 
@@ -330,6 +342,7 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
         return n
 
     size0 = work.vertex_data["size"].copy()
+    scale = 1.0
     stats = {"splits": 0, "collapses": 0, "valence_collapses": 0, "flips": 0}
     for it in range(int(iterations)):
         # 1. split long edges (grow capacity as needed)
@@ -366,6 +379,13 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
                                                    ibuf))
         # 4. tangential smoothing, 5. projection
         smooth_and_project()
+        # 6. hit the target: split at 4/3 and collapse at 4/5 of the sizing settle on a mean
+        # edge length 2-15% under it (the balance depends on the surface), so the sizing is
+        # rescaled until the mean edge length is L (a fixed point: scale * L / mean)
+        if not adaptive:
+            new = float(np.clip(scale * L / _mean_edge_length(m), 0.8, 1.5))
+            arrays()[1][:m.n_vertex_slots] *= new / scale
+            scale = new
         if progress is not None:
             progress(it + 1, int(iterations))
     # relaxation: valence flips, smoothing and projection without splits and collapses, then

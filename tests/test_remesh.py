@@ -1,6 +1,8 @@
 """mk.remesh: validity, topology, features, quality bars, options; checked against invariants,
 closed forms and pymeshlab."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -59,7 +61,10 @@ def test_every_manifold_file_keeps_topology(rel):
     assert_valid_same_topology(out, src)
 
 
+BUNDLED_TORUS = Path(__file__).resolve().parents[1] / "data" / "bumpy_torus.obj"
+
 CASES = {
+    "bumpy_torus": (lambda: mk.read(BUNDLED_TORUS), {}),
     "noisy_icosphere": (lambda: noisy_icosphere(5), {}),
     "bunny": (lambda: mk.read(shared_file("pmp/bunny.off")), {}),
     "fandisk": (lambda: mk.read(shared_file("cad/fandisk.obj")), {"feature_angle": 40}),
@@ -100,6 +105,32 @@ def test_quality_bars(case, remeshed):
     v0, f0 = src.to_faces()
     _, hmean = crossval.hausdorff((v0, np.asarray(f0)), (v, f), samples=50_000)
     assert hmean <= 1e-3, hmean
+
+
+def _mean_length(mesh):
+    ev = mesh.edge_vertices()
+    return float(np.linalg.norm(mesh.positions[ev[:, 0]] - mesh.positions[ev[:, 1]],
+                                axis=1).mean())
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_mean_edge_length_hits_the_target(case, remeshed):
+    # default target: the input's mean edge length; measured 0.982 (noisy icosphere) to
+    # 1.006 (bunny, bumpy torus) of it, over all edges, features included
+    src, out = remeshed(case)
+    assert _mean_length(out) == pytest.approx(_mean_length(src), rel=0.03)
+
+
+@pytest.mark.parametrize("factor", [0.7, 2.0])
+@pytest.mark.parametrize("case", ["bumpy_torus", "noisy_icosphere"])
+def test_mean_edge_length_hits_other_targets(case, factor):
+    make, kw = CASES[case]
+    src = make()
+    if case == "noisy_icosphere":
+        src = noisy_icosphere(4)
+    L = factor * _mean_length(src)
+    out = mk.remesh(src, edge_length=L, **kw)
+    assert _mean_length(out) == pytest.approx(L, rel=0.03)
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
