@@ -1,4 +1,4 @@
-"""python -m benchmarks [--quick] [FAMILY ...]"""
+"""python -m benchmarks [--quick] [FAMILY ...] | --crossval"""
 
 import argparse
 import platform
@@ -16,9 +16,16 @@ FAMILIES = {"core": bench_core, "operators": bench_operators,
 def main(argv=None):
     p = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__)
     p.add_argument("--quick", action="store_true", help="smaller inputs, fewer repeats")
+    p.add_argument("--crossval", action="store_true",
+                   help="write docs/crossval.md (meshkit.crossval tables) instead")
     p.add_argument("families", nargs="*", choices=sorted(FAMILIES) + [[]], default=[],
                    metavar="FAMILY", help=f"subset of {', '.join(FAMILIES)}")
     args = p.parse_args(argv)
+    if args.crossval:
+        from . import bench_crossval
+
+        bench_crossval.write()
+        return 0
     names = args.families or list(FAMILIES)
     import numba
     import numpy

@@ -329,6 +329,8 @@ class Job:
 
 
 ADAPTERS = {}
+# (operation, implementation) -> function(job) -> reason it cannot run this job, or None
+REFUSES = {}
 
 
 def adapter(operation, name):
@@ -422,6 +424,13 @@ def _loop_igl(job):
     (v, f), dt = _timed(igl.loop, np.asarray(job.vertices, np.float64),
                         np.asarray(job.faces, np.int64), job.params["levels"])
     return v, f, dt
+
+
+def _cc_pymeshlab_refuses(job):
+    if any(len(x) > 4 for x in job.faces):
+        # pymeshlab 2025.7 never returns from building a mesh with pentagons or larger
+        return "pymeshlab cannot take faces with more than 4 sides (it hangs)"
+    return None
 
 
 @adapter("catmull-clark", "pymeshlab")
@@ -548,6 +557,9 @@ def _remesh_pymeshlab(job):
                    featuredeg=180.0 if fa is None else float(fa))
     c = ms.current_mesh()
     return c.vertex_matrix(), c.face_matrix(), dt
+
+
+REFUSES[("catmull-clark", "pymeshlab")] = _cc_pymeshlab_refuses
 
 
 # ---------------------------------------------------------------------------------------------
@@ -687,6 +699,12 @@ def compare(mesh, operation="simplify", against=None, *, samples=100_000, **para
     reference = (np.asarray(v, np.float64), ref_tris)
     diag = float(np.linalg.norm(np.ptp(v, axis=0))) or 1.0
     job = Job(work, np.asarray(v, np.float64), f, params)
+    for name in list(names):
+        reason = REFUSES.get((operation, name), lambda job: None)(job)
+        if reason is not None:
+            if against is not None:
+                raise InvalidInputError(reason)
+            names.remove(name)          # by default, leave out what cannot run this input
     rows, outputs = [], {}
     for name in names:
         ov, of, dt = ADAPTERS[(operation, name)](job)
