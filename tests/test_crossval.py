@@ -156,3 +156,21 @@ def test_empty_output_is_measured_not_crashed():
     f = np.array([[0, 1, 2]])
     assert all(np.isnan(crossval.hausdorff((v, f), (v, f[:0]))))
     assert crossval.face_list_quality(v, f[:0])[2:] == (0, 0)
+
+
+def test_crossval_page_is_the_generators_output():
+    """docs/crossval.md is written by ``python -m benchmarks --crossval``: its fixed text is the
+    generator's, and it holds a table for every job of the generator whose input exists."""
+    from pathlib import Path
+
+    from benchmarks import bench_crossval
+
+    page = (Path(__file__).resolve().parents[1] / "docs" / "crossval.md").read_text()
+    intro = bench_crossval.INTRO.replace("{samples:,}", f"{bench_crossval.SAMPLES:,}")
+    assert page.startswith(intro)
+    for op, jobs in bench_crossval.JOBS.items():
+        for title, load, _ in jobs:
+            if title.startswith("data/") or title.startswith("noisy"):
+                assert f"**{title}**" in page, title
+    assert "../shared/golden/opensubdiv-random" in page or not (
+        bench_crossval.SHARED / "golden" / "opensubdiv-random").exists()
