@@ -72,6 +72,11 @@ def run(args):
                          "catmull-clark")
     if args.samples < 0:
         raise UsageError("--samples must be >= 0")
+    # the same usage checks as `meshkit remesh` and `meshkit subdivide`
+    if args.iterations is not None and args.iterations < 0:
+        raise UsageError("--iterations must be >= 0")
+    if args.levels is not None and args.levels < 0:
+        raise UsageError("--levels must be >= 0")
     if op == "simplify":
         if (args.ratio is None) == (args.faces is None):
             raise UsageError("simplify: give exactly one of --ratio and --faces")

@@ -116,6 +116,16 @@ def test_compare_refuses_what_remesh_and_subdivide_refuse(tmp_path):
     theirs = run_cli("remesh", src, tmp_path / "out.obj", "--edge-length", "-1")
     assert mine.returncode == theirs.returncode != 0
     assert mine.stderr.strip().splitlines()[-1] == theirs.stderr.strip().splitlines()[-1]
+    mine = run_cli("compare", src, "--operation", "remesh", "--iterations", "-1")
+    theirs = run_cli("remesh", src, tmp_path / "out.obj", "--iterations", "-1")
+    assert mine.returncode == theirs.returncode != 0
+    assert mine.stderr.strip().splitlines()[-1].split("error: ")[-1] == \
+        theirs.stderr.strip().splitlines()[-1].split("error: ")[-1]
+    mine = run_cli("compare", src, "--operation", "loop", "--levels", "-1")
+    theirs = run_cli("subdivide", src, tmp_path / "out.obj", "--scheme", "loop", "--levels", "-1")
+    assert mine.returncode == theirs.returncode != 0
+    assert mine.stderr.strip().splitlines()[-1].split("error: ")[-1] == \
+        theirs.stderr.strip().splitlines()[-1].split("error: ")[-1]
     quads = BUNDLED / "cube_creases.obj"
     mine = run_cli("compare", quads, "--operation", "loop")
     theirs = run_cli("subdivide", quads, tmp_path / "out.obj", "--scheme", "loop")
