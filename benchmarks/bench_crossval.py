@@ -172,7 +172,8 @@ def _golden_section():
             continue
         cases = json.loads((root / "cases.json").read_text())
         lines += [f"### ../shared/golden/{folder}", "",
-                  "| case | scheme | boundary | crease rule | levels | max dev |", "|---|---|---|---|---|---|"]
+                  "| case | scheme | boundary | crease rule | levels | max dev |",
+                  "|---|---|---|---|---|---|"]
         worst = 0.0
         for c in cases:
             mesh = mk.read(root / c["case"] / "input.obj")

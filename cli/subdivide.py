@@ -57,7 +57,8 @@ def run(args):
     with timed() as t, progress(args.levels, f"{args.scheme} levels") as bar:
         out = mk.subdivide(mesh, args.scheme, args.levels, weights=args.weights,
                            boundary=args.boundary, crease_rule=args.crease_rule,
-                           feature_angle=args.feature_angle, progress=lambda level, total: bar.update(1))
+                           feature_angle=args.feature_angle,
+                           progress=lambda level, total: bar.update(1))
     mk.write(out, args.output)
     print(f"{args.scheme} x{args.levels}: {mesh.n_faces:,} -> {out.n_faces:,} faces, "
           f"{out.n_vertices:,} vertices in {t['seconds']:.2f} s; wrote {args.output}")

@@ -10,7 +10,7 @@ import json
 
 import pytest
 
-from ..conftest import BUNDLED, SHARED
+from ..conftest import BUNDLED
 from .test_info_convert import run_cli
 
 

@@ -1,8 +1,9 @@
 """Random crease cases run through the OpenSubdiv oracle ``osd_ref`` (../shared/tools/osd_ref).
 
-The oracle is a small C++ program built against OpenSubdiv 3.5 (``apt-get install libosd-dev``,
-then ``../shared/tools/osd_ref/build.sh``). :func:`find_oracle` looks for it in ``$MESHKIT_OSD_REF``,
-next to its sources, then on ``PATH``; tests that need it skip when it is absent.
+The oracle is a small C++ program built against OpenSubdiv 3.5 (``apt-get install
+libosd-dev``, then ``../shared/tools/osd_ref/build.sh``). :func:`find_oracle` looks for it in
+``$MESHKIT_OSD_REF``, next to its sources, then on ``PATH``; tests that need it skip when it is
+absent.
 """
 
 import os
