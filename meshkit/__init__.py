@@ -8,7 +8,7 @@ pyvista, pymeshlab, igl, trimesh) are imported lazily where used.
 from .errors import (InvalidInputError, MeshIOError, MeshkitError, NonManifoldError,
                      TopologyError)
 from .mesh import AttributeTable, Mesh, Topology
-from . import crossval, geometry, shapes, viz
+from . import batch, crossval, geometry, shapes, viz
 from .io import read, write
 from .subdivision import subdivide
 from .simplify import simplify
@@ -19,6 +19,6 @@ __version__ = "0.1.0"
 __all__ = [
     "Mesh", "AttributeTable", "Topology",
     "read", "write", "subdivide", "simplify", "remesh",
-    "crossval", "geometry", "shapes", "viz",
+    "batch", "crossval", "geometry", "shapes", "viz",
     "MeshkitError", "InvalidInputError", "TopologyError", "NonManifoldError", "MeshIOError",
 ]
