@@ -1,0 +1,280 @@
+"""meshkit.batch: manifests, failures that do not stop the batch, resume, time limits, and the
+same outputs on the process pool, serially and on a Dask LocalCluster (also when a worker is
+killed mid-batch)."""
+
+import hashlib
+import json
+import os
+import shutil
+import signal
+
+import numpy as np
+import pytest
+
+import meshkit as mk
+from meshkit import batch, shapes
+from meshkit.errors import InvalidInputError
+
+from .conftest import BUNDLED
+
+GOOD = ["bumpy_torus.obj", "grid_open.obj", "sphere_uv.obj", "sub/torus.off",
+        "sub/deeper/ball.ply"]
+MALFORMED = "sub/broken.obj"
+NON_MANIFOLD = "fin.off"      # three triangles on one edge
+
+
+def _write_text(path, text):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text)
+
+
+@pytest.fixture
+def mixed(tmp_path):
+    """A folder of good meshes (three formats, nested), a malformed OBJ, a non-manifold OFF,
+    and a file of another kind that a folder search must ignore."""
+    src = tmp_path / "in"
+    (src / "sub" / "deeper").mkdir(parents=True)
+    for name in ("bumpy_torus.obj", "grid_open.obj", "sphere_uv.obj"):
+        shutil.copy(BUNDLED / name, src / name)
+    mk.write(shapes.torus(24, 12), src / "sub" / "torus.off")
+    mk.write(shapes.icosphere(3), src / "sub" / "deeper" / "ball.ply")
+    _write_text(src / MALFORMED, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n")
+    _write_text(src / NON_MANIFOLD, "OFF\n5 3 0\n0 0 0\n1 0 0\n0 1 0\n0 -1 0\n0 0 1\n"
+                                    "3 0 1 2\n3 1 0 3\n3 0 1 4\n")
+    _write_text(src / "notes.txt", "not a mesh\n")
+    return src
+
+
+def _manifest(path):
+    with open(path) as fh:
+        return [json.loads(line) for line in fh]
+
+
+def _by_name(records, root):
+    return {os.path.relpath(r["input"], root): r for r in records}
+
+
+def _digest(path):
+    return hashlib.sha256(open(path, "rb").read()).hexdigest()
+
+
+def _digests(root):
+    return {os.path.relpath(os.path.join(d, f), root): _digest(os.path.join(d, f))
+            for d, _, files in os.walk(root) for f in files if not f.endswith(".jsonl")}
+
+
+def test_mixed_folder_manifest(mixed, tmp_path):
+    out = tmp_path / "out"
+    rep = batch.run([mixed], "simplify", out_dir=out, options={"ratio": 0.5}, workers=2,
+                    progress=False)
+    assert (rep.n_ok, rep.n_failed, rep.n_skipped) == (5, 2, 0) and not rep.all_ok
+    recs = _by_name(rep.records, mixed)
+    assert sorted(recs) == sorted(GOOD + [MALFORMED, NON_MANIFOLD])   # notes.txt ignored
+    lines = _manifest(out / "manifest.jsonl")
+    assert sorted(_by_name(lines, mixed)) == sorted(recs) and len(lines) == 7
+    assert all(list(r) == list(batch.MANIFEST_FIELDS) for r in lines)
+
+    bad = recs[MALFORMED]
+    assert bad["status"] == "error" and bad["error_type"] == "MeshIOError"
+    assert "broken.obj" in bad["error"] and bad["faces_out"] is None
+    fin = recs[NON_MANIFOLD]
+    assert fin["status"] == "error" and fin["error_type"] == "NonManifoldError"
+    assert "shared by 3 faces" in fin["error"] and "repair" in fin["error"]
+    assert not (out / MALFORMED).exists() and not (out / NON_MANIFOLD).exists()
+
+    for name in GOOD:
+        r = recs[name]
+        assert r["status"] == "ok" and r["error"] is None, r
+        got = mk.read(r["output"])              # a complete, valid mesh mirrored under out/
+        assert r["output"] == str(out / name)
+        got.validate()
+        src = mk.read(mixed / name)
+        assert r["faces_in"] == src.n_faces and r["faces_out"] == got.n_faces
+        assert got.n_faces <= 0.5 * src.triangulate().n_faces + 2
+        assert 0 < r["hausdorff_mean"] <= r["hausdorff_max"] < 0.1
+        assert r["seconds"] > 0
+    # nothing half-written anywhere
+    assert not [f for _, _, fs in os.walk(out) for f in fs if f.endswith(".tmp")]
+
+
+def test_resume_redoes_only_what_is_missing(mixed, tmp_path):
+    out = tmp_path / "out"
+    opts = {"ratio": 0.5, "samples": 0}
+    batch.run([mixed], "simplify", out_dir=out, options=opts, workers=2, progress=False)
+    before = {n: os.stat(out / n).st_mtime_ns for n in GOOD}
+    os.remove(out / "sub" / "torus.off")
+    rep = batch.run([mixed], "simplify", out_dir=out, options=opts, workers=2, progress=False)
+    recs = _by_name(rep.records, mixed)
+    assert recs["sub/torus.off"]["status"] == "ok"          # output missing: redone
+    assert recs[MALFORMED]["status"] == recs[NON_MANIFOLD]["status"] == "error"  # retried
+    for name in set(GOOD) - {"sub/torus.off"}:
+        assert recs[name]["status"] == "skipped"
+        assert recs[name]["faces_out"] == mk.read(out / name).n_faces
+        assert os.stat(out / name).st_mtime_ns == before[name]    # not rewritten
+    assert len(_manifest(out / "manifest.jsonl")) == 14
+    # other options are another job: nothing is skipped; resume=False redoes everything
+    rep = batch.run([mixed], "simplify", out_dir=out, options={"ratio": 0.25, "samples": 0},
+                    workers=0, progress=False)
+    assert rep.n_skipped == 0 and rep.n_ok == 5
+    rep = batch.run([mixed], "simplify", out_dir=out, options={"ratio": 0.25, "samples": 0},
+                    workers=0, progress=False, resume=False)
+    assert rep.n_skipped == 0 and rep.n_ok == 5
+
+
+def test_timeout_kills_the_file_and_the_batch_goes_on(tmp_path):
+    src = tmp_path / "in"
+    src.mkdir()
+    mk.write(shapes.icosphere(5), src / "big.obj")           # 20,480 faces, 200 iterations
+    mk.write(shapes.icosphere(1), src / "small.obj")
+    out = tmp_path / "out"
+    rep = batch.run([src], "remesh", out_dir=out, options={"iterations": 200}, workers=1,
+                    timeout=0.5, progress=False)
+    recs = _by_name(rep.records, src)
+    assert recs["big.obj"]["status"] == "error" and recs["big.obj"]["error_type"] == "Timeout"
+    assert 0.5 <= recs["big.obj"]["seconds"] < 5
+    assert recs["small.obj"]["status"] == "ok"                 # on a replacement worker
+    assert sorted(os.listdir(out)) == ["manifest.jsonl", "small.obj"]
+
+
+def test_serial_and_pool_and_formats(mixed, tmp_path):
+    good = [mixed / n for n in GOOD]
+    a = batch.run(good, "subdivide", out_dir=tmp_path / "a", workers=0, progress=False,
+                  options={"scheme": "loop", "triangulate": True, "format": "ply"})
+    b = batch.run(good, "subdivide", out_dir=tmp_path / "b", workers=2, progress=False,
+                  options={"scheme": "loop", "triangulate": True, "format": "ply"})
+    assert a.n_ok == b.n_ok == 5
+    # files given by name keep their names, in the chosen format
+    assert sorted(_digests(tmp_path / "a")) == sorted(os.path.splitext(os.path.basename(n))[0]
+                                                      + ".ply" for n in GOOD)
+    assert _digests(tmp_path / "a") == _digests(tmp_path / "b")
+    for r in a.records:                           # Loop: 4 triangles per triangle
+        tris = mk.read(r["input"]).triangulate().n_faces
+        assert r["faces_out"] == 4 * tris == mk.read(r["output"]).n_faces
+
+
+def test_info_reports(mixed, tmp_path):
+    rep = batch.run([str(mixed / "**" / "*.o*")], "info", out_dir=tmp_path / "r", workers=1,
+                    progress=False)
+    recs = _by_name(rep.records, mixed)
+    assert sorted(recs) == ["bumpy_torus.obj", "fin.off", "grid_open.obj", "sphere_uv.obj",
+                            "sub/broken.obj", "sub/torus.off"]
+    info = json.loads((tmp_path / "r" / "sub" / "torus.json").read_text())
+    t = shapes.torus(24, 12)
+    assert info["faces"] == t.n_faces and info["genus"] == 1 and info["closed"]
+    grid = json.loads((tmp_path / "r" / "grid_open.json").read_text())
+    assert grid["boundary_loops"] == 1 and grid["genus"] == 0
+
+
+def test_discover_and_bad_arguments(mixed, tmp_path):
+    inside = mixed / "out"
+    batch.run([mixed / "grid_open.obj"], "simplify", out_dir=inside, workers=0,
+              options={"ratio": 0.5, "samples": 0}, progress=False)
+    found = dict((os.path.relpath(p, mixed), rel) for p, rel in batch.discover(mixed,
+                                                                                exclude=inside))
+    assert "out/grid_open.obj" not in found and found["sub/deeper/ball.ply"] == \
+        os.path.join("sub", "deeper", "ball.ply")
+    assert len(batch.discover([mixed, mixed / "fin.off"], exclude=inside)) == 7      # duplicates dropped
+    with pytest.raises(InvalidInputError, match="no file matches"):
+        batch.discover(str(mixed / "*.nothing"))
+    with pytest.raises(InvalidInputError, match="unknown option"):
+        batch.run(mixed, "simplify", out_dir=tmp_path / "x", options={"ratoi": 0.5})
+    with pytest.raises(InvalidInputError, match="give target_faces, ratio or max_error"):
+        batch.run(mixed, "simplify", out_dir=tmp_path / "x")
+    with pytest.raises(InvalidInputError, match="unknown operation"):
+        batch.run(mixed, "smooth", out_dir=tmp_path / "x")
+    a, b = tmp_path / "a", tmp_path / "b"
+    a.mkdir(), b.mkdir()
+    shutil.copy(BUNDLED / "grid_open.obj", a / "g.obj")
+    mk.write(mk.read(BUNDLED / "grid_open.obj"), a / "g.ply")
+    with pytest.raises(InvalidInputError, match="would both be written"):
+        batch.run([a], "simplify", out_dir=b, options={"ratio": 0.5, "format": "obj"})
+    assert not os.listdir(b)
+
+
+def test_fsspec_urls(tmp_path):
+    fsspec = pytest.importorskip("fsspec")
+    fs = fsspec.filesystem("memory")
+    fs.pipe("/meshkit-batch-test/in/a/grid.obj", (BUNDLED / "grid_open.obj").read_bytes())
+    try:
+        rep = batch.run("memory://meshkit-batch-test/in", "subdivide",
+                        out_dir="memory://meshkit-batch-test/out", workers=0, progress=False,
+                        manifest=tmp_path / "m.jsonl")
+        assert rep.n_ok == 1, rep.records
+        assert rep.records[0]["output"] == "memory://meshkit-batch-test/out/a/grid.obj"
+        local = tmp_path / "grid.obj"
+        local.write_bytes(fs.cat("/meshkit-batch-test/out/a/grid.obj"))
+        assert mk.read(local).n_faces == 4 * mk.read(BUNDLED / "grid_open.obj").n_faces  # quads
+        assert not fs.exists("/meshkit-batch-test/out/a/grid.obj.part")
+    finally:
+        fs.rm("/meshkit-batch-test", recursive=True)
+
+
+# ---------------------------------------------------------------------------------------------
+# Dask
+
+
+def _jittered_spheres(folder, n, seed=0):
+    rng = np.random.default_rng(seed)
+    base = shapes.icosphere(4)                     # 5,120 faces
+    v, f = base.to_faces()
+    for i in range(n):
+        w = v * (1 + 0.05 * rng.standard_normal((len(v), 1)))
+        mk.write(mk.Mesh.from_faces(w, f), folder / f"s{i:02d}.ply")
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None, silence_logs=40) as c:
+        yield c
+
+
+def test_dask_local_cluster_same_outputs_as_pool(mixed, tmp_path):
+    pytest.importorskip("distributed")
+    opts = {"ratio": 0.3, "samples": 1000}
+    pool = batch.run([mixed], "simplify", out_dir=tmp_path / "pool", options=opts, workers=2,
+                     progress=False)
+    dask = batch.run([mixed], "simplify", out_dir=tmp_path / "dask", options=opts, workers=2,
+                     scheduler="local", progress=False, timeout=60)
+    assert dask.n_ok == pool.n_ok == 5 and dask.n_failed == 2
+    assert _digests(tmp_path / "pool") == _digests(tmp_path / "dask")
+    strip = [("input", "status", "error_type", "error", "faces_in", "faces_out",
+              "hausdorff_max")]
+
+    def key(rep):
+        return sorted(tuple(r[k] for k in strip[0]) for r in rep.records)
+    assert key(pool) == key(dask)
+
+
+def test_dask_worker_killed_mid_batch(cluster, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    src = tmp_path / "in"
+    src.mkdir()
+    _jittered_spheres(src, 12)
+    opts = {"ratio": 0.1, "samples": 0}
+    ref = batch.run([src], "simplify", out_dir=tmp_path / "pool", options=opts, workers=2,
+                    progress=False)
+    client = distributed.Client(cluster)
+    pids = client.run(os.getpid)                   # worker address -> pid
+    killed = {}
+
+    def kill_one(record):
+        if killed:
+            return
+        processing = client.processing()
+        busiest = max(pids, key=lambda a: len(processing.get(a, ())))
+        killed["tasks"] = len(processing.get(busiest, ()))
+        os.kill(pids[busiest], signal.SIGKILL)
+
+    try:
+        rep = batch.run([src], "simplify", out_dir=tmp_path / "dask", options=opts,
+                        scheduler=cluster.scheduler_address, progress=False,
+                        on_record=kill_one)
+    finally:
+        client.close()
+    assert killed["tasks"] >= 1                    # the kill hit a worker that had work
+    lines = _manifest(tmp_path / "dask" / "manifest.jsonl")
+    assert sorted(r["input"] for r in lines) == sorted(str(p) for p in src.iterdir())
+    assert all(r["status"] == "ok" for r in lines), lines
+    assert _digests(tmp_path / "dask") == _digests(tmp_path / "pool") and ref.n_ok == 12
