@@ -1,16 +1,16 @@
-"""python -m benchmarks [--quick] [FAMILY ...]"""
+"""python -m benchmarks [--quick] [FAMILY ...] | python -m benchmarks --scale [--quick]"""
 
 import argparse
 import platform
 import sys
 import time
 
-from . import bench_core, bench_operators, bench_remesh, bench_simplify, bench_subdivision
+from . import bench_batch, bench_core, bench_operators, bench_remesh, bench_simplify, bench_subdivision
 from ._harness import print_groups
 
 FAMILIES = {"core": bench_core, "operators": bench_operators,
             "subdivision": bench_subdivision, "simplify": bench_simplify,
-            "remesh": bench_remesh}
+            "remesh": bench_remesh, "batch": bench_batch}
 
 
 def main(argv=None):
@@ -18,6 +18,9 @@ def main(argv=None):
     p.add_argument("--quick", action="store_true", help="smaller inputs, fewer repeats")
     p.add_argument("families", nargs="*", choices=sorted(FAMILIES) + [[]], default=[],
                    metavar="FAMILY", help=f"subset of {', '.join(FAMILIES)}")
+    p.add_argument("--scale", action="store_true",
+                   help="read -> simplify -> write of 1M, 4M and 10M triangles: time and peak "
+                        "memory per triangle (benchmarks/bench_scale.py)")
     args = p.parse_args(argv)
     names = args.families or list(FAMILIES)
     import numba
@@ -27,6 +30,10 @@ def main(argv=None):
           f"python {platform.python_version()}, numpy {numpy.__version__}, "
           f"numba {numba.__version__}, {time.strftime('%Y-%m-%d %H:%M')}")
     print()
+    if args.scale:
+        from . import bench_scale
+
+        return bench_scale.main(args.quick)
     groups = []
     for name in names:
         groups.extend(FAMILIES[name].groups(args.quick))
