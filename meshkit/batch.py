@@ -49,8 +49,9 @@ _COMMON_OPTIONS = {"repair", "format", "binary"}
 _EXTRA_OPTIONS = {"simplify": {"samples"}, "remesh": set(),
                   "subdivide": {"scheme", "levels", "triangulate"}, "info": set()}
 _DEFAULT_SAMPLES = 100_000     # Hausdorff surface samples per side, as `meshkit simplify`
+# thread pools of a worker: numba, OpenMP/BLAS (numpy, scipy), libigl (the Hausdorff estimate)
 _THREAD_VARIABLES = ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",
-                     "MKL_NUM_THREADS")
+                     "MKL_NUM_THREADS", "IGL_NUM_THREADS")
 
 
 # ---------------------------------------------------------------------------------------------
