@@ -180,9 +180,6 @@ def discover(inputs, exclude=None):
         s = os.fspath(item)
         if _is_url(s):
             fs, p = _fs(s)
-            proto = s.split("://", 1)[0]
-            unstrip = (lambda q: f"{proto}://{q.lstrip('/')}" if proto != "memory"
-                       else f"memory://{q if q.startswith('/') else '/' + q}")
             if _has_magic(p):
                 base = p[:min(p.index(c) for c in "*?[" if c in p)].rsplit("/", 1)[0]
                 matches = sorted(q for q in fs.glob(p) if fs.isfile(q))
@@ -196,7 +193,7 @@ def discover(inputs, exclude=None):
             if not matches:
                 raise InvalidInputError(f"{s}: no mesh files ({', '.join(_MESH_EXTENSIONS)})")
             for q in matches:
-                add(unstrip(q), q[len(base):].lstrip("/"))
+                add(fs.unstrip_protocol(q), q[len(base):].lstrip("/"))
         elif _has_magic(s):
             matches = sorted(q for q in _glob.glob(s, recursive=True) if os.path.isfile(q))
             if not matches:
