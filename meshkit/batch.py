@@ -359,6 +359,19 @@ def _compute(task, local_in, local_out):
     return rec
 
 
+def _remove_partial(output):
+    """Delete the temporary files that a killed attempt at ``output`` left behind (mk.write's
+    ``.NAME.*.tmp`` next to it; a SIGKILL leaves no chance to clean up)."""
+    if _is_url(output):
+        return
+    d, base = os.path.split(os.path.abspath(output))
+    for tmp in _glob.glob(os.path.join(_glob.escape(d), "." + _glob.escape(base) + ".*.tmp")):
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+
+
 def _error_text(exc):
     msg = " ".join(str(exc).split())
     if isinstance(exc, OSError) and not isinstance(exc, MeshkitError) and exc.strerror:
@@ -397,6 +410,7 @@ def process_file(task):
             local_out = os.path.join(tmpdir, "out" + os.path.splitext(task["output"])[1])
         else:
             os.makedirs(os.path.dirname(os.path.abspath(local_out)), exist_ok=True)
+            _remove_partial(local_out)
         rec.update(_compute(task, local_in, local_out))
         if _is_url(task["output"]):
             fs, p = _fs(task["output"])
@@ -612,6 +626,7 @@ def _run_pool(tasks, workers, timeout, emit):
                                   error=w.death_message(),
                                   seconds=round(time.perf_counter() - w.started, 4))
                     w.close()
+                    _remove_partial(w.task["output"])
                     emit(rec)
                     continue
                 idle.append(w)
@@ -621,6 +636,7 @@ def _run_pool(tasks, workers, timeout, emit):
                 if w.deadline is not None and now >= w.deadline and conn not in ready:
                     del busy[conn]
                     w.kill()
+                    _remove_partial(w.task["output"])
                     emit(_timeout_record(w.task, timeout, now - w.started))
     finally:
         for w in busy.values():
@@ -657,6 +673,7 @@ def _dask_task(task, timeout, threads):
                     max(0.0, w.deadline - time.perf_counter())):
                 _LOCAL.worker = None
                 w.kill()
+                _remove_partial(task["output"])
                 return _timeout_record(task, timeout, time.perf_counter() - w.started)
             rec = w.receive()
             if rec is not None:
@@ -666,6 +683,7 @@ def _dask_task(task, timeout, threads):
         rec = _record(task, "error", error_type="WorkerDied", error=w.death_message(),
                       seconds=round(time.perf_counter() - w.started, 4))
         w.close()
+        _remove_partial(task["output"])
         return rec
 
 

@@ -103,9 +103,12 @@ def test_resume_redoes_only_what_is_missing(mixed, tmp_path):
     batch.run([mixed], "simplify", out_dir=out, options=opts, workers=2, progress=False)
     before = {n: os.stat(out / n).st_mtime_ns for n in GOOD}
     os.remove(out / "sub" / "torus.off")
+    stale = out / "sub" / ".torus.off.x1y2z3.tmp"        # what a killed write leaves behind
+    stale.write_text("partial")
     rep = batch.run([mixed], "simplify", out_dir=out, options=opts, workers=2, progress=False)
     recs = _by_name(rep.records, mixed)
     assert recs["sub/torus.off"]["status"] == "ok"          # output missing: redone
+    assert not stale.exists()
     assert recs[MALFORMED]["status"] == recs[NON_MANIFOLD]["status"] == "error"  # retried
     for name in set(GOOD) - {"sub/torus.off"}:
         assert recs[name]["status"] == "skipped"
@@ -278,3 +281,24 @@ def test_dask_worker_killed_mid_batch(cluster, tmp_path):
     assert sorted(r["input"] for r in lines) == sorted(str(p) for p in src.iterdir())
     assert all(r["status"] == "ok" for r in lines), lines
     assert _digests(tmp_path / "dask") == _digests(tmp_path / "pool") and ref.n_ok == 12
+
+
+def test_dask_time_limit(cluster, tmp_path):
+    src = tmp_path / "in"
+    src.mkdir()
+    mk.write(shapes.icosphere(5), src / "big.obj")
+    mk.write(shapes.icosphere(1), src / "small.obj")
+    rep = batch.run([src], "remesh", out_dir=tmp_path / "out", options={"iterations": 200},
+                    scheduler=cluster.scheduler_address, timeout=0.5, progress=False)
+    recs = _by_name(rep.records, src)
+    assert recs["big.obj"]["error_type"] == "Timeout" and recs["small.obj"]["status"] == "ok"
+    assert not (tmp_path / "out" / "big.obj").exists()
+
+
+def test_dask_missing_is_a_clear_error(tmp_path, monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "distributed", None)       # import fails
+    with pytest.raises(mk.MeshkitError, match=r"pip install 'meshkit\[dask\]'"):
+        batch.run([BUNDLED / "grid_open.obj"], "info", out_dir=tmp_path, scheduler="local",
+                  progress=False)
