@@ -5,7 +5,8 @@ import platform
 import sys
 import time
 
-from . import bench_batch, bench_core, bench_operators, bench_remesh, bench_simplify, bench_subdivision
+from . import (bench_batch, bench_core, bench_operators, bench_remesh, bench_simplify,
+               bench_subdivision)
 from ._harness import print_groups
 
 FAMILIES = {"core": bench_core, "operators": bench_operators,

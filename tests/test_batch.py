@@ -172,11 +172,10 @@ def test_discover_and_bad_arguments(mixed, tmp_path):
     inside = mixed / "out"
     batch.run([mixed / "grid_open.obj"], "simplify", out_dir=inside, workers=0,
               options={"ratio": 0.5, "samples": 0}, progress=False)
-    found = dict((os.path.relpath(p, mixed), rel) for p, rel in batch.discover(mixed,
-                                                                                exclude=inside))
+    found = {os.path.relpath(p, mixed): rel for p, rel in batch.discover(mixed, exclude=inside)}
     assert "out/grid_open.obj" not in found and found["sub/deeper/ball.ply"] == \
         os.path.join("sub", "deeper", "ball.ply")
-    assert len(batch.discover([mixed, mixed / "fin.off"], exclude=inside)) == 7      # duplicates dropped
+    assert len(batch.discover([mixed, mixed / "fin.off"], exclude=inside)) == 7  # no duplicates
     with pytest.raises(InvalidInputError, match="no file matches"):
         batch.discover(str(mixed / "*.nothing"))
     with pytest.raises(InvalidInputError, match="unknown option"):
