@@ -39,8 +39,8 @@ class _OptionsOnly:
     passes its options through, drops its positional IN/OUT (and the options in ``skip``),
     and remembers the dests it added."""
 
-    def __init__(self, target, skip, dests):
-        self._target, self._skip, self._dests = target, skip, dests
+    def __init__(self, parser, target, skip, dests):
+        self._parser, self._target, self._skip, self._dests = parser, target, skip, dests
 
     def add_argument(self, *names, **kw):
         if not names or not names[0].startswith("-"):
@@ -53,12 +53,13 @@ class _OptionsOnly:
         return action
 
     def add_argument_group(self, *args, **kw):
-        return _OptionsOnly(self._target.add_argument_group(*args, **kw), self._skip,
-                            self._dests)
+        # a group of the parser itself (argparse deprecates groups inside groups)
+        return _OptionsOnly(self._parser, self._parser.add_argument_group(*args, **kw),
+                            self._skip, self._dests)
 
     def add_mutually_exclusive_group(self, **kw):
-        return _OptionsOnly(self._target.add_mutually_exclusive_group(**kw), self._skip,
-                            self._dests)
+        return _OptionsOnly(self._parser, self._target.add_mutually_exclusive_group(**kw),
+                            self._skip, self._dests)
 
 
 def _add_batch_arguments(p):
@@ -94,7 +95,7 @@ def add_arguments(p):
             epilog=EXAMPLES)
         _add_batch_arguments(op)
         dests = []
-        module.add_arguments(_OptionsOnly(op.add_argument_group(f"{name} options"), skip,
+        module.add_arguments(_OptionsOnly(op, op.add_argument_group(f"{name} options"), skip,
                                           dests))
         op.set_defaults(op_dests=tuple(dests), parser=op)
 
