@@ -1,17 +1,17 @@
-"""python -m benchmarks [--quick] [FAMILY ...] | --crossval"""
+"""python -m benchmarks [--quick] [FAMILY ...] | --crossval | --scale [--quick]"""
 
 import argparse
 import platform
 import sys
 import time
 
-from . import (bench_core, bench_operators, bench_remesh, bench_simplify, bench_subdivision,
-               bench_uv)
+from . import (bench_batch, bench_core, bench_operators, bench_remesh, bench_simplify,
+               bench_subdivision, bench_uv)
 from ._harness import print_groups
 
 FAMILIES = {"core": bench_core, "operators": bench_operators,
             "subdivision": bench_subdivision, "simplify": bench_simplify,
-            "remesh": bench_remesh, "uv": bench_uv}
+            "remesh": bench_remesh, "uv": bench_uv, "batch": bench_batch}
 
 
 def main(argv=None):
@@ -21,6 +21,9 @@ def main(argv=None):
                    help="write docs/crossval.md (meshkit.crossval tables) instead")
     p.add_argument("families", nargs="*", choices=sorted(FAMILIES) + [[]], default=[],
                    metavar="FAMILY", help=f"subset of {', '.join(FAMILIES)}")
+    p.add_argument("--scale", action="store_true",
+                   help="read -> simplify -> write of 1M, 4M and 10M triangles: time and peak "
+                        "memory per triangle (benchmarks/bench_scale.py)")
     args = p.parse_args(argv)
     if args.crossval:
         from . import bench_crossval
@@ -35,6 +38,10 @@ def main(argv=None):
           f"python {platform.python_version()}, numpy {numpy.__version__}, "
           f"numba {numba.__version__}, {time.strftime('%Y-%m-%d %H:%M')}")
     print()
+    if args.scale:
+        from . import bench_scale
+
+        return bench_scale.main(args.quick)
     groups = []
     for name in names:
         groups.extend(FAMILIES[name].groups(args.quick))

@@ -7,7 +7,7 @@ Set ``MESHKIT_DEBUG=1`` to see the traceback of an unexpected error.
 import argparse
 import sys
 
-from . import compare, convert, demo, info, remesh, simplify, subdivide, uv, view
+from . import batch, compare, convert, demo, info, remesh, simplify, subdivide, uv, view
 from ._common import UsageError, debug
 
 COMMANDS = {
@@ -20,6 +20,7 @@ COMMANDS = {
     "uv": uv,
     "view": view,
     "demo": demo,
+    "batch": batch,
 }
 
 

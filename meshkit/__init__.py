@@ -8,7 +8,7 @@ pyvista, pymeshlab, igl, trimesh) are imported lazily where used.
 from .errors import (InvalidInputError, MeshIOError, MeshkitError, NonManifoldError,
                      TopologyError)
 from .mesh import AttributeTable, Mesh, Topology
-from . import crossval, geometry, shapes, texture, viz
+from . import batch, crossval, geometry, shapes, texture, viz
 from . import interop
 from ._optional import MissingDependencyError
 from .io import read, write
@@ -22,7 +22,7 @@ __version__ = "0.1.0"
 __all__ = [
     "Mesh", "AttributeTable", "Topology",
     "read", "write", "subdivide", "simplify", "remesh",
-    "crossval", "geometry", "shapes", "viz",
+    "batch", "crossval", "geometry", "shapes", "viz",
     "texture", "uv_footprint", "Camera", "Texture", "MipPyramid", "sample_at_footprint",
     "MeshkitError", "InvalidInputError", "TopologyError", "NonManifoldError", "MeshIOError",
     "interop", "MissingDependencyError",
