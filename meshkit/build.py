@@ -52,50 +52,115 @@ class BuildInfo:
         return "; ".join(self.messages) if self.messages else "no repairs needed"
 
 
+def _index_array(a, what):
+    """An array of vertex indices as int64, or InvalidInputError (strings, None, fractions,
+    NaN/inf, booleans). Range checks come later."""
+    if a.dtype.kind in "iu":
+        return a
+    if a.dtype.kind == "f":
+        with np.errstate(invalid="ignore"):
+            integral = np.isfinite(a) & (np.mod(a, 1) == 0)
+        if not integral.all():
+            bad = a.ravel()[np.flatnonzero(~integral.ravel())[0]]
+            raise InvalidInputError(f"{what} must hold integer vertex indices; got {bad.item()!r}")
+        return a
+    if a.size == 0:
+        return a.astype(np.int64)
+    kind = {"U": "strings", "S": "bytes", "b": "booleans", "O": "Python objects",
+            "c": "complex numbers"}.get(a.dtype.kind, f"dtype {a.dtype}")
+    raise InvalidInputError(f"{what} must hold integer vertex indices, not {kind}")
+
+
+def _clip_list(vals, limit=12):
+    vals = list(vals)
+    if len(vals) <= limit:
+        return vals
+    return vals[:limit] + [f"... {len(vals)} vertices in all"]
+
+
 def flatten_faces(faces, n_vertices):
     """Faces as (corners, face_start): int32 flat vertex indices and int64 offsets.
 
-    Raises InvalidInputError for bad shapes and out-of-range indices.
+    Sizes are taken from the index arrays themselves, never from ``len()`` of the caller's
+    objects, so a face whose ``len`` disagrees with its number of values (an (3, 0) array)
+    cannot desynchronize the offsets.
+
+    Raises InvalidInputError for bad shapes, non-integer values and out-of-range indices.
     """
+    if isinstance(faces, (str, bytes)) or faces is None or np.isscalar(faces):
+        raise InvalidInputError(f"faces must be an (n_faces, k) array or a list of index "
+                                f"sequences, not {type(faces).__name__}")
     if isinstance(faces, np.ndarray) and faces.dtype != object:
-        if faces.size == 0:
+        if faces.ndim == 1 and faces.size == 0:
             return np.empty(0, INDEX), np.zeros(1, np.int64)
         if faces.ndim != 2:
             raise InvalidInputError(f"faces must be an (n_faces, k) array or a list of index "
                                     f"sequences; got an array of shape {faces.shape}")
-        if not np.issubdtype(faces.dtype, np.integer):
-            if not np.all(np.mod(faces, 1) == 0):
-                raise InvalidInputError("faces must hold integer vertex indices")
+        faces = _index_array(faces, "faces")
         n, k = faces.shape
         corners = faces.ravel()
         face_start = np.arange(n + 1, dtype=np.int64) * k
     else:
-        faces = list(faces)
-        sizes = np.fromiter((len(f) for f in faces), dtype=np.int64, count=len(faces))
-        face_start = np.zeros(len(faces) + 1, np.int64)
-        np.cumsum(sizes, out=face_start[1:])
-        if len(faces) == 0:
-            return np.empty(0, INDEX), face_start
         try:
-            corners = np.concatenate([np.asarray(f).ravel() for f in faces])
-        except ValueError as exc:
-            raise InvalidInputError(f"faces must be sequences of vertex indices ({exc})") from None
-        if corners.size and not np.issubdtype(corners.dtype, np.integer):
-            if not np.all(np.mod(corners, 1) == 0):
-                raise InvalidInputError("faces must hold integer vertex indices")
+            faces = list(faces)
+        except TypeError:
+            raise InvalidInputError(f"faces must be an (n_faces, k) array or a list of index "
+                                    f"sequences, not {type(faces).__name__}") from None
+        arrays = []
+        for f in faces:   # one np.asarray per face: the caller's objects, not a computation
+            if isinstance(f, (str, bytes)) or f is None:
+                arr = np.asarray([f], dtype=object)
+            else:
+                try:
+                    arr = np.asarray(f)
+                except ValueError:   # ragged nested sequences
+                    arr = np.asarray([None], dtype=object)
+            if arr.ndim != 1:
+                i = len(arrays)
+                raise InvalidInputError(
+                    f"face {i} must be a flat sequence of vertex indices; got "
+                    + (f"a scalar ({f!r})" if arr.ndim == 0 else f"an array of shape {arr.shape}"))
+            arrays.append(arr)
+        sizes = np.fromiter((a.size for a in arrays), dtype=np.int64, count=len(arrays))
+        face_start = np.zeros(len(arrays) + 1, np.int64)
+        np.cumsum(sizes, out=face_start[1:])
+        if len(arrays) == 0:
+            return np.empty(0, INDEX), face_start
+        nonempty = [a for a in arrays if a.size]
+        for i, a in enumerate(arrays):
+            if a.size and a.dtype.kind not in "iuf":
+                _index_array(a, f"face {i}")
+        corners = np.concatenate(nonempty) if nonempty else np.empty(0, np.int64)
+        if corners.dtype.kind == "f":
+            try:
+                _index_array(corners, "faces")
+            except InvalidInputError:
+                bad = np.flatnonzero(~(np.isfinite(corners) & (np.mod(np.nan_to_num(corners), 1)
+                                                                == 0)))[0]
+                f = int(np.searchsorted(face_start, bad, side="right") - 1)
+                raise InvalidInputError(f"face {f} must hold integer vertex indices; got "
+                                        f"{corners[bad].item()!r}") from None
     if corners.size:
-        lo, hi = int(corners.min()), int(corners.max())
+        lo, hi = corners.min(), corners.max()
         if lo < 0 or hi >= n_vertices:
             bad = int(np.flatnonzero((corners < 0) | (corners >= n_vertices))[0])
             f = int(np.searchsorted(face_start, bad, side="right") - 1)
+            val = corners[bad]
+            val = int(val) if np.isfinite(val) else val
             raise InvalidInputError(
-                f"face {f} refers to vertex {int(corners[bad])}, but there are {n_vertices} "
-                f"vertices (indices 0..{n_vertices - 1})")
+                f"face {f} refers to vertex {val}, but there are {n_vertices} "
+                f"vertices" + (f" (indices 0..{n_vertices - 1})" if n_vertices else ""))
     return np.ascontiguousarray(corners, dtype=INDEX), face_start
 
 
 def _positions(vertices):
-    v = np.asarray(vertices, dtype=np.float64)
+    if vertices is None or isinstance(vertices, (str, bytes)):
+        raise InvalidInputError(f"vertices must be an (n, 3) array of numbers, not "
+                                f"{type(vertices).__name__}")
+    try:
+        v = np.asarray(vertices, dtype=np.float64)
+    except (ValueError, TypeError) as exc:
+        raise InvalidInputError(f"vertices must be an (n, 3) array of numbers ({exc})") from None
     if v.ndim != 2 or v.shape[1] not in (2, 3):
         if v.size == 0:
             return np.zeros((0, 3))
@@ -106,6 +171,23 @@ def _positions(vertices):
         bad = int(np.flatnonzero(~np.isfinite(v).all(axis=1))[0])
         raise InvalidInputError(f"vertex {bad} has a non-finite coordinate {v[bad].tolist()}")
     return np.ascontiguousarray(v)
+
+
+def _duplicate_faces(corners, face_start):
+    """Faces whose vertex set equals an earlier face's (either orientation): (k,) int face
+    indices, first copies excluded. Grouped by face size, sorted rows, np.unique: n log n."""
+    sizes = np.diff(face_start)
+    dup = []
+    for k in np.unique(sizes):
+        ids = np.flatnonzero(sizes == k)
+        if len(ids) < 2:
+            continue
+        rows = np.sort(corners[face_start[ids][:, None] + np.arange(k)], axis=1)
+        _, first = np.unique(rows, axis=0, return_index=True)
+        keep = np.zeros(len(ids), bool)
+        keep[first] = True
+        dup.append(ids[~keep])
+    return np.sort(np.concatenate(dup)) if dup else np.empty(0, np.int64)
 
 
 def _edge_problem_message(tail, head, problems):
@@ -171,24 +253,43 @@ def build_mesh(cls, vertices, faces, *, repair=False, vertex_data=None, face_dat
     flags = np.empty(n_in_faces, np.int8)
     nxt = np.empty(n_in_corners, INDEX)
     prv = np.empty(n_in_corners, INDEX)
-    n_bad = kb.face_corners(corners, face_start, nxt, prv, flags)
-    if n_bad:
-        if not repair:
-            f = int(np.flatnonzero(flags)[0])
-            verts = corners[face_start[f]:face_start[f + 1]].tolist()
-            why = "has fewer than 3 vertices" if flags[f] == 1 else "repeats a vertex"
-            raise NonManifoldError(
-                f"face {f} {why} ({verts}); {n_bad} such face{'s' if n_bad > 1 else ''} in all. "
-                f"Load with repair=True (CLI: --repair) to drop them.", vertices=verts)
-        corners, face_start, kept_corners, kept_faces = kb.clean_faces(corners, face_start)
-        nxt = np.empty(len(corners), INDEX)
-        prv = np.empty(len(corners), INDEX)
-        kb.face_corners(corners, face_start, nxt, prv, np.empty(len(face_start) - 1, np.int8))
-        dropped = np.setdiff1d(np.arange(n_in_faces), kept_faces)
-        if len(dropped):
-            messages.append(f"dropped {len(dropped)} degenerate face(s)")
-        if n_bad > len(dropped):
-            messages.append(f"removed repeated vertices from {n_bad - len(dropped)} face(s)")
+    n_bad = kb.face_corners(corners, face_start, n_in_vertices, nxt, prv, flags)
+    if n_bad and not repair:
+        f = int(np.flatnonzero(flags)[0])
+        verts = corners[face_start[f]:face_start[f + 1]].tolist()
+        why = "has fewer than 3 vertices" if flags[f] == 1 else "repeats a vertex"
+        raise NonManifoldError(
+            f"face {f} {why} ({_clip_list(verts)}); {n_bad} such face{'s' if n_bad > 1 else ''} "
+            f"in all. Load with repair=True (CLI: --repair) to drop them.", vertices=verts[:10])
+    if repair:
+        if n_bad:
+            corners, face_start, kept_corners, kept_faces = kb.clean_faces(
+                corners, face_start, n_in_vertices)
+            dropped = np.setdiff1d(np.arange(n_in_faces), kept_faces)
+            if len(dropped):
+                messages.append(f"dropped {len(dropped)} degenerate face(s)")
+            if n_bad > len(dropped):
+                messages.append(f"removed repeated vertices from {n_bad - len(dropped)} face(s)")
+        # faces on the same vertex set as an earlier one (a doubled face, or a "pillow" of two
+        # opposite triangles): keep the first copy, as pymeshlab's remove_duplicate_faces does
+        dup = _duplicate_faces(corners, face_start)
+        if len(dup):
+            keep = np.ones(len(face_start) - 1, bool)
+            keep[dup] = False
+            sizes = np.diff(face_start)
+            ckeep = np.repeat(keep, sizes)
+            corners, kept_corners = corners[ckeep], kept_corners[ckeep]
+            kept_faces = kept_faces[keep]
+            face_start = np.zeros(int(keep.sum()) + 1, np.int64)
+            np.cumsum(sizes[keep], out=face_start[1:])
+            dropped = np.union1d(dropped, np.setdiff1d(np.arange(n_in_faces), kept_faces))
+            messages.append(f"dropped {len(dup)} duplicate face(s) (same vertices as an "
+                            f"earlier face)")
+        if n_bad or len(dup):
+            nxt = np.empty(len(corners), INDEX)
+            prv = np.empty(len(corners), INDEX)
+            kb.face_corners(corners, face_start, n_in_vertices, nxt, prv,
+                            np.empty(len(face_start) - 1, np.int8))
 
     n_corners = len(corners)
     twin = np.empty(n_corners, INDEX)

@@ -185,10 +185,14 @@ def test_any_soup_is_diagnosed_or_repaired(case):
     except mk.NonManifoldError:
         assert not manifold
     r = mk.Mesh.from_faces(v, faces, repair=True).validate()
-    assert r.n_faces == len(faces)
+    # repair keeps every face but later copies of a vertex set (doubled faces, pillows)
+    distinct = {frozenset(int(i) for i in f) for f in faces}
+    assert r.n_faces == len(distinct)
     origin = r.build_info.vertex_origin
     _, rf = r.to_faces()
-    assert face_set(None, [[origin[i] for i in x] for x in rf]) == face_set(v, faces)
+    kept = face_set(None, [[origin[i] for i in x] for x in rf])
+    assert kept <= face_set(v, faces)
+    assert {frozenset(f) for f in kept} == distinct
 
 
 @pytest.mark.parametrize("rel", sorted(MANIFOLD_FILES))

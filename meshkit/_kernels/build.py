@@ -10,14 +10,17 @@ from numba import njit
 
 
 @njit(cache=True)
-def face_corners(corners, face_start, nxt, prv, flags):
+def face_corners(corners, face_start, n_vertices, nxt, prv, flags):
     """Next and previous corner of every corner inside its face, and per face a flag:
     0 fine, 1 fewer than 3 corners, 2 a vertex repeated in the face.
 
+    The repeated-vertex check stamps each vertex with the last face that used it, so the whole
+    pass is linear in the number of corners (a face of 10^6 corners costs 10^6 steps, not 10^12).
     Returns the number of flagged faces.
     """
     n_faces = face_start.size - 1
     n_bad = 0
+    seen = np.full(n_vertices, -1, np.int64)
     for f in range(n_faces):
         a = face_start[f]
         b = face_start[f + 1]
@@ -28,9 +31,11 @@ def face_corners(corners, face_start, nxt, prv, flags):
             nxt[i] = i + 1
             prv[i] = i - 1
             ci = corners[i]
-            for j in range(i + 1, b):
-                if corners[j] == ci:
+            if seen[ci] == f:
+                if flag == 0:
                     flag = 2
+            else:
+                seen[ci] = f
         if b > a:
             nxt[b - 1] = a
             prv[a] = b - 1
@@ -41,12 +46,14 @@ def face_corners(corners, face_start, nxt, prv, flags):
 
 
 @njit(cache=True)
-def clean_faces(corners, face_start):
-    """Drop cyclically repeated consecutive vertices; drop faces left degenerate.
+def clean_faces(corners, face_start, n_vertices):
+    """Drop cyclically repeated consecutive vertices; drop faces left degenerate (fewer than 3
+    corners, or a vertex still repeated: linear, with a last-face stamp per vertex).
 
     Returns (new_corners, new_face_start, kept_corner_index, kept_face_index).
     """
     n_faces = face_start.size - 1
+    seen = np.full(n_vertices, -1, np.int64)
     out = np.empty(corners.size, np.int32)
     kept_c = np.empty(corners.size, np.int64)
     starts = np.empty(n_faces + 1, np.int64)
@@ -67,12 +74,10 @@ def clean_faces(corners, face_start):
         ok = nc - begin >= 3
         if ok:
             for i in range(begin, nc):
-                for j in range(i + 1, nc):
-                    if out[i] == out[j]:
-                        ok = False
-                        break
-                if not ok:
+                if seen[out[i]] == f:
+                    ok = False
                     break
+                seen[out[i]] = f
         if ok:
             kept_f[nf] = f
             nf += 1
