@@ -371,52 +371,56 @@ def build_mesh(cls, vertices, faces, *, repair=False, vertex_data=None, face_dat
     return mesh
 
 
-def _ear_clip(p):
-    """Triangulate one polygon (k, 3) by ear clipping, always cutting the shortest diagonal
-    among the valid ears. Returns (k - 2, 3) local corner indices."""
-    k = len(p)
-    # project onto the polygon's Newell plane
-    c = p.mean(axis=0)
-    n = 0.5 * np.cross(p - c, np.roll(p, -1, axis=0) - c).sum(axis=0)
-    nn = np.linalg.norm(n)
-    n = n / nn if nn > 0 else np.array([0.0, 0.0, 1.0])
-    u = np.cross(n, [1.0, 0, 0] if abs(n[0]) < 0.9 else [0, 1.0, 0])
-    u /= np.linalg.norm(u)
-    w = np.cross(n, u)
-    q = np.stack([(p - c) @ u, (p - c) @ w], axis=1)
-    idx = list(range(k))
-    tris = []
+def _local_triangles(deg, pos, corner_v, offsets, flip_quads):
+    """Local corner triples of every face's triangulation: (T, 3) local indices and the
+    face (in face_loops order) of each triangle. Quads are cut along their shorter diagonal
+    (the other one where ``flip_quads``), larger polygons by ear clipping."""
+    from ._kernels import triangulate as kt
 
-    def cross2(o, a, b):
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+    n = len(deg)
+    n_tri = deg - 2
+    tri_start = np.zeros(n + 1, np.int64)
+    np.cumsum(n_tri, out=tri_start[1:])
+    local = np.empty((int(tri_start[-1]), 3), np.int64)
+    face = np.repeat(np.arange(n), n_tri)
+    t = np.flatnonzero(deg == 3)
+    local[tri_start[t]] = [0, 1, 2]
+    q = np.flatnonzero(deg == 4)
+    if len(q):
+        s = offsets[q]
+        p = pos[corner_v[s[:, None] + np.arange(4)]]
+        d02 = np.linalg.norm(p[:, 0] - p[:, 2], axis=1)
+        d13 = np.linalg.norm(p[:, 1] - p[:, 3], axis=1)
+        use02 = (d02 <= d13) != flip_quads[q]
+        first = np.where(use02[:, None], [0, 1, 2], [1, 2, 3])
+        second = np.where(use02[:, None], [0, 2, 3], [1, 3, 0])
+        local[tri_start[q]] = first
+        local[tri_start[q] + 1] = second
+    big = np.flatnonzero(deg > 4)
+    if len(big):
+        sub_off = np.zeros(len(big) + 1, np.int64)
+        np.cumsum(deg[big], out=sub_off[1:])
+        idx = np.repeat(offsets[big] - sub_off[:-1], deg[big]) + np.arange(sub_off[-1])
+        out = np.empty((int(sub_off[-1] - 2 * len(big)), 3), np.int64)
+        kt.ear_clip_polygons(pos, np.ascontiguousarray(corner_v[idx]), sub_off, out)
+        rows = np.repeat(tri_start[big] - (sub_off[:-1] - 2 * np.arange(len(big))), deg[big] - 2)
+        local[rows + np.arange(len(out))] = out
+    return local, face
 
-    while len(idx) > 3:
-        best, best_len = None, np.inf
-        m = len(idx)
-        for j in range(m):
-            i0, i1, i2 = idx[j - 1], idx[j], idx[(j + 1) % m]
-            if cross2(q[i0], q[i1], q[i2]) <= 0:
-                continue  # reflex or flat corner: not an ear
-            inside = False
-            for o in idx:
-                if o in (i0, i1, i2):
-                    continue
-                if (cross2(q[i0], q[i1], q[o]) >= 0 and cross2(q[i1], q[i2], q[o]) >= 0
-                        and cross2(q[i2], q[i0], q[o]) >= 0):
-                    inside = True
-                    break
-            if inside:
-                continue
-            d = np.linalg.norm(p[i2] - p[i0])
-            if d < best_len:
-                best, best_len = j, d
-        if best is None:  # degenerate polygon: cut the shortest diagonal anyway
-            best = int(np.argmin([np.linalg.norm(p[idx[(j + 1) % m]] - p[idx[j - 1]])
-                                  for j in range(m)]))
-        tris.append((idx[best - 1], idx[best], idx[(best + 1) % len(idx)]))
-        idx.pop(best)
-    tris.append(tuple(idx))
-    return np.array(tris, dtype=np.int64)
+
+def _conflicting_faces(local, face, deg, offsets, corner_v, n_vertices):
+    """Faces (face_loops order) that would add a diagonal joining two vertices already joined
+    by an edge of the mesh or by another face's diagonal (the result would not be manifold)."""
+    k = deg[face][:, None]
+    a = local
+    b = np.roll(local, -1, axis=1)
+    diag = ~(((b - a) % k == 1) | ((a - b) % k == 1))
+    u = corner_v[offsets[face][:, None] + a]
+    v = corner_v[offsets[face][:, None] + b]
+    key = np.minimum(u, v).astype(np.int64) * n_vertices + np.maximum(u, v)
+    uniq, inv, counts = np.unique(key.ravel(), return_inverse=True, return_counts=True)
+    bad = (counts[inv.reshape(key.shape)] > 2) & diag
+    return np.unique(face[bad.any(axis=1)])
 
 
 def triangulate_mesh(mesh):
@@ -424,46 +428,95 @@ def triangulate_mesh(mesh):
     from .mesh import Mesh
 
     face_ids, offsets, hes = mesh.face_loops()
-    deg = np.diff(offsets)
-    pos = mesh.positions
-    tri_corners = []   # (n, 3) halfedges (corners) of the output triangles
-    parents = []
-    t = deg == 3
-    if t.any():
-        s = offsets[:-1][t]
-        tri_corners.append(np.stack([hes[s], hes[s + 1], hes[s + 2]], axis=1))
-        parents.append(face_ids[t])
-    q = deg == 4
-    if q.any():
-        s = offsets[:-1][q]
-        c = np.stack([hes[s + i] for i in range(4)], axis=1)
-        p = pos[mesh.he_tail[c]]
-        d02 = np.linalg.norm(p[:, 0] - p[:, 2], axis=1)
-        d13 = np.linalg.norm(p[:, 1] - p[:, 3], axis=1)
-        r = np.where((d02 <= d13)[:, None], c, np.roll(c, -1, axis=1))
-        tri_corners.append(np.concatenate([r[:, [0, 1, 2]], r[:, [0, 2, 3]]]))
-        parents.append(np.concatenate([face_ids[q], face_ids[q]]))
-    for i in np.flatnonzero(deg > 4):
-        c = hes[offsets[i]:offsets[i + 1]]
-        local = _ear_clip(pos[mesh.he_tail[c]])
-        tri_corners.append(c[local])
-        parents.append(np.full(len(local), face_ids[i]))
-    if not tri_corners:
+    deg = np.diff(offsets).astype(np.int64)
+    if len(deg) == 0 or deg.max() == 3:
         return mesh.compacted()
-    corners = np.concatenate(tri_corners)
-    parent = np.concatenate(parents)
-    order = np.argsort(parent, kind="stable")   # keep the input face order
-    corners, parent = corners[order], parent[order]
     nv = mesh.n_vertex_slots
     v_live = ~mesh.v_dead
     vmap = np.cumsum(v_live) - 1
-    faces = vmap[mesh.he_tail[corners]]
-    flat = corners.ravel()
+    n_live = int(v_live.sum())
+    pos = np.ascontiguousarray(mesh.positions[v_live])
+    corner_v = vmap[mesh.he_tail[hes]].astype(np.int64)
+    offsets = offsets.astype(np.int64)
+
+    # Two faces can ask for the same diagonal (two quads sharing two consecutive edges), or a
+    # diagonal can join two vertices that an edge of the mesh already joins: the other diagonal
+    # of a quad is tried first, then the face is fanned around a new centroid vertex, which can
+    # never conflict.
+    flip = np.zeros(len(deg), bool)
+    local, face = _local_triangles(deg, pos, corner_v, offsets, flip)
+    bad = _conflicting_faces(local, face, deg, offsets, corner_v, n_live)
+    if len(bad):
+        flip[bad[deg[bad] == 4]] = True
+        local, face = _local_triangles(deg, pos, corner_v, offsets, flip)
+        bad = _conflicting_faces(local, face, deg, offsets, corner_v, n_live)
+    centroid = np.zeros(len(deg), bool)
+    centroid[bad] = True
+    keep_tri = ~centroid[face]
+    # triangles as corner halfedges (for corner data) and vertex ids; centroid fans use -1 - c
+    # for the new vertex of centroid face c
+    tri_he = hes[offsets[face][:, None] + local][keep_tri]
+    tri_v = corner_v[offsets[face][:, None] + local][keep_tri]
+    tri_face = face[keep_tri]
+    new_v_pos = np.zeros((0, 3))
+    fan_he = np.zeros((0, 3), hes.dtype)
+    if len(bad):
+        k = deg[bad]
+        starts = offsets[bad]
+        c_face = np.repeat(bad, k)
+        c_rank = np.repeat(np.arange(len(bad)), k)
+        j = np.arange(int(k.sum())) - np.repeat(np.cumsum(k) - k, k)
+        cur = np.repeat(starts, k) + j
+        nxt = np.repeat(starts, k) + (j + 1) % np.repeat(k, k)
+        new_v_pos = np.add.reduceat(pos[corner_v[np.concatenate(
+            [np.arange(s, s + kk) for s, kk in zip(starts, k)])]], np.cumsum(k) - k) / k[:, None]
+        fan_v = np.stack([corner_v[cur], corner_v[nxt], n_live + c_rank], axis=1)
+        fan_he = np.stack([hes[cur], hes[nxt], np.full(len(cur), -1 - c_rank)], axis=1)
+        tri_v = np.concatenate([tri_v, fan_v])
+        tri_he = np.concatenate([tri_he.astype(np.int64), fan_he.astype(np.int64)])
+        tri_face = np.concatenate([tri_face, c_face])
+    order = np.argsort(tri_face, kind="stable")   # keep the input face order
+    tri_v, tri_he, tri_face = tri_v[order], tri_he[order], tri_face[order]
+    parent = face_ids[tri_face]
+    flat = tri_he.ravel()
+    is_new = flat < 0
+
+    def corner_values(arr):
+        out = arr[np.where(is_new, 0, flat)].copy()
+        if is_new.any():
+            # the centroid corner gets the mean of its polygon's corners
+            ranks = -1 - flat[is_new]
+            k = deg[bad]
+            cs = np.concatenate([hes[s:s + kk] for s, kk in zip(offsets[bad], k)])
+            vals = arr[cs]
+            if np.issubdtype(vals.dtype, np.floating):
+                means = np.add.reduceat(vals, np.cumsum(k) - k, axis=0) / (
+                    k.reshape((-1,) + (1,) * (vals.ndim - 1)))
+            else:
+                means = vals[np.cumsum(k) - k]
+            out[is_new] = means[ranks]
+        return out
+
+    def vertex_values(arr):
+        live = arr[:nv][v_live]
+        if not len(bad):
+            return live
+        cs = np.concatenate([corner_v[s:s + kk] for s, kk in zip(offsets[bad], deg[bad])])
+        vals = live[cs]
+        k = deg[bad]
+        if np.issubdtype(vals.dtype, np.floating):
+            extra = np.add.reduceat(vals, np.cumsum(k) - k, axis=0) / (
+                k.reshape((-1,) + (1,) * (vals.ndim - 1)))
+        else:
+            extra = vals[np.cumsum(k) - k]
+        return np.concatenate([live, extra.astype(live.dtype)])
+
     out = Mesh.from_faces(
-        pos[v_live], faces,
-        vertex_data={k: v[:nv][v_live] for k, v in mesh.vertex_data.items() if k != "position"},
+        np.concatenate([pos, new_v_pos]), tri_v,
+        vertex_data={k: vertex_values(v) for k, v in mesh.vertex_data.items()
+                     if k != "position"},
         face_data={k: v[parent] for k, v in mesh.face_data.items()},
-        corner_data={k: v[flat] for k, v in mesh.corner_data.items()})
+        corner_data={k: corner_values(v) for k, v in mesh.corner_data.items()})
     if len(mesh.edge_data):
         ev = mesh.edge_vertices()
         live = np.flatnonzero(~mesh.e_dead)

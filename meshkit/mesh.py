@@ -983,6 +983,16 @@ class Mesh:
         Returns
         -------
         Mesh
+
+        Notes
+        -----
+        The result is always a valid manifold. A diagonal that would join two vertices already
+        joined by an edge (or by another face's diagonal, as when two quads share two
+        consecutive edges) is avoided: a quad takes its other diagonal, and a face with no
+        such choice is fanned around a new vertex at its centroid (vertex and corner
+        attributes: the mean over the face, or the first corner's value for non-float data).
+        Ear clipping runs in numba with a heap of ears and a grid of reflex corners: a convex
+        100,000-gon takes well under a second.
         """
         from .build import triangulate_mesh
 
