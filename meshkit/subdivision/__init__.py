@@ -62,6 +62,11 @@ def subdivide(mesh, scheme="loop", levels=1, *, weights="loop", boundary="edge_o
     InvalidInputError
         Bad options; Loop on a mesh with a non-triangle face (the message names it and
         suggests ``mesh.triangulate()``).
+    TopologyError
+        Loop on a "pillow": two triangles on the same three vertices (a closed two-face
+        component, valid as a mesh). Its Loop refinement joins two child vertices by two
+        distinct edges, which a half-edge mesh cannot hold; Catmull-Clark handles it, and
+        loading with ``repair=True`` drops the duplicate face.
 
     Notes
     -----
@@ -91,6 +96,8 @@ def subdivide(mesh, scheme="loop", levels=1, *, weights="loop", boundary="edge_o
             f"Loop subdivision needs triangles, but face {f} has {int(deg[f])} sides; "
             f"triangulate first (mesh.triangulate(), CLI: --triangulate) or use "
             f"scheme='catmull-clark'")
+    if key == "loop" and levels > 0:
+        _refuse_pillows(current)
     if levels == 0:
         out = current.copy()
         return (out, _identity(out.n_vertices)) if return_operator else out
@@ -111,6 +118,26 @@ def subdivide(mesh, scheme="loop", levels=1, *, weights="loop", boundary="edge_o
         if progress is not None:
             progress(level + 1, levels)
     return (current, operator) if return_operator else current
+
+
+def _refuse_pillows(mesh):
+    from ..build import _duplicate_faces
+    from ..errors import TopologyError
+
+    _, faces = mesh.to_faces()
+    faces = np.asarray(faces).reshape(-1, 3)
+    flat = faces.ravel().astype(np.int64)
+    start = np.arange(len(faces) + 1, dtype=np.int64) * 3
+    dup = _duplicate_faces(flat, start)
+    if len(dup):
+        f = int(dup[0])
+        rows = np.sort(faces, axis=1)
+        other = int(np.flatnonzero((rows == rows[f]).all(axis=1))[0])
+        raise TopologyError(
+            f"Loop subdivision cannot refine the pillow of faces {other} and {f} (two "
+            f"triangles on the vertices {sorted(faces[f].tolist())}; {len(dup)} such face(s)): "
+            f"its refinement would join two vertices by two edges. Drop the duplicate face "
+            f"(repair=True, CLI: --repair) or use scheme='catmull-clark'", )
 
 
 def _identity(n):
