@@ -427,6 +427,7 @@ def triangulate_mesh(mesh):
     """Implementation of :meth:`Mesh.triangulate`."""
     from .mesh import Mesh
 
+    mesh.check_positions()
     face_ids, offsets, hes = mesh.face_loops()
     deg = np.diff(offsets).astype(np.int64)
     if len(deg) == 0 or deg.max() == 3:

@@ -165,4 +165,23 @@ def bounding_box(mesh):
 def bounding_box_diagonal(mesh):
     """Length of the bounding-box diagonal (the scale that relative tolerances refer to)."""
     lo, hi = bounding_box(mesh)
-    return float(np.linalg.norm(hi - lo))
+    return diagonal_length(lo, hi)
+
+
+def diagonal_length(lo, hi):
+    """|hi - lo| without overflow or underflow (coordinates of 1e200 give 3.5e200, not inf)."""
+    d = np.abs(np.asarray(hi, np.float64) - np.asarray(lo, np.float64))
+    m = float(d.max()) if d.size else 0.0
+    if not m > 0 or not np.isfinite(m):
+        return m if np.isfinite(m) else float("inf")
+    return m * float(np.linalg.norm(d / m))
+
+
+def power_of_two_scale(mesh, lo=1e-50, hi=1e50):
+    """1.0 when the bounding-box diagonal lies in [lo, hi] (or is 0), else the power of two
+    that brings it to about 1: multiplying positions by it is exact, and algorithms that square
+    lengths (quadrics, areas, distances) then neither overflow nor underflow."""
+    d = bounding_box_diagonal(mesh)
+    if d == 0 or not np.isfinite(d) or lo <= d <= hi:
+        return 1.0
+    return float(2.0 ** -int(np.round(np.log2(d))))

@@ -34,6 +34,22 @@ _KNOWN = {
     ("corner", "uv"): (np.float64, (2,)),
 }
 
+def _check_known(kind, name, arr):
+    """No NaN or inf enters a mesh through positions; sharpness is a number >= 0 (inf allowed)."""
+    if name == "position":
+        ok = np.isfinite(arr).all(axis=-1) if arr.ndim > 1 else np.isfinite(arr)
+        if not ok.all():
+            i = int(np.flatnonzero(~ok)[0])
+            raise InvalidInputError(f"vertex {i} has a non-finite position {arr[i].tolist()}")
+    elif name in ("corner", "crease"):
+        bad = np.isnan(arr) | (arr < 0)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            what = "vertex" if kind == "vertex" else "edge"
+            raise InvalidInputError(f"{what} {i} has {name} sharpness {arr[i]!r}; sharpness is a "
+                                    f"number >= 0 (inf or >= 10: infinitely sharp)")
+
+
 _SLOT_INDEX = {"vertex": V_SLOTS, "edge": E_SLOTS, "face": F_SLOTS}
 
 
@@ -81,7 +97,12 @@ class AttributeTable(MutableMapping):
                     f"{self.kind} attribute {name!r} must have shape (n, {', '.join(map(str, tail))})"
                     if tail else f"{self.kind} attribute {name!r} must have shape (n,)"
                     f"; got {arr.shape}")
-            arr = arr.astype(dtype, copy=False)
+            try:
+                arr = arr.astype(dtype, copy=False)
+            except (TypeError, ValueError):
+                raise InvalidInputError(f"{self.kind} attribute {name!r} must hold numbers, "
+                                        f"not {arr.dtype}") from None
+            _check_known(self.kind, name, arr)
         if arr.ndim == 0:
             raise InvalidInputError(f"{self.kind} attribute {name!r} must be an array, one row per {self.kind}")
         n = arr.shape[0]
@@ -349,7 +370,13 @@ class Mesh:
 
     @property
     def positions(self):
-        """(n_vertex_slots, 3) float64 view of ``vertex_data["position"]`` (writeable)."""
+        """(n_vertex_slots, 3) float64 view of ``vertex_data["position"]`` (writeable).
+
+        Assigning (``mesh.positions = arr``, ``mesh.vertex_data["position"] = arr``) refuses
+        NaN and inf. Values written into the view in place are checked where they leave the
+        mesh: :meth:`validate`, ``mk.write`` and every algorithm (subdivide, simplify, remesh,
+        triangulate) raise InvalidInputError naming the first non-finite vertex.
+        """
         return self.vertex_data["position"]
 
     @positions.setter
@@ -459,6 +486,8 @@ class Mesh:
         ------
         TopologyError
             Naming the first broken invariant and the element.
+        InvalidInputError
+            A live vertex has a NaN or infinite coordinate.
         """
         from ._kernels import validate as kv
 
@@ -471,13 +500,25 @@ class Mesh:
                              self._counts, out)
         if status != Status.OK:
             raise TopologyError(_validation_message(Status(status), int(out[0]), int(out[1])))
+        self.check_positions()
+        return self
+
+    def check_positions(self):
+        """Raise InvalidInputError if a live vertex has a NaN or infinite coordinate (they can
+        only get there by writing into the :attr:`positions` view in place); return self."""
+        nv = self.n_vertex_slots
+        pos = self.vertex_data.raw("position")[:nv]
+        ok = np.isfinite(pos).all(axis=1) | self._v_dead[:nv]
+        if not ok.all():
+            i = int(np.flatnonzero(~ok)[0])
+            raise InvalidInputError(f"vertex {i} has a non-finite position {pos[i].tolist()}")
         return self
 
     def is_valid(self):
         """True if :meth:`validate` passes."""
         try:
             self.validate()
-        except TopologyError:
+        except (TopologyError, InvalidInputError):
             return False
         return True
 

@@ -13,9 +13,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import geometry
 from .errors import InvalidInputError
 
-__all__ = ["remesh", "RemeshReport", "remesh_quality"]
+__all__ = ["remesh", "check_options", "RemeshReport", "remesh_quality"]
 
 _SPLIT = 4.0 / 3.0
 _COLLAPSE = 4.0 / 5.0
@@ -142,6 +143,49 @@ def remesh_quality(mesh, feature=None):
     }
 
 
+def check_options(*, edge_length=None, iterations=10, feature_angle=None, names=None):
+    """Check the options of :func:`remesh` without a mesh (so a command line can refuse bad
+    usage before reading anything).
+
+    Parameters
+    ----------
+    edge_length, iterations, feature_angle
+        As for :func:`remesh`.
+    names : dict, optional
+        Name to show for each parameter in the message (e.g. ``{"edge_length":
+        "--edge-length"}``).
+
+    Raises
+    ------
+    InvalidInputError
+        The first bad option; its ``option`` attribute is the parameter name.
+    """
+    names = names or {}
+
+    def bad(option, text):
+        err = InvalidInputError(f"{names.get(option, option)} {text}")
+        err.option = option
+        raise err
+
+    def number(option, value):
+        try:
+            if isinstance(value, bool):
+                raise TypeError
+            return float(value)
+        except (TypeError, ValueError):
+            bad(option, f"must be a number, got {value!r}")
+
+    it = number("iterations", iterations)
+    if not (np.isfinite(it) and it == int(it) and it >= 0):
+        bad("iterations", f"must be a non-negative integer, got {iterations}")
+    if feature_angle is not None and not 0.0 < number("feature_angle", feature_angle) < 180.0:
+        bad("feature_angle", f"must lie in (0, 180) degrees, got {feature_angle}")
+    if edge_length is not None:
+        L = number("edge_length", edge_length)
+        if not (np.isfinite(L) and L > 0):
+            bad("edge_length", f"must be a positive number, got {edge_length}")
+
+
 def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
            feature_angle=None, preserve_creases=True, project=True, adaptive=False,
            progress=None, return_report=False):
@@ -199,13 +243,23 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
     from ._kernels import remesh as kr
 
     t_start = time.perf_counter()
-    if iterations != int(iterations) or iterations < 0:
-        raise InvalidInputError(f"iterations must be a non-negative integer, got {iterations}")
-    if feature_angle is not None and not 0.0 < float(feature_angle) < 180.0:
-        raise InvalidInputError(f"feature_angle must lie in (0, 180) degrees, got "
-                                f"{feature_angle}")
-    if edge_length is not None and not (np.isfinite(edge_length) and edge_length > 0):
-        raise InvalidInputError(f"edge_length must be a positive number, got {edge_length}")
+    check_options(edge_length=edge_length, iterations=iterations, feature_angle=feature_angle)
+    mesh.check_positions()
+    scale = geometry.power_of_two_scale(mesh)
+    if scale != 1.0:
+        # extreme coordinates (squared lengths would overflow or underflow): remesh an exactly
+        # rescaled copy (a power of two changes no digit) and scale the result back
+        scaled = mesh.compacted()
+        scaled.positions = scaled.positions * scale
+        out, rep = remesh(scaled, edge_length=None if edge_length is None else edge_length * scale,
+                          iterations=iterations, preserve_boundary=preserve_boundary,
+                          feature_angle=feature_angle, preserve_creases=preserve_creases,
+                          project=project, adaptive=adaptive, progress=progress,
+                          return_report=True)
+        out.positions = out.positions / scale
+        rep.edge_length /= scale
+        rep.quality["edge_mean"] /= scale   # the other measures are scale-free
+        return (out, rep) if return_report else out
     work = mesh if mesh.is_compact else mesh.compacted()
     work = work.triangulate() if not work.is_triangle_mesh() else work.copy()
     if work.n_faces == 0:
@@ -220,7 +274,12 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
     if edge_length is None:
         edge_length = float(np.linalg.norm(v0[ev0[:, 0]] - v0[ev0[:, 1]], axis=1).mean())
     L = float(edge_length)
-    diag = float(np.linalg.norm(np.ptp(v0, axis=0))) or 1.0
+    diag = geometry.diagonal_length(v0.min(axis=0), v0.max(axis=0))
+    if diag == 0:
+        raise InvalidInputError("all vertices coincide (the bounding-box diagonal is 0): "
+                                "nothing to remesh")
+    if not np.isfinite(diag):
+        raise InvalidInputError("the bounding-box diagonal overflows float64")
     if L < 1e-4 * diag:
         raise InvalidInputError(f"edge_length {L:g} is below 1e-4 of the bounding-box diagonal "
                                 f"({diag:g}): that would make more than ~10^8 triangles")

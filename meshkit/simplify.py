@@ -17,7 +17,7 @@ import numpy as np
 from . import geometry
 from .errors import InvalidInputError
 
-__all__ = ["simplify", "SimplifyReport", "face_quadrics"]
+__all__ = ["simplify", "check_options", "SimplifyReport", "face_quadrics"]
 
 _PLACEMENTS = {"optimal": 0, "midpoint": 1, "endpoint": 2}
 # a collapse may not make two adjacent faces fold onto each other (normals at more than
@@ -78,6 +78,70 @@ _REGULARIZATION = 1e-4
 def _scatter(target, index, values):
     for k in range(values.shape[1]):
         target[:, k] += np.bincount(index, weights=values[:, k], minlength=target.shape[0])
+
+
+def check_options(*, target_faces=None, ratio=None, max_error=None, placement="optimal",
+                  max_normal_deviation=60.0, min_quality=0.15, boundary_weight=10.0,
+                  names=None):
+    """Check the options of :func:`simplify` without a mesh (so a command line can refuse bad
+    usage before reading anything).
+
+    Parameters
+    ----------
+    target_faces, ratio, max_error, placement, max_normal_deviation, min_quality, boundary_weight
+        As for :func:`simplify`.
+    names : dict, optional
+        Name to show for each parameter in the message (e.g. ``{"target_faces": "--faces"}``);
+        parameters not in it are shown by their own name.
+
+    Raises
+    ------
+    InvalidInputError
+        The first bad option; its ``option`` attribute is the parameter name.
+    """
+    names = names or {}
+
+    def bad(option, text):
+        err = InvalidInputError(f"{names.get(option, option)} {text}")
+        err.option = option
+        raise err
+
+    def number(option, value):
+        if isinstance(value, bool):
+            bad(option, f"must be a number, got {value!r}")
+        try:
+            return float(value)
+        except (TypeError, ValueError):
+            bad(option, f"must be a number, got {value!r}")
+
+    if placement not in _PLACEMENTS:
+        bad("placement", f"must be one of {sorted(_PLACEMENTS)}, got {placement!r}")
+    if target_faces is None and ratio is None and max_error is None:
+        err = InvalidInputError(f"give {names.get('target_faces', 'target_faces')}, "
+                                f"{names.get('ratio', 'ratio')} or "
+                                f"{names.get('max_error', 'max_error')}")
+        err.option = "target_faces"
+        raise err
+    if target_faces is not None and ratio is not None:
+        err = InvalidInputError(f"give {names.get('target_faces', 'target_faces')} or "
+                                f"{names.get('ratio', 'ratio')}, not both")
+        err.option = "ratio"
+        raise err
+    if ratio is not None and not 0.0 < number("ratio", ratio) <= 1.0:
+        bad("ratio", f"must lie in (0, 1], got {ratio}")
+    if target_faces is not None:
+        t = number("target_faces", target_faces)
+        if not (np.isfinite(t) and t == int(t) and t >= 0):
+            bad("target_faces", f"must be a non-negative integer, got {target_faces}")
+    if max_error is not None and not number("max_error", max_error) >= 0:
+        bad("max_error", f"must be >= 0, got {max_error}")
+    if not 0.0 <= number("min_quality", min_quality) < 1.0:
+        bad("min_quality", f"must lie in [0, 1), got {min_quality}")
+    if not 0.0 < number("max_normal_deviation", max_normal_deviation) <= 180.0:
+        bad("max_normal_deviation", f"must lie in (0, 180] degrees, got {max_normal_deviation}")
+    w = number("boundary_weight", boundary_weight)
+    if not (np.isfinite(w) and w >= 0):
+        bad("boundary_weight", f"must be a finite number >= 0, got {boundary_weight}")
 
 
 def simplify(mesh, *, target_faces=None, ratio=None, max_error=None, preserve_boundary=True,
@@ -146,24 +210,10 @@ def simplify(mesh, *, target_faces=None, ratio=None, max_error=None, preserve_bo
     when its neighbourhood changes or when no other collapse is left.
     """
     t_start = time.perf_counter()
-    if placement not in _PLACEMENTS:
-        raise InvalidInputError(f"placement must be one of {sorted(_PLACEMENTS)}, got "
-                                f"{placement!r}")
-    if target_faces is None and ratio is None and max_error is None:
-        raise InvalidInputError("give target_faces, ratio or max_error")
-    if target_faces is not None and ratio is not None:
-        raise InvalidInputError("give target_faces or ratio, not both")
-    if ratio is not None and not (0.0 < float(ratio) <= 1.0):
-        raise InvalidInputError(f"ratio must lie in (0, 1], got {ratio}")
-    if target_faces is not None and (int(target_faces) != target_faces or target_faces < 0):
-        raise InvalidInputError(f"target_faces must be a non-negative integer, got "
-                                f"{target_faces}")
-    if max_error is not None and not max_error >= 0:
-        raise InvalidInputError(f"max_error must be >= 0, got {max_error}")
-    if not 0.0 <= float(min_quality) < 1.0:
-        raise InvalidInputError(f"min_quality must lie in [0, 1), got {min_quality}")
-    if not 0.0 < float(max_normal_deviation) <= 180.0:
-        raise InvalidInputError("max_normal_deviation must lie in (0, 180] degrees")
+    check_options(target_faces=target_faces, ratio=ratio, max_error=max_error,
+                  placement=placement, max_normal_deviation=max_normal_deviation,
+                  min_quality=min_quality, boundary_weight=boundary_weight)
+    mesh.check_positions()
 
     work = mesh if mesh.is_compact else mesh.compacted()
     triangulated = not work.is_triangle_mesh()
@@ -208,7 +258,7 @@ class _State:
         p = mesh.positions
         lo, hi = geometry.bounding_box(mesh)
         self.center = 0.5 * (lo + hi)
-        self.scale = float(np.linalg.norm(hi - lo)) or 1.0
+        self.scale = geometry.diagonal_length(lo, hi) or 1.0
         # a vertex's position and quadric share one 128-byte row (two adjacent cache lines):
         # the collapse loop reads both for every vertex it touches, at random places
         self.vdata = np.empty((nv, 16))

@@ -23,7 +23,7 @@ from pathlib import Path
 
 from ..errors import MeshIOError, NonManifoldError
 
-__all__ = ["read", "write", "FORMATS"]
+__all__ = ["read", "write", "check_writable", "FORMATS"]
 
 FORMATS = ("obj", "off", "ply", "stl")
 
@@ -94,6 +94,31 @@ def read(path, *, format=None, repair=False):
         raise MeshIOError(f"{path}: header announces more data than fits in memory") from None
 
 
+def check_writable(path, *, format=None):
+    """Check, before any work, that ``mk.write`` can write ``path``: a known format, an
+    existing and writable directory, and not a directory itself. Returns the format.
+
+    Raises
+    ------
+    MeshIOError
+        Naming ``path`` as given.
+    """
+    path = os.fspath(path)
+    fmt = _format_of(path, format)
+    if os.path.isdir(path):
+        raise MeshIOError(f"{path}: is a directory; give a file name ending in "
+                          f"{', '.join('.' + f for f in FORMATS)}")
+    directory = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(directory):
+        if os.path.exists(directory):
+            raise MeshIOError(f"{path}: {os.path.dirname(path) or directory} is not a directory")
+        raise MeshIOError(f"{path}: directory {os.path.dirname(path) or directory} does not exist")
+    if not os.access(directory, os.W_OK | os.X_OK):
+        raise MeshIOError(f"{path}: cannot write here (no write permission for the directory "
+                          f"{os.path.dirname(path) or '.'})")
+    return fmt
+
+
 def write(mesh, path, *, format=None, **options):
     """Write a mesh file atomically.
 
@@ -105,31 +130,53 @@ def write(mesh, path, *, format=None, **options):
         Overrides the file extension.
     **options
         Format options: ``binary`` (PLY, STL, OFF; default True for PLY and STL, False for OFF),
-        ``precision`` (OBJ/OFF/ASCII digits, default 17: exact round trips).
+        ``precision`` (OBJ/OFF/ASCII STL significant digits; default None: the shortest text
+        that reads back as exactly the same float64, Python's ``repr``).
+
+    Returns
+    -------
+    str
+        ``path``.
+
+    Raises
+    ------
+    MeshIOError
+        Unknown format, missing or unwritable directory, a directory as ``path``, a vertex
+        with a NaN or infinite position, or any OS error while writing; the message names
+        ``path`` as given (never the temporary file).
 
     Notes
     -----
     The data is written to a temporary file in the target directory and renamed into place
     (``os.replace``), so readers never see a partial file and a failure leaves any previous
-    file untouched. STL stores triangles only; polygons are fan-triangulated when written.
+    file untouched. The temporary file is removed on any exception, KeyboardInterrupt and
+    SystemExit included (the CLI turns SIGTERM into SystemExit). STL stores triangles only;
+    polygons are fan-triangulated when written.
     """
+    from ..errors import InvalidInputError
+
     path = os.fspath(path)
-    fmt = _format_of(path, format)
-    directory = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(directory):
-        raise MeshIOError(f"{path}: directory {directory} does not exist")
-    data = _module(fmt).dumps(mesh, **options)
-    fd, tmp = tempfile.mkstemp(dir=directory, prefix="." + os.path.basename(path) + ".",
-                               suffix=".tmp")
+    fmt = check_writable(path, format=format)
     try:
+        mesh.check_positions()
+    except InvalidInputError as exc:
+        raise MeshIOError(f"{path}: not written: {exc}") from None
+    data = _module(fmt).dumps(mesh, **options)
+    directory = os.path.dirname(os.path.abspath(path))
+    tmp = None
+    try:
+        fd, tmp = tempfile.mkstemp(dir=directory, prefix="." + os.path.basename(path) + ".",
+                                   suffix=".tmp")
         os.chmod(tmp, 0o666 & ~_umask())
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
+        tmp = None
+    except OSError as exc:
+        raise MeshIOError(f"{path}: cannot write ({exc.strerror or exc})") from None
+    finally:
+        if tmp is not None and os.path.exists(tmp):
             os.unlink(tmp)
-        raise
     return path

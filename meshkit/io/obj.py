@@ -386,11 +386,16 @@ def apply_tags(mesh, creases, corners, path):
         mesh.vertex_data["corner"] = sharp
 
 
+def _spec(precision):
+    """printf spec of one float: shortest round-trip text (repr) when precision is None."""
+    return "%r" if precision is None else f"%.{int(precision)}g"
+
+
 def _fmt(x, precision):
-    return f"%.{precision}g" % x
+    return _spec(precision) % float(x)
 
 
-def dumps(mesh, *, precision=17, **options):
+def dumps(mesh, *, precision=None, **options):
     """OBJ text (bytes) of a mesh: v, vt (deduplicated corner UVs), vn (corner normals), f, and
     crease / corner tags for non-zero sharpness (infinite sharpness is written as 10)."""
     if options:
@@ -400,7 +405,7 @@ def dumps(mesh, *, precision=17, **options):
     nv = mesh.n_vertex_slots
     vmap = np.cumsum(~mesh.v_dead) - 1
     out = ["# written by meshkit"]
-    fv = "v " + " ".join([f"%.{precision}g"] * 3)
+    fv = "v " + " ".join([_spec(precision)] * 3)
     out.extend(fv % tuple(r) for r in verts.tolist())
     corner_v = vmap[mesh.he_tail[hes]] + 1
     cols = [corner_v.astype(str)]
@@ -408,13 +413,13 @@ def dumps(mesh, *, precision=17, **options):
     if "uv" in mesh.corner_data:
         uv = mesh.corner_data["uv"][hes]
         uniq, inv = np.unique(uv, axis=0, return_inverse=True)
-        fvt = "vt " + " ".join([f"%.{precision}g"] * 2)
+        fvt = "vt " + " ".join([_spec(precision)] * 2)
         out.extend(fvt % tuple(r) for r in uniq.tolist())
         cols.append((inv.ravel() + 1).astype(str))
     if "normal" in mesh.corner_data:
         nrm = mesh.corner_data["normal"][hes]
         uniq, inv = np.unique(nrm, axis=0, return_inverse=True)
-        fvn = "vn " + " ".join([f"%.{precision}g"] * 3)
+        fvn = "vn " + " ".join([_spec(precision)] * 3)
         out.extend(fvn % tuple(r) for r in uniq.tolist())
         if len(cols) == 1:
             cols.append(np.full(len(hes), "", dtype=object))

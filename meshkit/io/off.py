@@ -191,7 +191,7 @@ def _binary_faces(words, nf, with_colors):
     return faces
 
 
-def dumps(mesh, *, binary=False, precision=17, **options):
+def dumps(mesh, *, binary=False, precision=None, **options):
     """OFF bytes: ASCII by default, Geomview binary OFF with ``binary=True`` (float32)."""
     if options:
         raise TypeError(f"OFF writer got unexpected options {sorted(options)}")
@@ -211,7 +211,7 @@ def dumps(mesh, *, binary=False, precision=17, **options):
         return b"".join(parts)
     n_edges = mesh.n_edges
     out = ["OFF", f"{len(verts)} {len(sizes)} {n_edges}"]
-    fmt = " ".join([f"%.{precision}g"] * 3)
+    fmt = " ".join(["%r" if precision is None else f"%.{int(precision)}g"] * 3)
     out.extend(fmt % tuple(r) for r in verts.tolist())
     offsets = np.concatenate([[0], np.cumsum(sizes)]).tolist()
     flat_s = flat.astype(str).tolist()

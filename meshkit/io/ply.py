@@ -113,9 +113,34 @@ def dumps(mesh, *, binary=True, **options):
                                     val_types={"vertex_indices": "i4", "texcoord": "f8"},
                                     len_types={"vertex_indices": "u1" if _max_deg(offsets) < 256
                                                else "i4", "texcoord": "u2"})]
+    if not binary:
+        return _ascii(verts, flist, uv_rows=list(face["texcoord"]) if has_uv else None)
     buf = io.BytesIO()
-    PlyData(elements, text=not binary, byte_order="<").write(buf)
+    PlyData(elements, text=False, byte_order="<").write(buf)
     return buf.getvalue()
+
+
+def _ascii(verts, faces, uv_rows=None):
+    """ASCII PLY with the shortest round-trip text of every float (plyfile writes %.18g,
+    which turns 0.006242 into 0.00624200000000000015)."""
+    head = ["ply", "format ascii 1.0", "comment written by meshkit",
+            f"element vertex {len(verts)}", "property double x", "property double y",
+            "property double z", f"element face {len(faces)}",
+            "property list uchar int vertex_indices" if max((len(f) for f in faces), default=0)
+            < 256 else "property list int int vertex_indices"]
+    if uv_rows is not None:
+        head.append("property list ushort double texcoord")
+    head.append("end_header")
+    out = head
+    out.extend("%r %r %r" % tuple(r) for r in verts.tolist())
+    for k, f in enumerate(faces):
+        f = np.asarray(f).tolist()
+        line = f"{len(f)} " + " ".join(map(str, f))
+        if uv_rows is not None:
+            t = np.asarray(uv_rows[k], np.float64).tolist()
+            line += f" {len(t)} " + " ".join(map(repr, t))
+        out.append(line)
+    return ("\n".join(out) + "\n").encode("ascii")
 
 
 def _max_deg(offsets):

@@ -49,7 +49,7 @@ def read(path, *, repair=False):
     return Mesh.from_faces(uniq[order], faces, repair=repair)
 
 
-def dumps(mesh, *, binary=True, precision=9, **options):
+def dumps(mesh, *, binary=True, precision=None, **options):
     """STL bytes (binary by default). Polygons are fan-triangulated; normals are the facet
     normals."""
     if options:
@@ -73,7 +73,7 @@ def dumps(mesh, *, binary=True, precision=9, **options):
         rec["v"] = p
         header = b"binary STL written by meshkit".ljust(80, b" ")
         return header + np.array([len(tris)], "<u4").tobytes() + rec.tobytes()
-    g = f"%.{precision}g"
+    g = "%r" if precision is None else f"%.{int(precision)}g"
     out = ["solid meshkit"]
     for nn, tri in zip(n.tolist(), p.tolist()):
         out.append(f"  facet normal {g % nn[0]} {g % nn[1]} {g % nn[2]}")

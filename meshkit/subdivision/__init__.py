@@ -88,6 +88,7 @@ def subdivide(mesh, scheme="loop", levels=1, *, weights="loop", boundary="edge_o
     _choice("crease_rule", crease_rule, ("uniform", "chaikin"))
     if key == "catmull-clark" and weights != "loop":
         raise InvalidInputError("weights applies to Loop subdivision only")
+    mesh.check_positions()
     current = mesh if mesh.is_compact else mesh.compacted()
     if key == "loop" and not current.is_triangle_mesh():
         deg = current.face_degrees()
