@@ -21,7 +21,7 @@ import os
 import tempfile
 from pathlib import Path
 
-from ..errors import MeshIOError, NonManifoldError
+from ..errors import InvalidInputError, MeshIOError, NonManifoldError, TopologyError
 
 __all__ = ["read", "write", "check_writable", "FORMATS"]
 
@@ -88,6 +88,9 @@ def read(path, *, format=None, repair=False):
         return _module(fmt).read(path, repair=repair)
     except NonManifoldError as exc:
         raise NonManifoldError(f"{path}: {exc}", exc.edges, exc.vertices) from None
+    except (InvalidInputError, TopologyError) as exc:
+        # from_faces on the file's arrays: name the file (the message names the face/vertex)
+        raise MeshIOError(f"{path}: {exc}") from None
     except UnicodeDecodeError as exc:
         raise MeshIOError(f"{path}: not a text {fmt.upper()} file ({exc.reason})") from None
     except MemoryError:

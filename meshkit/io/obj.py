@@ -21,34 +21,57 @@ INF_SHARPNESS = 10.0
 
 
 def _floats(rows, what, path, linenos, width):
+    """Rows of number strings -> (n, width) float64; names the line of anything that is not a
+    plain finite number (Python's float() would also take '1_000' and 'nan')."""
+    arr = None
     try:
         arr = np.array(rows, dtype=np.float64)
-        if arr.ndim == 2 and arr.shape[1] == width:
-            return arr
+        if not (arr.ndim == 2 and arr.shape[1] == width):
+            arr = None
     except ValueError:
         pass
+    if arr is not None and np.isfinite(arr).all() and not any("_" in x for r in rows for x in r):
+        return arr
     for row, ln in zip(rows, linenos):
         if len(row) < width:
             raise MeshIOError(f"{path}:{ln}: {what} needs {width} numbers, got {len(row)}")
-        try:
-            [float(x) for x in row]
-        except ValueError:
-            raise MeshIOError(f"{path}:{ln}: {what} has a value that is not a number: "
-                              f"{' '.join(row)}") from None
+        for x in row:
+            try:
+                if "_" in x:
+                    raise ValueError
+                val = float(x)
+            except ValueError:
+                raise MeshIOError(f"{path}:{ln}: {what} has a value that is not a number: "
+                                  f"{' '.join(row)}") from None
+            if not np.isfinite(val):
+                raise MeshIOError(f"{path}:{ln}: {what} has a non-finite value: "
+                                  f"{' '.join(row)}")
     raise MeshIOError(f"{path}: could not parse the {what} records")  # pragma: no cover
+
+
+_INDEX_LIMIT = 2 ** 62
 
 
 def _resolve(tok, n_at_line, what, path, ln):
     """OBJ index strings -> 0-based int64 (negative ones relative to the count at the line)."""
-    try:
-        i = np.array(tok, dtype=np.int64)
-    except ValueError:
+    i = None
+    if not any("_" in t for t in tok):
+        try:
+            i = np.array(tok, dtype=np.int64)
+        except (ValueError, OverflowError):
+            pass
+    if i is None:
         for t, l in zip(tok, ln):
             try:
-                int(t)
+                if "_" in t:
+                    raise ValueError
+                v = int(t)
             except ValueError:
                 raise MeshIOError(f"{path}:{l}: {what} index {t!r} is not an integer") from None
-        raise  # pragma: no cover
+            if abs(v) >= _INDEX_LIMIT:
+                raise MeshIOError(f"{path}:{l}: {what} index {t} is far beyond any vertex "
+                                  f"count")
+        raise MeshIOError(f"{path}: could not parse the {what} indices")  # pragma: no cover
     if np.any(i == 0):
         k = int(np.flatnonzero(i == 0)[0])
         raise MeshIOError(f"{path}:{ln[k]}: {what} index 0 (OBJ indices start at 1)")
@@ -110,9 +133,15 @@ def _parse_fast(raw):
         vals = _bulk_numbers(text.replace(keyword, b" "), np.float64)
         if vals is None or len(vals) % n or len(vals) // n < min_width:
             return False
+        if not np.isfinite(vals).all():
+            return False   # the careful parser names the line
         return vals.reshape(n, -1)[:, :width].copy() if len(vals) // n >= width else np.column_stack(
             [vals.reshape(n, -1), np.zeros((n, width - len(vals) // n))])
 
+    # a record keyword alone on its line ("f", "v"): garbage the careful parser reports
+    lone = (ends - starts == 1) | (c1 == 13)
+    if (lone & ((c0 == ord("f")) | (c0 == ord("v")))).any():
+        return None
     v, vt, vn = ord("v"), ord("t"), ord("n")
     positions = table((c0 == v) & (c1 == sp), b"v", 3, 3)
     uvs = table((c0 == v) & (c1 == vt) & (c2 == sp), b"vt", 1, 2)
@@ -216,6 +245,8 @@ def _parse_careful(text, path):
             elif c1 == "n":
                 vn_rows.append(line.split()[1:4])
                 vn_ln.append(ln)
+            elif not c1.strip():
+                raise MeshIOError(f"{path}:{ln}: vertex needs 3 numbers, got 0")
         elif c == "f":
             parts = line.split()
             if parts[0] != "f":
@@ -299,6 +330,10 @@ def _parse_tags(tags, n_vertices, path):
         if len(ints) != ni or len(floats) != nf or nf < 1:
             raise MeshIOError(f"{path}:{ln}: tag announces {ni} integers and {nf} floats but has "
                               f"fewer")
+        if not all(np.isfinite(x) and x >= 0 for x in floats) or any(
+                "_" in x for x in parts[2:2 + ni + nf]):
+            raise MeshIOError(f"{path}:{ln}: {name} sharpness must be a number >= 0, got "
+                              f"{' '.join(parts[2 + ni:2 + ni + nf])}")
         bad = [i for i in ints if not 0 <= i < n_vertices]
         if bad:
             raise MeshIOError(f"{path}:{ln}: tag refers to vertex {bad[0]} (0-based), but there "
@@ -321,11 +356,21 @@ def _parse_tags(tags, n_vertices, path):
     return creases, corners
 
 
+def normalize_text(raw):
+    """Drop a UTF-8 byte-order mark; turn CRLF and lone CR line endings into LF."""
+    if raw.startswith(b"\xef\xbb\xbf"):
+        raw = raw[3:]
+    if b"\r" in raw:
+        raw = raw.replace(b"\r\n", b"\n").replace(b"\r", b"\n")
+    return raw
+
+
 def read(path, *, repair=False):
     with open(path, "rb") as fh:
         raw = fh.read()
     if b"\0" in raw[:65536]:
         raise MeshIOError(f"{path}: binary data, not an OBJ text file")
+    raw = normalize_text(raw)
     return from_parsed(parse(raw, path), path, repair=repair)
 
 

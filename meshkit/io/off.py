@@ -33,6 +33,8 @@ def _lines(text):
 def read(path, *, repair=False):
     with open(path, "rb") as fh:
         raw = fh.read()
+    if raw.startswith(b"\xef\xbb\xbf"):
+        raw = raw[3:]
     skip = _LEADING_COMMENTS.match(raw).end()
     m = _HEADER.match(raw, skip)
     if not m:
@@ -42,7 +44,11 @@ def read(path, *, repair=False):
         positions, faces = _read_binary(raw, m.end(), path)
     else:
         plain = not any(m.group(i) for i in range(1, 6))
-        fast = _read_ascii_fast(raw[m.end():]) if plain else None
+        if b"\r" in raw:
+            raw = raw.replace(b"\r\n", b"\n").replace(b"\r", b"\n")
+            skip = _LEADING_COMMENTS.match(raw).end()
+            m = _HEADER.match(raw, skip)
+        fast = _read_ascii_fast(raw[m.end():]) if plain and b"_" not in raw else None
         positions, faces = fast or _read_ascii(raw[skip:].decode("latin-1"), path)
     if len(positions) == 0:
         raise MeshIOError(f"{path}: no vertices")
@@ -68,6 +74,8 @@ def _read_ascii_fast(body):
     if nv < 0 or nf < 0 or nums[0] != nv or nums[1] != nf or len(nums) < 3 + 3 * nv:
         return None
     positions = nums[3:3 + 3 * nv].reshape(nv, 3)
+    if not np.isfinite(positions).all():
+        return None
     rest = nums[3 + 3 * nv:]
     if nf == 0 or len(rest) == 0:
         return (positions, np.zeros((0, 3), np.int64)) if nf == 0 and len(rest) == 0 else None
@@ -75,7 +83,7 @@ def _read_ascii_fast(body):
     if k < 3 or len(rest) != nf * (k + 1):
         return None
     table = rest.reshape(nf, k + 1)
-    if not (table[:, 0] == k).all():
+    if not (table[:, 0] == k).all() or not (np.abs(table) < 2.0 ** 53).all():
         return None
     faces = table[:, 1:].astype(np.int64)
     if not np.array_equal(faces, table[:, 1:]):
@@ -106,18 +114,26 @@ def _read_ascii(text, path):
         raise MeshIOError(f"{path}: header announces {nv} vertices, the file has {len(vlines)}")
     if len(flines) < nf:
         raise MeshIOError(f"{path}: header announces {nf} faces, the file has only {len(flines)}")
+    for ln, line in vlines + flines:
+        if "_" in line:
+            raise MeshIOError(f"{path}:{ln}: not a plain number in {line!r}")
     rows = [ln.split()[:3] for _, ln in vlines]
+    positions = None
     try:
         positions = np.array(rows, dtype=np.float64).reshape(nv, 3)
     except ValueError:
+        pass
+    if positions is None or not np.isfinite(positions).all():
         for (ln, line), row in zip(vlines, rows):
             try:
                 if len(row) < 3:
                     raise ValueError
-                [float(x) for x in row]
+                vals = [float(x) for x in row]
             except ValueError:
                 raise MeshIOError(f"{path}:{ln}: vertex needs 3 numbers: {line!r}") from None
-        raise  # pragma: no cover
+            if not all(np.isfinite(vals)):
+                raise MeshIOError(f"{path}:{ln}: vertex has a non-finite coordinate: {line!r}")
+        raise MeshIOError(f"{path}: could not parse the vertices")  # pragma: no cover
     frows = [ln.split() for _, ln in flines]
     faces = []
     try:
@@ -130,16 +146,19 @@ def _read_ascii(text, path):
             for f, r in zip(faces, frows):
                 if len(f) != int(r[0]):
                     raise ValueError
-    except (ValueError, IndexError):
+    except (ValueError, IndexError, OverflowError):
         for (ln, line), r in zip(flines, frows):
             try:
                 n = int(r[0])
                 idx = [int(x) for x in r[1:1 + n]]
-                if len(idx) != n:
+                if len(idx) != n or n < 0:
                     raise ValueError
             except (ValueError, IndexError):
                 raise MeshIOError(f"{path}:{ln}: face must be 'k i1 ... ik': {line!r}") from None
-        raise  # pragma: no cover
+            if any(abs(i) >= 2 ** 62 for i in idx):
+                raise MeshIOError(f"{path}:{ln}: vertex index far beyond the vertex count: "
+                                  f"{line[:80]!r}")
+        raise MeshIOError(f"{path}: could not parse the faces")  # pragma: no cover
     return positions, faces
 
 

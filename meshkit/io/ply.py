@@ -36,14 +36,50 @@ def _uv_names(props):
     return None
 
 
+def _is_list(element, name):
+    from plyfile import PlyListProperty
+
+    return any(p.name == name and isinstance(p, PlyListProperty) for p in element.properties)
+
+
+def _int_lists(lists, what, path):
+    """A PLY list column -> (n, k) int64 array or list of int64 arrays; refuses fractions,
+    NaN and values beyond int64."""
+    arrays = [np.asarray(f) for f in lists]
+    kinds = {a.dtype.kind for a in arrays}
+    if kinds - {"i", "u", "f"}:
+        raise MeshIOError(f"{path}: PLY {what} lists must hold integers")
+    if "f" in kinds:
+        for k, a in enumerate(arrays):
+            if a.dtype.kind == "f" and not (np.isfinite(a).all() and (np.mod(a, 1) == 0).all()
+                                            and (np.abs(a) < 2.0 ** 62).all()):
+                raise MeshIOError(f"{path}: PLY {what} {k} has a non-integer vertex index "
+                                  f"({a[~(np.mod(a, 1) == 0)][:1].tolist() or a.tolist()[:3]})")
+    sizes = np.fromiter((a.size for a in arrays), np.int64, len(arrays))
+    if len(arrays) and sizes.min() == sizes.max():
+        return np.stack(arrays).astype(np.int64).reshape(len(arrays), int(sizes[0]))
+    return [a.astype(np.int64) for a in arrays]
+
+
 def read(path, *, repair=False):
+    import warnings
+
     from plyfile import PlyData, PlyParseError
 
+    from .obj import normalize_text
+
+    with open(path, "rb") as fh:
+        raw = fh.read()
+    head = raw[:4096]
+    if b"format ascii" in head and b"\r" in raw:
+        raw = normalize_text(raw)
     try:
-        ply = PlyData.read(path)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")   # numpy's loadtxt notes on empty list rows
+            ply = PlyData.read(io.BytesIO(raw))
     except PlyParseError as exc:
         raise MeshIOError(f"{path}: malformed PLY: {exc}") from None
-    except (ValueError, EOFError, KeyError, IndexError, TypeError) as exc:
+    except (ValueError, EOFError, KeyError, IndexError, TypeError, OverflowError) as exc:
         raise MeshIOError(f"{path}: malformed or truncated PLY ({exc})") from None
     names = [e.name for e in ply.elements]
     if "vertex" not in names:
@@ -52,35 +88,58 @@ def read(path, *, repair=False):
     props = vert.dtype.names or ()
     if not all(p in props for p in "xyz"):
         raise MeshIOError(f"{path}: PLY vertex element lacks x, y, z properties")
+    for p in "xyz":
+        if _is_list(ply["vertex"], p) or vert.dtype[p].kind not in "iuf":
+            raise MeshIOError(f"{path}: PLY vertex property {p} must be a number, not a list")
     positions = np.column_stack([vert["x"], vert["y"], vert["z"]]).astype(np.float64)
     corner_data = {}
     if "face" in names:
-        fdata = ply["face"].data
+        fel = ply["face"]
+        fdata = fel.data
         fprops = fdata.dtype.names or ()
         key = "vertex_indices" if "vertex_indices" in fprops else (
             "vertex_index" if "vertex_index" in fprops else None)
         if key is None:
             raise MeshIOError(f"{path}: PLY face element has no vertex_indices list")
-        lists = fdata[key]
-        try:
-            faces = np.stack(lists).astype(np.int64) if len(lists) else np.zeros((0, 3), int)
-        except ValueError:
-            faces = [np.asarray(f, dtype=np.int64) for f in lists]
+        if not _is_list(fel, key):
+            raise MeshIOError(f"{path}: PLY face property {key} must be a list")
+        faces = _int_lists(fdata[key], "face", path) if len(fdata) else np.zeros((0, 3), int)
         if "texcoord" in fprops:
-            tc = np.concatenate([np.asarray(t, np.float64) for t in fdata["texcoord"]])
+            if not _is_list(fel, "texcoord"):
+                raise MeshIOError(f"{path}: PLY face property texcoord must be a list")
+            tcs = [np.asarray(t, np.float64).ravel() for t in fdata["texcoord"]]
+            sizes = (np.full(len(faces), faces.shape[1]) if isinstance(faces, np.ndarray)
+                     else np.array([len(f) for f in faces]))
+            for k, (t, n) in enumerate(zip(tcs, sizes)):
+                if len(t) != 2 * n:
+                    raise MeshIOError(f"{path}: PLY face {k} has {n} vertices but {len(t)} "
+                                      f"texcoord values (needs {2 * n})")
+            tc = np.concatenate(tcs) if tcs else np.zeros(0)
+            if not np.isfinite(tc).all():
+                raise MeshIOError(f"{path}: PLY texcoord values must be finite numbers")
             corner_data["uv"] = tc.reshape(-1, 2)
     elif "tristrips" in names:
-        sdata = ply["tristrips"].data
-        key = "vertex_indices" if "vertex_indices" in sdata.dtype.names else sdata.dtype.names[0]
-        faces = _strips_to_triangles(sdata[key])
+        sel = ply["tristrips"]
+        sdata = sel.data
+        snames = sdata.dtype.names or ()
+        key = "vertex_indices" if "vertex_indices" in snames else (snames[0] if snames else None)
+        if key is None or not _is_list(sel, key):
+            raise MeshIOError(f"{path}: PLY tristrips element needs a vertex_indices list")
+        strips = _int_lists(sdata[key], "tristrip", path)
+        faces = _strips_to_triangles(list(strips))
     else:
         raise MeshIOError(f"{path}: PLY has neither a 'face' nor a 'tristrips' element "
                           f"(a point cloud is not a mesh)")
     uvn = _uv_names(props)
     if uvn and "uv" not in corner_data:
         vuv = np.column_stack([vert[uvn[0]], vert[uvn[1]]]).astype(np.float64)
-        flat = faces.ravel() if isinstance(faces, np.ndarray) else np.concatenate(faces)
-        corner_data["uv"] = vuv[flat]
+        flat = faces.ravel() if isinstance(faces, np.ndarray) else (
+            np.concatenate(faces) if len(faces) else np.zeros(0, np.int64))
+        if len(flat) and (flat.min() >= 0 and flat.max() < len(vuv)):
+            if not np.isfinite(vuv).all():
+                raise MeshIOError(f"{path}: PLY vertex texture coordinates must be finite")
+            corner_data["uv"] = vuv[flat]
+        # out-of-range indices: from_faces names the face
     from ..mesh import Mesh
 
     return Mesh.from_faces(positions, faces, repair=repair, corner_data=corner_data or None)

@@ -24,10 +24,15 @@ def read(path, *, repair=False):
         if 84 + 50 * int(n) == len(raw):
             corners = np.frombuffer(raw, _RECORD, int(n), 84)["v"].reshape(-1, 3).astype(np.float64)
     if corners is None:
+        if raw.startswith(b"\xef\xbb\xbf"):
+            raw = raw[3:]
         if not raw.lstrip().startswith(b"solid"):
             raise MeshIOError(f"{path}: neither a binary STL (size does not match the triangle "
                               f"count) nor an ASCII STL (no 'solid' header)")
         found = _VERTEX.findall(raw)
+        if any(b"_" in t for row in found for t in row):
+            raise MeshIOError(f"{path}: an ASCII STL vertex line has a value that is not a "
+                              f"plain number")
         try:
             corners = np.array(found, dtype=np.float64).reshape(-1, 3)
         except ValueError:
