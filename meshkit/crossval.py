@@ -86,7 +86,7 @@ def sample_surface(vertices, faces, n, seed=0):
     rng = np.random.default_rng(seed)
     p = vertices[faces]
     area = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
-    if n <= 0 or area.sum() <= 0:
+    if n <= 0 or len(faces) == 0 or not np.isfinite(area.sum()) or area.sum() <= 0:
         return vertices.copy()
     f = rng.choice(len(faces), size=n, p=area / area.sum())
     r1, r2 = rng.random(n), rng.random(n)
@@ -97,6 +97,13 @@ def sample_surface(vertices, faces, n, seed=0):
 
 
 def _distances(points, vertices, faces):
+    """Distance of each point to the triangles, or to the vertices when there are none."""
+    if len(points) == 0:
+        return np.zeros(0)
+    if len(faces) == 0:
+        from scipy.spatial import cKDTree
+
+        return cKDTree(vertices).query(points)[0]
     import igl
 
     d2 = igl.point_mesh_squared_distance(np.ascontiguousarray(points, np.float64),
@@ -108,13 +115,52 @@ def _distances(points, vertices, faces):
 def hausdorff(a, b, samples=100_000, seed=0):
     """Symmetric Hausdorff distance between two triangle soups ``a`` and ``b`` (each a
     (vertices, faces) pair): (max, mean) over both directions, relative to a's bounding-box
-    diagonal. Uses every vertex plus ``samples`` area-uniform points per side."""
-    va, fa = a
-    vb, fb = b
-    diag = float(np.linalg.norm(np.ptp(va, axis=0)))
+    diagonal. Uses every vertex plus ``samples`` area-uniform points per side.
+
+    Defined for every finite input: a side without faces counts as its point set (its
+    vertices), zero-area triangles contribute their vertices, two sides without vertices are
+    at distance 0. When a's diagonal is 0 (a single point), b's is used, and when both are,
+    the distance is absolute. Coordinates of any magnitude work (both sides are rescaled by
+    the same power of two first, which is exact).
+
+    Raises
+    ------
+    InvalidInputError
+        Non-finite coordinates, faces that are not (n, 3) vertex indices, or exactly one side
+        without vertices (the distance to an empty set is not finite).
+    """
+    from .errors import InvalidInputError
+    from .geometry import diagonal_length
+
+    sides = []
+    for name, (v, f) in (("a", a), ("b", b)):
+        v = np.asarray(v, np.float64).reshape(-1, 3)
+        f = np.asarray(f, np.int64)
+        f = f.reshape(-1, 3) if f.size else np.zeros((0, 3), np.int64)
+        if not np.isfinite(v).all():
+            raise InvalidInputError(f"hausdorff: mesh {name} has non-finite coordinates")
+        if f.size and (f.min() < 0 or f.max() >= len(v)):
+            raise InvalidInputError(f"hausdorff: mesh {name} has faces with out-of-range indices")
+        sides.append((v, f))
+    (va, fa), (vb, fb) = sides
+    if len(va) == 0 and len(vb) == 0:
+        return 0.0, 0.0
+    if len(va) == 0 or len(vb) == 0:
+        raise InvalidInputError("hausdorff: one mesh has no vertices; the distance to an empty "
+                                "set is not finite")
+    diag_a = diagonal_length(va.min(axis=0), va.max(axis=0))
+    diag_b = diagonal_length(vb.min(axis=0), vb.max(axis=0))
+    diag = diag_a or diag_b or 1.0
+    scale = 1.0
+    span = max(diag_a, diag_b, float(np.abs(np.concatenate([va, vb])).max()))
+    if span > 1e50 or 0 < span < 1e-50:
+        scale = float(2.0 ** -int(np.round(np.log2(span))))
+    va, vb = va * scale, vb * scale
+    diag = diag * scale
     dab = _distances(sample_surface(va, fa, samples, seed), vb, fb)
     dba = _distances(sample_surface(vb, fb, samples, seed + 1), va, fa)
-    return (max(dab.max(), dba.max()) / diag, 0.5 * (dab.mean() + dba.mean()) / diag)
+    return (float(max(dab.max(), dba.max()) / diag),
+            float(0.5 * (dab.mean() + dba.mean()) / diag))
 
 
 def face_list_quality(vertices, faces):
