@@ -13,6 +13,41 @@ class UsageError(Exception):
     """Bad combination of arguments (exit code 2)."""
 
 
+class Terminated(BaseException):
+    """SIGTERM arrived (exit code 143). A BaseException, like KeyboardInterrupt, so that no
+    ``except Exception`` swallows it and every ``finally`` (mk.write's temp-file removal) runs."""
+
+
+def check_output(path):
+    """Refuse an output path before any work: an unknown extension is bad usage (exit 2); a
+    missing or unwritable directory, or a directory given as OUT, is an error naming the
+    path (exit 1)."""
+    from pathlib import Path
+
+    from meshkit.io import FORMATS, check_writable
+
+    import os
+
+    if os.path.isdir(path):
+        check_writable(path)   # "is a directory", naming the path
+    ext = Path(path).suffix.lstrip(".").lower()
+    if ext not in FORMATS:
+        raise UsageError(f"OUT {path}: unknown mesh format {ext!r}; use "
+                         f"{', '.join('.' + f for f in FORMATS)}")
+    check_writable(path)
+
+
+def check_library_options(check, names, **options):
+    """Run a library option validator (meshkit.simplify.check_options, meshkit.remesh.
+    check_options) with the command's flag names; a bad value is bad usage (exit 2)."""
+    from meshkit.errors import InvalidInputError
+
+    try:
+        check(names=names, **options)
+    except InvalidInputError as exc:
+        raise UsageError(str(exc)) from None
+
+
 def add_repair(parser):
     parser.add_argument("--repair", action="store_true",
                         help="cut open non-manifold edges and split non-manifold vertices "

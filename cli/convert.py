@@ -23,11 +23,21 @@ def add_arguments(p):
 def run(args):
     import meshkit as mk
 
+    from ._common import check_output
+
+    check_output(args.output)
     mesh = read_mesh(args.input, repair=args.repair)
     fmt = args.output.rsplit(".", 1)[-1].lower()
     options = {}
     if fmt in ("ply", "stl", "off"):
         options["binary"] = not args.ascii if fmt != "off" else False
+    if fmt == "stl" and not mesh.is_triangle_mesh():
+        # STL holds triangles only: write (and report) the triangulation
+        tri = mesh.triangulate()
+        mk.write(tri, args.output, **options)
+        print(f"wrote {args.output}: {tri.n_vertices} vertices, {tri.n_faces} triangles "
+              f"(from {mesh.n_faces} polygons)")
+        return 0
     mk.write(mesh, args.output, **options)
     print(f"wrote {args.output}: {mesh.n_vertices} vertices, {mesh.n_faces} faces")
     return 0

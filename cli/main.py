@@ -8,7 +8,7 @@ import argparse
 import sys
 
 from . import compare, convert, info, remesh, simplify, subdivide
-from ._common import UsageError, debug
+from ._common import Terminated, UsageError, debug
 
 COMMANDS = {
     "info": info,
@@ -40,11 +40,34 @@ def build_parser():
     return parser
 
 
+def _on_sigterm(signum, frame):
+    raise Terminated()
+
+
 def main(argv=None):
+    """Run the command line; returns the exit code (0 ok, 1 bad input, 2 bad usage, 130
+    interrupted by SIGINT, 143 terminated by SIGTERM; both remove any partial output)."""
+    import signal
+    import threading
+
     parser = build_parser()
     args = parser.parse_args(argv)
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    try:
+        return _run(args)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _run(args):
     try:
         return int(args.run(args) or 0)
+    except Terminated:
+        print("error: terminated", file=sys.stderr)
+        return 143
     except UsageError as exc:
         args.parser.error(str(exc))
     except BrokenPipeError:

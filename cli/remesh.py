@@ -18,6 +18,11 @@ EXAMPLES = """examples:
 """
 
 
+# library parameter -> flag, for messages of meshkit.remesh.check_options
+FLAGS = {"edge_length": "--edge-length", "iterations": "--iterations",
+         "feature_angle": "--feature-angle"}
+
+
 def add_arguments(p):
     p.add_argument("input", metavar="IN", help="input mesh")
     p.add_argument("output", metavar="OUT", help="output mesh")
@@ -39,10 +44,13 @@ def add_arguments(p):
 def run(args):
     import meshkit as mk
 
-    from ._common import UsageError
+    from meshkit.remesh import check_options
 
-    if args.iterations < 0:
-        raise UsageError("--iterations must be >= 0")
+    from ._common import check_library_options, check_output
+
+    check_library_options(check_options, FLAGS, edge_length=args.edge_length,
+                          iterations=args.iterations, feature_angle=args.feature_angle)
+    check_output(args.output)
     mesh = read_mesh(args.input, repair=args.repair,
                      kernels=(("remesh", "split_long"), ("remesh", "collapse_valence")))
     with timed() as t, progress(args.iterations, "remeshing iterations") as bar:

@@ -19,6 +19,12 @@ EXAMPLES = """examples:
 """
 
 
+# library parameter -> flag, for messages of meshkit.simplify.check_options
+FLAGS = {"target_faces": "--faces", "ratio": "--ratio", "max_error": "--max-error",
+         "placement": "--placement", "max_normal_deviation": "--max-normal-deviation",
+         "min_quality": "--min-quality"}
+
+
 def add_arguments(p):
     p.add_argument("input", metavar="IN", help="input mesh")
     p.add_argument("output", metavar="OUT", help="output mesh (OBJ keeps UVs and crease tags)")
@@ -51,14 +57,17 @@ def run(args):
     import meshkit as mk
     from meshkit.crossval import hausdorff
 
-    from ._common import UsageError
+    from meshkit.simplify import check_options
 
-    if args.ratio is not None and args.faces is not None:
-        raise UsageError("give --ratio or --faces, not both")
-    if args.ratio is None and args.faces is None and args.max_error is None:
-        raise UsageError("give --ratio, --faces or --max-error")
+    from ._common import UsageError, check_library_options, check_output
+
+    check_library_options(check_options, FLAGS, target_faces=args.faces, ratio=args.ratio,
+                          max_error=args.max_error, placement=args.placement,
+                          max_normal_deviation=args.max_normal_deviation,
+                          min_quality=args.min_quality)
     if args.samples < 0:
         raise UsageError("--samples must be >= 0")
+    check_output(args.output)
     mesh = read_mesh(args.input, repair=args.repair, kernels=(("qem", "collapse_loop"),))
     start_faces = mesh.n_faces
     with timed() as t, progress(None, "collapsing") as bar:

@@ -16,6 +16,10 @@ EXAMPLES = """examples:
 """
 
 
+# more output faces than this would need tens of GB: refused before any work
+MAX_FACES = 2e8
+
+
 def add_arguments(p):
     p.add_argument("input", metavar="IN", help="input mesh")
     p.add_argument("output", metavar="OUT", help="output mesh (OBJ keeps UVs and crease tags)")
@@ -37,15 +41,23 @@ def add_arguments(p):
 def run(args):
     import meshkit as mk
 
-    from ._common import UsageError
+    from ._common import UsageError, check_output
 
     if args.levels < 0:
         raise UsageError("--levels must be >= 0")
     if args.scheme == "catmull-clark" and args.weights != "loop":
         raise UsageError("--weights applies to --scheme loop only")
+    check_output(args.output)
     mesh = read_mesh(args.input, repair=args.repair)
     if args.triangulate:
         mesh = mesh.triangulate()
+    # every level multiplies the faces by about 4: refuse what cannot fit before working
+    corners = int(mesh.face_degrees().sum())
+    predicted = (corners if args.scheme == "catmull-clark" else mesh.n_faces) * 4 ** max(
+        args.levels - (1 if args.scheme == "catmull-clark" else 0), 0)
+    if args.levels and predicted > MAX_FACES:
+        raise UsageError(f"--levels {args.levels} would make about {predicted:.3g} faces from "
+                         f"{mesh.n_faces:,} (the limit is {MAX_FACES:.0e}); use fewer levels")
     with timed() as t, progress(args.levels, f"{args.scheme} levels") as bar:
         out = mk.subdivide(mesh, args.scheme, args.levels, weights=args.weights,
                            boundary=args.boundary, crease_rule=args.crease_rule,

@@ -107,10 +107,10 @@ def check_writable(path, *, format=None):
         Naming ``path`` as given.
     """
     path = os.fspath(path)
-    fmt = _format_of(path, format)
     if os.path.isdir(path):
         raise MeshIOError(f"{path}: is a directory; give a file name ending in "
                           f"{', '.join('.' + f for f in FORMATS)}")
+    fmt = _format_of(path, format)
     directory = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(directory):
         if os.path.exists(directory):
@@ -154,7 +154,7 @@ def write(mesh, path, *, format=None, **options):
     (``os.replace``), so readers never see a partial file and a failure leaves any previous
     file untouched. The temporary file is removed on any exception, KeyboardInterrupt and
     SystemExit included (the CLI turns SIGTERM into SystemExit). STL stores triangles only;
-    polygons are fan-triangulated when written.
+    polygons are triangulated (ear clipping, as :meth:`Mesh.triangulate`) when written.
     """
     from ..errors import InvalidInputError
 

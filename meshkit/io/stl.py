@@ -55,19 +55,14 @@ def read(path, *, repair=False):
 
 
 def dumps(mesh, *, binary=True, precision=None, **options):
-    """STL bytes (binary by default). Polygons are fan-triangulated; normals are the facet
-    normals."""
+    """STL bytes (binary by default). Polygons are triangulated (:meth:`Mesh.triangulate`);
+    normals are the facet normals."""
     if options:
         raise TypeError(f"STL writer got unexpected options {sorted(options)}")
-    verts, faces = mesh.to_faces()
-    if isinstance(faces, list):
-        tris = np.concatenate([np.stack([np.full(len(f) - 2, f[0]), f[1:-1], f[2:]], 1)
-                               for f in faces]) if faces else np.zeros((0, 3), int)
-    elif faces.shape[1] == 3:
-        tris = faces
-    else:
-        k = faces.shape[1]
-        tris = np.concatenate([faces[:, [0, i, i + 1]] for i in range(1, k - 1)])
+    if not mesh.is_triangle_mesh():
+        mesh = mesh.triangulate()   # ear clipping: correct for non-convex polygons too
+    verts, tris = mesh.to_faces()
+    tris = np.asarray(tris).reshape(-1, 3)
     p = verts[tris]
     n = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
     ln = np.linalg.norm(n, axis=1, keepdims=True)

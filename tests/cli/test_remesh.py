@@ -34,7 +34,8 @@ def test_remesh_cli_features(tmp_path):
 def test_remesh_cli_errors(tmp_path):
     out = tmp_path / "x.obj"
     r = run_cli("remesh", BUNDLED / "bumpy_torus.obj", out, "--edge-length", "-1")
-    assert r.returncode == 1 and r.stderr.startswith("error:") and r.stderr.count("\n") == 1
+    # bad usage: exit 2, the flag named, nothing read or written
+    assert r.returncode == 2 and "error: --edge-length must be a positive number" in r.stderr
     assert not out.exists()
     r = run_cli("remesh", BUNDLED / "bumpy_torus.obj", out, "--iterations", "-1")
     assert r.returncode == 2
