@@ -64,7 +64,11 @@ def dumps(mesh, *, binary=True, precision=None, **options):
     verts, tris = mesh.to_faces()
     tris = np.asarray(tris).reshape(-1, 3)
     p = verts[tris]
-    n = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+    # unit normals without overflow or underflow: edges scaled per triangle first
+    e1, e2 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
+    s = np.maximum(np.abs(e1).max(axis=1), np.abs(e2).max(axis=1))[:, None]
+    s = np.where(s > 0, s, 1.0)
+    n = np.cross(e1 / s, e2 / s)
     ln = np.linalg.norm(n, axis=1, keepdims=True)
     n = np.where(ln > 0, n / np.where(ln > 0, ln, 1), 0)
     if binary:
