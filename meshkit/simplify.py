@@ -225,6 +225,12 @@ def simplify(mesh, *, target_faces=None, ratio=None, max_error=None, preserve_bo
         target = int(target_faces)
     else:
         target = 0
+    if faces_in == 0:
+        # nothing to collapse (a point set): the kernels never see zero-edge arrays
+        report = SimplifyReport(faces_in=0, faces_out=0, target_faces=target, collapses=0,
+                                triangulated=triangulated, stopped="target",
+                                seconds=time.perf_counter() - t_start, feature_edges=0)
+        return (work, report) if return_report else work
     state = _State(work, preserve_boundary, boundary_weight, preserve_creases, preserve_seams,
                    max_error)
     stopped = state.run(target, _PLACEMENTS[placement],

@@ -453,28 +453,35 @@ def dumps(mesh, *, precision=None, **options):
     fv = "v " + " ".join([_spec(precision)] * 3)
     out.extend(fv % tuple(r) for r in verts.tolist())
     corner_v = vmap[mesh.he_tail[hes]] + 1
-    cols = [corner_v.astype(str)]
-    sep = "/"
+    # per corner "v", "v/vt", "v//vn" or "v/vt/vn": corners whose UV or normal is missing
+    # (NaN, as the reader stores faces without vt) get no index, never a "vt nan nan" record
+    tokens = corner_v.astype(str).astype(object)
+    n_c = len(hes)
+    vt_col = vn_col = None
     if "uv" in mesh.corner_data:
         uv = mesh.corner_data["uv"][hes]
-        uniq, inv = np.unique(uv, axis=0, return_inverse=True)
+        have = np.isfinite(uv).all(axis=1)
+        uniq, inv = np.unique(uv[have], axis=0, return_inverse=True)
         fvt = "vt " + " ".join([_spec(precision)] * 2)
         out.extend(fvt % tuple(r) for r in uniq.tolist())
-        cols.append((inv.ravel() + 1).astype(str))
+        vt_col = np.full(n_c, "", dtype=object)
+        vt_col[have] = (inv.ravel() + 1).astype(str)
     if "normal" in mesh.corner_data:
         nrm = mesh.corner_data["normal"][hes]
-        uniq, inv = np.unique(nrm, axis=0, return_inverse=True)
+        have = np.isfinite(nrm).all(axis=1)
+        uniq, inv = np.unique(nrm[have], axis=0, return_inverse=True)
         fvn = "vn " + " ".join([_spec(precision)] * 3)
         out.extend(fvn % tuple(r) for r in uniq.tolist())
-        if len(cols) == 1:
-            cols.append(np.full(len(hes), "", dtype=object))
-        cols.append((inv.ravel() + 1).astype(str))
-    if len(cols) == 1:
-        tokens = cols[0]
-    else:
-        tokens = cols[0].astype(object)
-        for c in cols[1:]:
-            tokens = tokens + sep + c.astype(object)
+        vn_col = np.full(n_c, "", dtype=object)
+        vn_col[have] = (inv.ravel() + 1).astype(str)
+    if vt_col is not None or vn_col is not None:
+        vt_part = vt_col if vt_col is not None else np.full(n_c, "", dtype=object)
+        with_vn = vn_col != "" if vn_col is not None else np.zeros(n_c, bool)
+        with_vt = vt_part != ""
+        slash1 = np.where(with_vt | with_vn, "/", "").astype(object)
+        tokens = tokens + slash1 + vt_part
+        if vn_col is not None:
+            tokens = tokens + np.where(with_vn, "/", "").astype(object) + vn_col
     tokens = list(tokens)
     for a, b in zip(offsets[:-1].tolist(), offsets[1:].tolist()):
         out.append("f " + " ".join(tokens[a:b]))

@@ -147,7 +147,8 @@ def read(path, *, repair=False):
 
 def dumps(mesh, *, binary=True, **options):
     """PLY bytes (binary little-endian by default, ``binary=False`` for ASCII): double x/y/z,
-    int face lists, and a per-face ``texcoord`` list when the mesh has corner UVs."""
+    int face lists, and a per-face ``texcoord`` list when every corner has a UV (corners read
+    from OBJ faces without ``vt`` have none)."""
     from plyfile import PlyData, PlyElement
 
     if options:
@@ -157,7 +158,8 @@ def dumps(mesh, *, binary=True, **options):
     vert["x"], vert["y"], vert["z"] = verts.T
     _, offsets, hes = mesh.face_loops()
     fields = [("vertex_indices", "O")]
-    has_uv = "uv" in mesh.corner_data
+    # PLY has no "this corner has no UV": texcoord is written only when every corner has one
+    has_uv = "uv" in mesh.corner_data and bool(np.isfinite(mesh.corner_data["uv"][hes]).all())
     if has_uv:
         fields.append(("texcoord", "O"))
     face = np.empty(len(offsets) - 1, dtype=fields)
