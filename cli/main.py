@@ -50,12 +50,19 @@ def main(argv=None):
     import signal
     import threading
 
-    parser = build_parser()
-    args = parser.parse_args(argv)
     previous = None
     if threading.current_thread() is threading.main_thread():
         previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
+        try:
+            parser = build_parser()
+            args = parser.parse_args(argv)
+        except KeyboardInterrupt:
+            print("error: interrupted", file=sys.stderr)
+            return 130
+        except Terminated:
+            print("error: terminated", file=sys.stderr)
+            return 143
         return _run(args)
     finally:
         if previous is not None:
