@@ -42,7 +42,8 @@ def test_simplify_cli_errors(tmp_path):
     r = run_cli("simplify", BUNDLED / "bumpy_torus.obj", out, "--ratio", "0.5", "--faces", "9")
     assert r.returncode == 2
     r = run_cli("simplify", BUNDLED / "bumpy_torus.obj", out, "--ratio", "1.5")
-    assert r.returncode == 1 and r.stderr.startswith("error:") and r.stderr.count("\n") == 1
+    # bad usage (exit 2) naming the flag, not the library parameter
+    assert r.returncode == 2 and "error: --ratio must lie in (0, 1], got 1.5" in r.stderr
     r = run_cli("simplify", tmp_path / "missing.obj", out, "--ratio", "0.5")
     assert r.returncode == 1 and r.stderr.count("\n") == 1
     assert not out.exists()
