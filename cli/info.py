@@ -28,8 +28,9 @@ def _stats(x):
     x = x[np.isfinite(x)]
     if len(x) == 0:
         return None
-    return {"min": float(x.min()), "mean": float(x.mean()), "max": float(x.max()),
-            "std": float(x.std())}
+    m = float(np.abs(x).max()) or 1.0   # std of x / m: no overflow at 1e200
+    return {"min": float(x.min()), "mean": float(m * (x / m).mean()), "max": float(x.max()),
+            "std": float(m * (x / m).std())}
 
 
 def report(mesh):
@@ -40,9 +41,15 @@ def report(mesh):
     val = mesh.valence()[~mesh.v_dead]
     vals, counts = np.unique(val, return_counts=True)
     loops = mesh.boundary_loops()
-    lengths = geometry.edge_lengths(mesh)
-    min_angle, aspect = geometry.triangle_quality(mesh)
-    corner = geometry.corner_angles(mesh)
+    # extreme coordinates: measure an exactly rescaled copy (squares would overflow/underflow)
+    scale = geometry.power_of_two_scale(mesh)
+    geo = mesh
+    if scale != 1.0:
+        geo = mesh.copy()
+        geo.positions = geo.positions * scale
+    lengths = geometry.edge_lengths(geo) / scale
+    min_angle, aspect = geometry.triangle_quality(geo)
+    corner = geometry.corner_angles(geo)
     lo, hi = geometry.bounding_box(mesh)
     rep = {
         "vertices": topo.n_vertices,
@@ -61,7 +68,7 @@ def report(mesh):
         "repairs": None,
         "valence_histogram": {str(int(k)): int(c) for k, c in zip(vals, counts)},
         "bounding_box": {"min": lo.tolist(), "max": hi.tolist(),
-                         "diagonal": float(np.linalg.norm(hi - lo))},
+                         "diagonal": geometry.diagonal_length(lo, hi)},
         "edge_length": _stats(lengths),
         "corner_angle_deg": _stats(np.degrees(corner)),
         "triangle_min_angle_deg": _stats(min_angle),

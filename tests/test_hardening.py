@@ -312,6 +312,19 @@ def test_class8_extreme_scale(tmp_path, capsys, scale):
     code, text, err = run(["simplify", src, tmp_path / "o.obj", "--ratio", "0.5"], capsys)
     assert code == 0, err
     assert "nan" not in text and err == ""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        code, text, err = run(["info", src, "--json"], capsys)
+    assert code == 0 and err == "", err
+    import json
+
+    rep = json.loads(text)
+    assert rep["bounding_box"]["diagonal"] == pytest.approx(2 * np.sqrt(3) * scale, rel=1e-6)
+    assert rep["triangle_min_angle_deg"]["min"] > 50      # icosphere(2): about 54 degrees
+    unit = shapes.icosphere(2)
+    ev = unit.edge_vertices()
+    mean = np.linalg.norm(unit.positions[ev[:, 0]] - unit.positions[ev[:, 1]], axis=1).mean()
+    assert rep["edge_length"]["mean"] / scale == pytest.approx(mean, rel=1e-9)
 
 
 def test_class8_coincident_vertices_remesh_message():
