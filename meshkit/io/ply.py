@@ -71,8 +71,14 @@ def read(path, *, repair=False):
     with open(path, "rb") as fh:
         raw = fh.read()
     head = raw[:4096]
-    if b"format ascii" in head and b"\r" in raw:
-        raw = normalize_text(raw)
+    if b"format ascii" in head:
+        if b"\r" in raw:
+            raw = normalize_text(raw)
+        k = raw.find(b"end_header")
+        if k >= 0 and b"_" in raw[k + 10:]:
+            # Python's float() (which parses ASCII PLY values) would read 1_0 as 10
+            ln = raw.count(b"\n", 0, k + 10 + raw[k + 10:].find(b"_")) + 1
+            raise MeshIOError(f"{path}:{ln}: not a plain number (contains '_')")
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")   # numpy's loadtxt notes on empty list rows

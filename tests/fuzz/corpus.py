@@ -241,6 +241,7 @@ def _crafted():
             b"3 0 1 2", b"3 0 1 2.5"),
         "nan_vertex": _ply_ascii(np.array([[np.nan, 0, 0], [1, 0, 0], [0, 1, 0]]), [[0, 1, 2]]),
         "inf_vertex": _ply_ascii(np.array([[0, 0, 0], [np.inf, 0, 0], [0, 1, 0]]), [[0, 1, 2]]),
+        "underscore": _ply_ascii(tri3, [[0, 1, 2]]).replace(b"\n1.0 0.0 0.0", b"\n1_0 0.0 0.0"),
         "uv_out_of_range_index": (
             b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
             b"property float z\nproperty float u\nproperty float v\nelement face 1\n"
