@@ -87,7 +87,6 @@ def run(args):
                                max_normal_deviation=args.max_normal_deviation,
                                min_quality=args.min_quality, progress=report,
                                return_report=True)
-    mk.write(out, args.output)
     tri = (f" (triangulated first: {start_faces:,} polygons -> {rep.faces_in:,} triangles)"
            if rep.triangulated else "")
     hd = ""
@@ -98,6 +97,8 @@ def run(args):
         hmax, hmean = hausdorff((v0, np.asarray(f0)), (v1, np.asarray(f1)),
                                 samples=args.samples)
         hd = f", Hausdorff max {hmax:.2e} mean {hmean:.2e} of the diagonal"
+    # written only once everything it reports is known: a failure leaves no output
+    mk.write(out, args.output)
     print(f"simplify: {rep.faces_in:,} -> {rep.faces_out:,} faces{tri} in {t['seconds']:.2f} s"
           f" (stopped: {rep.stopped}){hd}; wrote {args.output}")
     return 0
