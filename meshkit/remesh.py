@@ -143,7 +143,8 @@ def remesh_quality(mesh, feature=None):
     }
 
 
-def check_options(*, edge_length=None, iterations=10, feature_angle=None, names=None):
+def check_options(*, edge_length=None, iterations=10, feature_angle=None, diagonal=None,
+                  names=None):
     """Check the options of :func:`remesh` without a mesh (so a command line can refuse bad
     usage before reading anything).
 
@@ -151,6 +152,9 @@ def check_options(*, edge_length=None, iterations=10, feature_angle=None, names=
     ----------
     edge_length, iterations, feature_angle
         As for :func:`remesh`.
+    diagonal : float, optional
+        The input's bounding-box diagonal: with it, an edge_length under 1e-4 of it (more
+        than ~10^8 triangles) is refused too.
     names : dict, optional
         Name to show for each parameter in the message (e.g. ``{"edge_length":
         "--edge-length"}``).
@@ -184,6 +188,9 @@ def check_options(*, edge_length=None, iterations=10, feature_angle=None, names=
         L = number("edge_length", edge_length)
         if not (np.isfinite(L) and L > 0):
             bad("edge_length", f"must be a positive number, got {edge_length}")
+        if diagonal is not None and L < 1e-4 * diagonal:
+            bad("edge_length", f"{L:g} is below 1e-4 of the bounding-box diagonal "
+                               f"({diagonal:g}): that would make more than ~10^8 triangles")
 
 
 def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
