@@ -90,7 +90,9 @@ def run(args):
     tri = (f" (triangulated first: {start_faces:,} polygons -> {rep.faces_in:,} triangles)"
            if rep.triangulated else "")
     hd = ""
-    if args.samples:
+    if args.samples and (mesh.n_faces == 0 or out.n_faces == 0):
+        hd = ", Hausdorff n/a (no faces)"
+    elif args.samples:
         src = mesh.triangulate() if rep.triangulated else mesh
         v0, f0 = src.to_faces()
         v1, f1 = out.to_faces()

@@ -115,19 +115,18 @@ def _distances(points, vertices, faces):
 def hausdorff(a, b, samples=100_000, seed=0):
     """Symmetric Hausdorff distance between two triangle soups ``a`` and ``b`` (each a
     (vertices, faces) pair): (max, mean) over both directions, relative to a's bounding-box
-    diagonal. Uses every vertex plus ``samples`` area-uniform points per side.
+    diagonal. Uses every vertex plus ``samples`` area-uniform points per side; NaN when either
+    side has no triangle (there is no surface to measure against).
 
-    Defined for every finite input: a side without faces counts as its point set (its
-    vertices), zero-area triangles contribute their vertices, two sides without vertices are
-    at distance 0. When a's diagonal is 0 (a single point), b's is used, and when both are,
-    the distance is absolute. Coordinates of any magnitude work (both sides are rescaled by
-    the same power of two first, which is exact).
+    Defined for every finite input: b's vertices that no face uses are left out, zero-area
+    triangles contribute their vertices, a zero diagonal (a single point) measures in absolute
+    units, and coordinates of any magnitude work (both sides are rescaled by the same power of
+    two first, which is exact, so squared distances neither overflow nor underflow).
 
     Raises
     ------
     InvalidInputError
-        Non-finite coordinates, faces that are not (n, 3) vertex indices, or exactly one side
-        without vertices (the distance to an empty set is not finite).
+        Non-finite coordinates, or faces that are not (n, 3) in-range vertex indices.
     """
     from .errors import InvalidInputError
     from .geometry import diagonal_length
@@ -143,20 +142,17 @@ def hausdorff(a, b, samples=100_000, seed=0):
             raise InvalidInputError(f"hausdorff: mesh {name} has faces with out-of-range indices")
         sides.append((v, f))
     (va, fa), (vb, fb) = sides
-    if len(va) == 0 and len(vb) == 0:
-        return 0.0, 0.0
-    if len(va) == 0 or len(vb) == 0:
-        raise InvalidInputError("hausdorff: one mesh has no vertices; the distance to an empty "
-                                "set is not finite")
-    diag_a = diagonal_length(va.min(axis=0), va.max(axis=0))
-    diag_b = diagonal_length(vb.min(axis=0), vb.max(axis=0))
-    diag = diag_a or diag_b or 1.0
+    if len(fa) == 0 or len(fb) == 0:
+        return float("nan"), float("nan")
+    used_b = np.unique(fb.ravel())
+    vb = vb[used_b]
+    fb = np.searchsorted(used_b, fb)
+    diag = diagonal_length(va.min(axis=0), va.max(axis=0)) or 1.0
+    span = max(diag, float(np.abs(va).max()), float(np.abs(vb).max()))
     scale = 1.0
-    span = max(diag_a, diag_b, float(np.abs(np.concatenate([va, vb])).max()))
     if span > 1e50 or 0 < span < 1e-50:
         scale = float(2.0 ** -int(np.round(np.log2(span))))
-    va, vb = va * scale, vb * scale
-    diag = diag * scale
+    va, vb, diag = va * scale, vb * scale, diag * scale
     dab = _distances(sample_surface(va, fa, samples, seed), vb, fb)
     dba = _distances(sample_surface(vb, fb, samples, seed + 1), va, fa)
     return (float(max(dab.max(), dba.max()) / diag),

@@ -53,26 +53,31 @@ def test_class1_simplify_points_only_mesh_no_crash(tmp_path, capsys):
     src = write(tmp_path, "pts.obj", PTS)
     code, out, err = run(["simplify", src, tmp_path / "out.obj", "--ratio", "0.5"], capsys)
     assert code == 0, err
-    assert "Hausdorff max 0.00e+00" in out
+    assert "Hausdorff n/a (no faces)" in out
     got = mk.read(tmp_path / "out.obj")
     assert got.n_vertices == 3 and got.n_faces == 0
 
 
-def test_class1_hausdorff_defined_for_empty_and_point_meshes():
+def test_class1_hausdorff_defined_for_empty_and_degenerate_meshes():
     v = np.eye(3)
     none = np.zeros((0, 3), int)
-    assert hausdorff((v, none), (v, none)) == (0.0, 0.0)
-    assert hausdorff((np.zeros((0, 3)), none), (np.zeros((0, 3)), none)) == (0.0, 0.0)
-    # point sets: every nearest point is 1 away; the diagonal of a is sqrt(3)
-    hmax, hmean = hausdorff((v, none), (v + [0, 0, 1], none))
-    assert hmax == pytest.approx(1 / np.sqrt(3)) and hmean == pytest.approx(1 / np.sqrt(3))
-    # a single point each: zero diagonals, so the distance is absolute
-    assert hausdorff((np.zeros((1, 3)), none), (np.ones((1, 3)), none))[0] == pytest.approx(
-        np.sqrt(3))
-    with pytest.raises(mk.InvalidInputError, match="no vertices"):
-        hausdorff((v, none), (np.zeros((0, 3)), none))
+    tri = np.array([[0, 1, 2]])
+    # no surface on a side: NaN, never a crash
+    assert np.isnan(hausdorff((v, none), (v, none))).all()
+    assert np.isnan(hausdorff((v, tri), (np.zeros((0, 3)), none))).all()
+    # the same triangle, b with an unused far-away vertex: distance 0
+    vb = np.vstack([v, [[100.0, 0, 0]]])
+    assert hausdorff((v, tri), (vb, tri))[0] < 1e-12
+    # zero-area triangles (all on one point): sampled by their vertices, absolute units
+    p0 = np.zeros((3, 3))
+    p1 = np.ones((3, 3))
+    assert hausdorff((p0, tri), (p1, tri))[0] == pytest.approx(np.sqrt(3))
+    # a unit right triangle against itself shifted by 1 along z: every point is 1 away,
+    # a's diagonal is sqrt(2)
+    hmax, hmean = hausdorff((v[[0, 1, 2]] * [1, 1, 0], tri), (v * [1, 1, 0] + [0, 0, 1], tri))
+    assert hmax == pytest.approx(1 / np.sqrt(2)) and hmean == pytest.approx(1 / np.sqrt(2))
     with pytest.raises(mk.InvalidInputError, match="non-finite"):
-        hausdorff((v * np.nan, none), (v, none))
+        hausdorff((v * np.nan, tri), (v, tri))
 
 
 # -- 2. from_faces memory safety -----------------------------------------------------------------
