@@ -3,13 +3,11 @@ sequences of operators on random meshes. Oracles: every accepted input is a vali
 faces are the input faces (a set comparison), every refusal is a typed meshkit error, and every
 operator result passes validate() with finite positions."""
 
-import io
 import os
 import tempfile
 
 import numpy as np
-import pytest
-from hypothesis import HealthCheck, assume, given, settings, strategies as st
+from hypothesis import HealthCheck, given, settings, strategies as st
 
 import meshkit as mk
 from meshkit import shapes
