@@ -8,7 +8,7 @@ import argparse
 import sys
 
 from . import batch, compare, convert, demo, info, remesh, simplify, subdivide, uv, view
-from ._common import UsageError, debug
+from ._common import Terminated, UsageError, debug
 
 COMMANDS = {
     "info": info,
@@ -44,11 +44,41 @@ def build_parser():
     return parser
 
 
+def _on_sigterm(signum, frame):
+    raise Terminated()
+
+
 def main(argv=None):
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    """Run the command line; returns the exit code (0 ok, 1 bad input, 2 bad usage, 130
+    interrupted by SIGINT, 143 terminated by SIGTERM; both remove any partial output)."""
+    import signal
+    import threading
+
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    try:
+        try:
+            parser = build_parser()
+            args = parser.parse_args(argv)
+        except KeyboardInterrupt:
+            print("error: interrupted", file=sys.stderr)
+            return 130
+        except Terminated:
+            print("error: terminated", file=sys.stderr)
+            return 143
+        return _run(args)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _run(args):
     try:
         return int(args.run(args) or 0)
+    except Terminated:
+        print("error: terminated", file=sys.stderr)
+        return 143
     except UsageError as exc:
         args.parser.error(str(exc))
     except BrokenPipeError:

@@ -52,50 +52,115 @@ class BuildInfo:
         return "; ".join(self.messages) if self.messages else "no repairs needed"
 
 
+def _index_array(a, what):
+    """An array of vertex indices as int64, or InvalidInputError (strings, None, fractions,
+    NaN/inf, booleans). Range checks come later."""
+    if a.dtype.kind in "iu":
+        return a
+    if a.dtype.kind == "f":
+        with np.errstate(invalid="ignore"):
+            integral = np.isfinite(a) & (np.mod(a, 1) == 0)
+        if not integral.all():
+            bad = a.ravel()[np.flatnonzero(~integral.ravel())[0]]
+            raise InvalidInputError(f"{what} must hold integer vertex indices; got {bad.item()!r}")
+        return a
+    if a.size == 0:
+        return a.astype(np.int64)
+    kind = {"U": "strings", "S": "bytes", "b": "booleans", "O": "Python objects",
+            "c": "complex numbers"}.get(a.dtype.kind, f"dtype {a.dtype}")
+    raise InvalidInputError(f"{what} must hold integer vertex indices, not {kind}")
+
+
+def _clip_list(vals, limit=12):
+    vals = list(vals)
+    if len(vals) <= limit:
+        return vals
+    return vals[:limit] + [f"... {len(vals)} vertices in all"]
+
+
 def flatten_faces(faces, n_vertices):
     """Faces as (corners, face_start): int32 flat vertex indices and int64 offsets.
 
-    Raises InvalidInputError for bad shapes and out-of-range indices.
+    Sizes are taken from the index arrays themselves, never from ``len()`` of the caller's
+    objects, so a face whose ``len`` disagrees with its number of values (an (3, 0) array)
+    cannot desynchronize the offsets.
+
+    Raises InvalidInputError for bad shapes, non-integer values and out-of-range indices.
     """
+    if isinstance(faces, (str, bytes)) or faces is None or np.isscalar(faces):
+        raise InvalidInputError(f"faces must be an (n_faces, k) array or a list of index "
+                                f"sequences, not {type(faces).__name__}")
     if isinstance(faces, np.ndarray) and faces.dtype != object:
-        if faces.size == 0:
+        if faces.ndim == 1 and faces.size == 0:
             return np.empty(0, INDEX), np.zeros(1, np.int64)
         if faces.ndim != 2:
             raise InvalidInputError(f"faces must be an (n_faces, k) array or a list of index "
                                     f"sequences; got an array of shape {faces.shape}")
-        if not np.issubdtype(faces.dtype, np.integer):
-            if not np.all(np.mod(faces, 1) == 0):
-                raise InvalidInputError("faces must hold integer vertex indices")
+        faces = _index_array(faces, "faces")
         n, k = faces.shape
         corners = faces.ravel()
         face_start = np.arange(n + 1, dtype=np.int64) * k
     else:
-        faces = list(faces)
-        sizes = np.fromiter((len(f) for f in faces), dtype=np.int64, count=len(faces))
-        face_start = np.zeros(len(faces) + 1, np.int64)
-        np.cumsum(sizes, out=face_start[1:])
-        if len(faces) == 0:
-            return np.empty(0, INDEX), face_start
         try:
-            corners = np.concatenate([np.asarray(f).ravel() for f in faces])
-        except ValueError as exc:
-            raise InvalidInputError(f"faces must be sequences of vertex indices ({exc})") from None
-        if corners.size and not np.issubdtype(corners.dtype, np.integer):
-            if not np.all(np.mod(corners, 1) == 0):
-                raise InvalidInputError("faces must hold integer vertex indices")
+            faces = list(faces)
+        except TypeError:
+            raise InvalidInputError(f"faces must be an (n_faces, k) array or a list of index "
+                                    f"sequences, not {type(faces).__name__}") from None
+        arrays = []
+        for f in faces:   # one np.asarray per face: the caller's objects, not a computation
+            if isinstance(f, (str, bytes)) or f is None:
+                arr = np.asarray([f], dtype=object)
+            else:
+                try:
+                    arr = np.asarray(f)
+                except ValueError:   # ragged nested sequences
+                    arr = np.asarray([None], dtype=object)
+            if arr.ndim != 1:
+                i = len(arrays)
+                raise InvalidInputError(
+                    f"face {i} must be a flat sequence of vertex indices; got "
+                    + (f"a scalar ({f!r})" if arr.ndim == 0 else f"an array of shape {arr.shape}"))
+            arrays.append(arr)
+        sizes = np.fromiter((a.size for a in arrays), dtype=np.int64, count=len(arrays))
+        face_start = np.zeros(len(arrays) + 1, np.int64)
+        np.cumsum(sizes, out=face_start[1:])
+        if len(arrays) == 0:
+            return np.empty(0, INDEX), face_start
+        nonempty = [a for a in arrays if a.size]
+        for i, a in enumerate(arrays):
+            if a.size and a.dtype.kind not in "iuf":
+                _index_array(a, f"face {i}")
+        corners = np.concatenate(nonempty) if nonempty else np.empty(0, np.int64)
+        if corners.dtype.kind == "f":
+            try:
+                _index_array(corners, "faces")
+            except InvalidInputError:
+                bad = np.flatnonzero(~(np.isfinite(corners) & (np.mod(np.nan_to_num(corners), 1)
+                                                                == 0)))[0]
+                f = int(np.searchsorted(face_start, bad, side="right") - 1)
+                raise InvalidInputError(f"face {f} must hold integer vertex indices; got "
+                                        f"{corners[bad].item()!r}") from None
     if corners.size:
-        lo, hi = int(corners.min()), int(corners.max())
+        lo, hi = corners.min(), corners.max()
         if lo < 0 or hi >= n_vertices:
             bad = int(np.flatnonzero((corners < 0) | (corners >= n_vertices))[0])
             f = int(np.searchsorted(face_start, bad, side="right") - 1)
+            val = corners[bad]
+            val = int(val) if np.isfinite(val) else val
             raise InvalidInputError(
-                f"face {f} refers to vertex {int(corners[bad])}, but there are {n_vertices} "
-                f"vertices (indices 0..{n_vertices - 1})")
+                f"face {f} refers to vertex {val}, but there are {n_vertices} "
+                f"vertices" + (f" (indices 0..{n_vertices - 1})" if n_vertices else ""))
     return np.ascontiguousarray(corners, dtype=INDEX), face_start
 
 
 def _positions(vertices):
-    v = np.asarray(vertices, dtype=np.float64)
+    if vertices is None or isinstance(vertices, (str, bytes)):
+        raise InvalidInputError(f"vertices must be an (n, 3) array of numbers, not "
+                                f"{type(vertices).__name__}")
+    try:
+        v = np.asarray(vertices, dtype=np.float64)
+    except (ValueError, TypeError) as exc:
+        raise InvalidInputError(f"vertices must be an (n, 3) array of numbers ({exc})") from None
     if v.ndim != 2 or v.shape[1] not in (2, 3):
         if v.size == 0:
             return np.zeros((0, 3))
@@ -106,6 +171,23 @@ def _positions(vertices):
         bad = int(np.flatnonzero(~np.isfinite(v).all(axis=1))[0])
         raise InvalidInputError(f"vertex {bad} has a non-finite coordinate {v[bad].tolist()}")
     return np.ascontiguousarray(v)
+
+
+def _duplicate_faces(corners, face_start):
+    """Faces whose vertex set equals an earlier face's (either orientation): (k,) int face
+    indices, first copies excluded. Grouped by face size, sorted rows, np.unique: n log n."""
+    sizes = np.diff(face_start)
+    dup = []
+    for k in np.unique(sizes):
+        ids = np.flatnonzero(sizes == k)
+        if len(ids) < 2:
+            continue
+        rows = np.sort(corners[face_start[ids][:, None] + np.arange(k)], axis=1)
+        _, first = np.unique(rows, axis=0, return_index=True)
+        keep = np.zeros(len(ids), bool)
+        keep[first] = True
+        dup.append(ids[~keep])
+    return np.sort(np.concatenate(dup)) if dup else np.empty(0, np.int64)
 
 
 def _edge_problem_message(tail, head, problems):
@@ -171,24 +253,43 @@ def build_mesh(cls, vertices, faces, *, repair=False, vertex_data=None, face_dat
     flags = np.empty(n_in_faces, np.int8)
     nxt = np.empty(n_in_corners, INDEX)
     prv = np.empty(n_in_corners, INDEX)
-    n_bad = kb.face_corners(corners, face_start, nxt, prv, flags)
-    if n_bad:
-        if not repair:
-            f = int(np.flatnonzero(flags)[0])
-            verts = corners[face_start[f]:face_start[f + 1]].tolist()
-            why = "has fewer than 3 vertices" if flags[f] == 1 else "repeats a vertex"
-            raise NonManifoldError(
-                f"face {f} {why} ({verts}); {n_bad} such face{'s' if n_bad > 1 else ''} in all. "
-                f"Load with repair=True (CLI: --repair) to drop them.", vertices=verts)
-        corners, face_start, kept_corners, kept_faces = kb.clean_faces(corners, face_start)
-        nxt = np.empty(len(corners), INDEX)
-        prv = np.empty(len(corners), INDEX)
-        kb.face_corners(corners, face_start, nxt, prv, np.empty(len(face_start) - 1, np.int8))
-        dropped = np.setdiff1d(np.arange(n_in_faces), kept_faces)
-        if len(dropped):
-            messages.append(f"dropped {len(dropped)} degenerate face(s)")
-        if n_bad > len(dropped):
-            messages.append(f"removed repeated vertices from {n_bad - len(dropped)} face(s)")
+    n_bad = kb.face_corners(corners, face_start, n_in_vertices, nxt, prv, flags)
+    if n_bad and not repair:
+        f = int(np.flatnonzero(flags)[0])
+        verts = corners[face_start[f]:face_start[f + 1]].tolist()
+        why = "has fewer than 3 vertices" if flags[f] == 1 else "repeats a vertex"
+        raise NonManifoldError(
+            f"face {f} {why} ({_clip_list(verts)}); {n_bad} such face{'s' if n_bad > 1 else ''} "
+            f"in all. Load with repair=True (CLI: --repair) to drop them.", vertices=verts[:10])
+    if repair:
+        if n_bad:
+            corners, face_start, kept_corners, kept_faces = kb.clean_faces(
+                corners, face_start, n_in_vertices)
+            dropped = np.setdiff1d(np.arange(n_in_faces), kept_faces)
+            if len(dropped):
+                messages.append(f"dropped {len(dropped)} degenerate face(s)")
+            if n_bad > len(dropped):
+                messages.append(f"removed repeated vertices from {n_bad - len(dropped)} face(s)")
+        # faces on the same vertex set as an earlier one (a doubled face, or a "pillow" of two
+        # opposite triangles): keep the first copy, as pymeshlab's remove_duplicate_faces does
+        dup = _duplicate_faces(corners, face_start)
+        if len(dup):
+            keep = np.ones(len(face_start) - 1, bool)
+            keep[dup] = False
+            sizes = np.diff(face_start)
+            ckeep = np.repeat(keep, sizes)
+            corners, kept_corners = corners[ckeep], kept_corners[ckeep]
+            kept_faces = kept_faces[keep]
+            face_start = np.zeros(int(keep.sum()) + 1, np.int64)
+            np.cumsum(sizes[keep], out=face_start[1:])
+            dropped = np.union1d(dropped, np.setdiff1d(np.arange(n_in_faces), kept_faces))
+            messages.append(f"dropped {len(dup)} duplicate face(s) (same vertices as an "
+                            f"earlier face)")
+        if n_bad or len(dup):
+            nxt = np.empty(len(corners), INDEX)
+            prv = np.empty(len(corners), INDEX)
+            kb.face_corners(corners, face_start, n_in_vertices, nxt, prv,
+                            np.empty(len(face_start) - 1, np.int8))
 
     n_corners = len(corners)
     twin = np.empty(n_corners, INDEX)
@@ -270,99 +371,153 @@ def build_mesh(cls, vertices, faces, *, repair=False, vertex_data=None, face_dat
     return mesh
 
 
-def _ear_clip(p):
-    """Triangulate one polygon (k, 3) by ear clipping, always cutting the shortest diagonal
-    among the valid ears. Returns (k - 2, 3) local corner indices."""
-    k = len(p)
-    # project onto the polygon's Newell plane
-    c = p.mean(axis=0)
-    n = 0.5 * np.cross(p - c, np.roll(p, -1, axis=0) - c).sum(axis=0)
-    nn = np.linalg.norm(n)
-    n = n / nn if nn > 0 else np.array([0.0, 0.0, 1.0])
-    u = np.cross(n, [1.0, 0, 0] if abs(n[0]) < 0.9 else [0, 1.0, 0])
-    u /= np.linalg.norm(u)
-    w = np.cross(n, u)
-    q = np.stack([(p - c) @ u, (p - c) @ w], axis=1)
-    idx = list(range(k))
-    tris = []
+def _local_triangles(deg, pos, corner_v, offsets, flip_quads):
+    """Local corner triples of every face's triangulation: (T, 3) local indices and the
+    face (in face_loops order) of each triangle. Quads are cut along their shorter diagonal
+    (the other one where ``flip_quads``), larger polygons by ear clipping."""
+    from ._kernels import triangulate as kt
 
-    def cross2(o, a, b):
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+    n = len(deg)
+    n_tri = deg - 2
+    tri_start = np.zeros(n + 1, np.int64)
+    np.cumsum(n_tri, out=tri_start[1:])
+    local = np.empty((int(tri_start[-1]), 3), np.int64)
+    face = np.repeat(np.arange(n), n_tri)
+    t = np.flatnonzero(deg == 3)
+    local[tri_start[t]] = [0, 1, 2]
+    q = np.flatnonzero(deg == 4)
+    if len(q):
+        s = offsets[q]
+        p = pos[corner_v[s[:, None] + np.arange(4)]]
+        d02 = np.linalg.norm(p[:, 0] - p[:, 2], axis=1)
+        d13 = np.linalg.norm(p[:, 1] - p[:, 3], axis=1)
+        use02 = (d02 <= d13) != flip_quads[q]
+        first = np.where(use02[:, None], [0, 1, 2], [1, 2, 3])
+        second = np.where(use02[:, None], [0, 2, 3], [1, 3, 0])
+        local[tri_start[q]] = first
+        local[tri_start[q] + 1] = second
+    big = np.flatnonzero(deg > 4)
+    if len(big):
+        sub_off = np.zeros(len(big) + 1, np.int64)
+        np.cumsum(deg[big], out=sub_off[1:])
+        idx = np.repeat(offsets[big] - sub_off[:-1], deg[big]) + np.arange(sub_off[-1])
+        out = np.empty((int(sub_off[-1] - 2 * len(big)), 3), np.int64)
+        kt.ear_clip_polygons(pos, np.ascontiguousarray(corner_v[idx]), sub_off, out)
+        rows = np.repeat(tri_start[big] - (sub_off[:-1] - 2 * np.arange(len(big))), deg[big] - 2)
+        local[rows + np.arange(len(out))] = out
+    return local, face
 
-    while len(idx) > 3:
-        best, best_len = None, np.inf
-        m = len(idx)
-        for j in range(m):
-            i0, i1, i2 = idx[j - 1], idx[j], idx[(j + 1) % m]
-            if cross2(q[i0], q[i1], q[i2]) <= 0:
-                continue  # reflex or flat corner: not an ear
-            inside = False
-            for o in idx:
-                if o in (i0, i1, i2):
-                    continue
-                if (cross2(q[i0], q[i1], q[o]) >= 0 and cross2(q[i1], q[i2], q[o]) >= 0
-                        and cross2(q[i2], q[i0], q[o]) >= 0):
-                    inside = True
-                    break
-            if inside:
-                continue
-            d = np.linalg.norm(p[i2] - p[i0])
-            if d < best_len:
-                best, best_len = j, d
-        if best is None:  # degenerate polygon: cut the shortest diagonal anyway
-            best = int(np.argmin([np.linalg.norm(p[idx[(j + 1) % m]] - p[idx[j - 1]])
-                                  for j in range(m)]))
-        tris.append((idx[best - 1], idx[best], idx[(best + 1) % len(idx)]))
-        idx.pop(best)
-    tris.append(tuple(idx))
-    return np.array(tris, dtype=np.int64)
+
+def _conflicting_faces(local, face, deg, offsets, corner_v, n_vertices):
+    """Faces (face_loops order) that would add a diagonal joining two vertices already joined
+    by an edge of the mesh or by another face's diagonal (the result would not be manifold)."""
+    k = deg[face][:, None]
+    a = local
+    b = np.roll(local, -1, axis=1)
+    diag = ~(((b - a) % k == 1) | ((a - b) % k == 1))
+    u = corner_v[offsets[face][:, None] + a]
+    v = corner_v[offsets[face][:, None] + b]
+    key = np.minimum(u, v).astype(np.int64) * n_vertices + np.maximum(u, v)
+    uniq, inv, counts = np.unique(key.ravel(), return_inverse=True, return_counts=True)
+    bad = (counts[inv.reshape(key.shape)] > 2) & diag
+    return np.unique(face[bad.any(axis=1)])
 
 
 def triangulate_mesh(mesh):
     """Implementation of :meth:`Mesh.triangulate`."""
     from .mesh import Mesh
 
+    mesh.check_positions()
     face_ids, offsets, hes = mesh.face_loops()
-    deg = np.diff(offsets)
-    pos = mesh.positions
-    tri_corners = []   # (n, 3) halfedges (corners) of the output triangles
-    parents = []
-    t = deg == 3
-    if t.any():
-        s = offsets[:-1][t]
-        tri_corners.append(np.stack([hes[s], hes[s + 1], hes[s + 2]], axis=1))
-        parents.append(face_ids[t])
-    q = deg == 4
-    if q.any():
-        s = offsets[:-1][q]
-        c = np.stack([hes[s + i] for i in range(4)], axis=1)
-        p = pos[mesh.he_tail[c]]
-        d02 = np.linalg.norm(p[:, 0] - p[:, 2], axis=1)
-        d13 = np.linalg.norm(p[:, 1] - p[:, 3], axis=1)
-        r = np.where((d02 <= d13)[:, None], c, np.roll(c, -1, axis=1))
-        tri_corners.append(np.concatenate([r[:, [0, 1, 2]], r[:, [0, 2, 3]]]))
-        parents.append(np.concatenate([face_ids[q], face_ids[q]]))
-    for i in np.flatnonzero(deg > 4):
-        c = hes[offsets[i]:offsets[i + 1]]
-        local = _ear_clip(pos[mesh.he_tail[c]])
-        tri_corners.append(c[local])
-        parents.append(np.full(len(local), face_ids[i]))
-    if not tri_corners:
+    deg = np.diff(offsets).astype(np.int64)
+    if len(deg) == 0 or deg.max() == 3:
         return mesh.compacted()
-    corners = np.concatenate(tri_corners)
-    parent = np.concatenate(parents)
-    order = np.argsort(parent, kind="stable")   # keep the input face order
-    corners, parent = corners[order], parent[order]
     nv = mesh.n_vertex_slots
     v_live = ~mesh.v_dead
     vmap = np.cumsum(v_live) - 1
-    faces = vmap[mesh.he_tail[corners]]
-    flat = corners.ravel()
+    n_live = int(v_live.sum())
+    pos = np.ascontiguousarray(mesh.positions[v_live])
+    corner_v = vmap[mesh.he_tail[hes]].astype(np.int64)
+    offsets = offsets.astype(np.int64)
+
+    # Two faces can ask for the same diagonal (two quads sharing two consecutive edges), or a
+    # diagonal can join two vertices that an edge of the mesh already joins: the other diagonal
+    # of a quad is tried first, then the face is fanned around a new centroid vertex, which can
+    # never conflict.
+    flip = np.zeros(len(deg), bool)
+    local, face = _local_triangles(deg, pos, corner_v, offsets, flip)
+    bad = _conflicting_faces(local, face, deg, offsets, corner_v, n_live)
+    if len(bad):
+        flip[bad[deg[bad] == 4]] = True
+        local, face = _local_triangles(deg, pos, corner_v, offsets, flip)
+        bad = _conflicting_faces(local, face, deg, offsets, corner_v, n_live)
+    centroid = np.zeros(len(deg), bool)
+    centroid[bad] = True
+    keep_tri = ~centroid[face]
+    # triangles as corner halfedges (for corner data) and vertex ids; centroid fans use -1 - c
+    # for the new vertex of centroid face c
+    tri_he = hes[offsets[face][:, None] + local][keep_tri]
+    tri_v = corner_v[offsets[face][:, None] + local][keep_tri]
+    tri_face = face[keep_tri]
+    new_v_pos = np.zeros((0, 3))
+    fan_he = np.zeros((0, 3), hes.dtype)
+    if len(bad):
+        k = deg[bad]
+        starts = offsets[bad]
+        c_face = np.repeat(bad, k)
+        c_rank = np.repeat(np.arange(len(bad)), k)
+        j = np.arange(int(k.sum())) - np.repeat(np.cumsum(k) - k, k)
+        cur = np.repeat(starts, k) + j
+        nxt = np.repeat(starts, k) + (j + 1) % np.repeat(k, k)
+        new_v_pos = np.add.reduceat(pos[corner_v[np.concatenate(
+            [np.arange(s, s + kk) for s, kk in zip(starts, k)])]], np.cumsum(k) - k) / k[:, None]
+        fan_v = np.stack([corner_v[cur], corner_v[nxt], n_live + c_rank], axis=1)
+        fan_he = np.stack([hes[cur], hes[nxt], np.full(len(cur), -1 - c_rank)], axis=1)
+        tri_v = np.concatenate([tri_v, fan_v])
+        tri_he = np.concatenate([tri_he.astype(np.int64), fan_he.astype(np.int64)])
+        tri_face = np.concatenate([tri_face, c_face])
+    order = np.argsort(tri_face, kind="stable")   # keep the input face order
+    tri_v, tri_he, tri_face = tri_v[order], tri_he[order], tri_face[order]
+    parent = face_ids[tri_face]
+    flat = tri_he.ravel()
+    is_new = flat < 0
+
+    def corner_values(arr):
+        out = arr[np.where(is_new, 0, flat)].copy()
+        if is_new.any():
+            # the centroid corner gets the mean of its polygon's corners
+            ranks = -1 - flat[is_new]
+            k = deg[bad]
+            cs = np.concatenate([hes[s:s + kk] for s, kk in zip(offsets[bad], k)])
+            vals = arr[cs]
+            if np.issubdtype(vals.dtype, np.floating):
+                means = np.add.reduceat(vals, np.cumsum(k) - k, axis=0) / (
+                    k.reshape((-1,) + (1,) * (vals.ndim - 1)))
+            else:
+                means = vals[np.cumsum(k) - k]
+            out[is_new] = means[ranks]
+        return out
+
+    def vertex_values(arr):
+        live = arr[:nv][v_live]
+        if not len(bad):
+            return live
+        cs = np.concatenate([corner_v[s:s + kk] for s, kk in zip(offsets[bad], deg[bad])])
+        vals = live[cs]
+        k = deg[bad]
+        if np.issubdtype(vals.dtype, np.floating):
+            extra = np.add.reduceat(vals, np.cumsum(k) - k, axis=0) / (
+                k.reshape((-1,) + (1,) * (vals.ndim - 1)))
+        else:
+            extra = vals[np.cumsum(k) - k]
+        return np.concatenate([live, extra.astype(live.dtype)])
+
     out = Mesh.from_faces(
-        pos[v_live], faces,
-        vertex_data={k: v[:nv][v_live] for k, v in mesh.vertex_data.items() if k != "position"},
+        np.concatenate([pos, new_v_pos]), tri_v,
+        vertex_data={k: vertex_values(v) for k, v in mesh.vertex_data.items()
+                     if k != "position"},
         face_data={k: v[parent] for k, v in mesh.face_data.items()},
-        corner_data={k: v[flat] for k, v in mesh.corner_data.items()})
+        corner_data={k: corner_values(v) for k, v in mesh.corner_data.items()})
     if len(mesh.edge_data):
         ev = mesh.edge_vertices()
         live = np.flatnonzero(~mesh.e_dead)

@@ -205,7 +205,7 @@ def sample_surface(vertices, faces, n, seed=0):
     rng = np.random.default_rng(seed)
     p = vertices[faces]
     area = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
-    if n <= 0 or len(faces) == 0 or area.sum() <= 0:
+    if n <= 0 or len(faces) == 0 or not np.isfinite(area.sum()) or area.sum() <= 0:
         return vertices.copy()
     f = rng.choice(len(faces), size=n, p=area / area.sum())
     r1, r2 = rng.random(n), rng.random(n)
@@ -216,6 +216,13 @@ def sample_surface(vertices, faces, n, seed=0):
 
 
 def _distances(points, vertices, faces):
+    """Distance of each point to the triangles, or to the vertices when there are none."""
+    if len(points) == 0:
+        return np.zeros(0)
+    if len(faces) == 0:
+        from scipy.spatial import cKDTree
+
+        return cKDTree(vertices).query(points)[0]
     import igl
 
     d2 = igl.point_mesh_squared_distance(np.ascontiguousarray(points, np.float64),
@@ -228,18 +235,47 @@ def hausdorff(a, b, samples=100_000, seed=0):
     """Symmetric Hausdorff distance between two triangle soups ``a`` and ``b`` (each a
     (vertices, faces) pair): (max, mean) over both directions, relative to a's bounding-box
     diagonal. Uses every vertex plus ``samples`` area-uniform points per side; NaN when either
-    side has no triangle."""
-    va, fa = a
-    vb, fb = b
+    side has no triangle (there is no surface to measure against).
+
+    Defined for every finite input: b's vertices that no face uses are left out, zero-area
+    triangles contribute their vertices, a zero diagonal (a single point) measures in absolute
+    units, and coordinates of any magnitude work (both sides are rescaled by the same power of
+    two first, which is exact, so squared distances neither overflow nor underflow).
+
+    Raises
+    ------
+    InvalidInputError
+        Non-finite coordinates, or faces that are not (n, 3) in-range vertex indices.
+    """
+    from .errors import InvalidInputError
+    from .geometry import diagonal_length
+
+    sides = []
+    for name, (v, f) in (("a", a), ("b", b)):
+        v = np.asarray(v, np.float64).reshape(-1, 3)
+        f = np.asarray(f, np.int64)
+        f = f.reshape(-1, 3) if f.size else np.zeros((0, 3), np.int64)
+        if not np.isfinite(v).all():
+            raise InvalidInputError(f"hausdorff: mesh {name} has non-finite coordinates")
+        if f.size and (f.min() < 0 or f.max() >= len(v)):
+            raise InvalidInputError(f"hausdorff: mesh {name} has faces with out-of-range indices")
+        sides.append((v, f))
+    (va, fa), (vb, fb) = sides
     if len(fa) == 0 or len(fb) == 0:
         return float("nan"), float("nan")
-    used_b = np.unique(np.asarray(fb).ravel())
-    vb_used = np.asarray(vb)[used_b]
-    fb = np.searchsorted(used_b, np.asarray(fb))
-    diag = float(np.linalg.norm(np.ptp(va, axis=0))) or 1.0
-    dab = _distances(sample_surface(va, fa, samples, seed), vb_used, fb)
-    dba = _distances(sample_surface(vb_used, fb, samples, seed + 1), va, fa)
-    return (max(dab.max(), dba.max()) / diag, 0.5 * (dab.mean() + dba.mean()) / diag)
+    used_b = np.unique(fb.ravel())
+    vb = vb[used_b]
+    fb = np.searchsorted(used_b, fb)
+    diag = diagonal_length(va.min(axis=0), va.max(axis=0)) or 1.0
+    span = max(diag, float(np.abs(va).max()), float(np.abs(vb).max()))
+    scale = 1.0
+    if span > 1e50 or 0 < span < 1e-50:
+        scale = float(2.0 ** -int(np.round(np.log2(span))))
+    va, vb, diag = va * scale, vb * scale, diag * scale
+    dab = _distances(sample_surface(va, fa, samples, seed), vb, fb)
+    dba = _distances(sample_surface(vb, fb, samples, seed + 1), va, fa)
+    return (float(max(dab.max(), dba.max()) / diag),
+            float(0.5 * (dab.mean() + dba.mean()) / diag))
 
 
 def face_list_quality(vertices, faces):

@@ -21,34 +21,57 @@ INF_SHARPNESS = 10.0
 
 
 def _floats(rows, what, path, linenos, width):
+    """Rows of number strings -> (n, width) float64; names the line of anything that is not a
+    plain finite number (Python's float() would also take '1_000' and 'nan')."""
+    arr = None
     try:
         arr = np.array(rows, dtype=np.float64)
-        if arr.ndim == 2 and arr.shape[1] == width:
-            return arr
+        if not (arr.ndim == 2 and arr.shape[1] == width):
+            arr = None
     except ValueError:
         pass
+    if arr is not None and np.isfinite(arr).all() and not any("_" in x for r in rows for x in r):
+        return arr
     for row, ln in zip(rows, linenos):
         if len(row) < width:
             raise MeshIOError(f"{path}:{ln}: {what} needs {width} numbers, got {len(row)}")
-        try:
-            [float(x) for x in row]
-        except ValueError:
-            raise MeshIOError(f"{path}:{ln}: {what} has a value that is not a number: "
-                              f"{' '.join(row)}") from None
+        for x in row:
+            try:
+                if "_" in x:
+                    raise ValueError
+                val = float(x)
+            except ValueError:
+                raise MeshIOError(f"{path}:{ln}: {what} has a value that is not a number: "
+                                  f"{' '.join(row)}") from None
+            if not np.isfinite(val):
+                raise MeshIOError(f"{path}:{ln}: {what} has a non-finite value: "
+                                  f"{' '.join(row)}")
     raise MeshIOError(f"{path}: could not parse the {what} records")  # pragma: no cover
+
+
+_INDEX_LIMIT = 2 ** 62
 
 
 def _resolve(tok, n_at_line, what, path, ln):
     """OBJ index strings -> 0-based int64 (negative ones relative to the count at the line)."""
-    try:
-        i = np.array(tok, dtype=np.int64)
-    except ValueError:
+    i = None
+    if not any("_" in t for t in tok):
+        try:
+            i = np.array(tok, dtype=np.int64)
+        except (ValueError, OverflowError):
+            pass
+    if i is None:
         for t, l in zip(tok, ln):
             try:
-                int(t)
+                if "_" in t:
+                    raise ValueError
+                v = int(t)
             except ValueError:
                 raise MeshIOError(f"{path}:{l}: {what} index {t!r} is not an integer") from None
-        raise  # pragma: no cover
+            if abs(v) >= _INDEX_LIMIT:
+                raise MeshIOError(f"{path}:{l}: {what} index {t} is far beyond any vertex "
+                                  f"count")
+        raise MeshIOError(f"{path}: could not parse the {what} indices")  # pragma: no cover
     if np.any(i == 0):
         k = int(np.flatnonzero(i == 0)[0])
         raise MeshIOError(f"{path}:{ln[k]}: {what} index 0 (OBJ indices start at 1)")
@@ -110,9 +133,15 @@ def _parse_fast(raw):
         vals = _bulk_numbers(text.replace(keyword, b" "), np.float64)
         if vals is None or len(vals) % n or len(vals) // n < min_width:
             return False
+        if not np.isfinite(vals).all():
+            return False   # the careful parser names the line
         return vals.reshape(n, -1)[:, :width].copy() if len(vals) // n >= width else np.column_stack(
             [vals.reshape(n, -1), np.zeros((n, width - len(vals) // n))])
 
+    # a record keyword alone on its line ("f", "v"): garbage the careful parser reports
+    lone = (ends - starts == 1) | (c1 == 13)
+    if (lone & ((c0 == ord("f")) | (c0 == ord("v")))).any():
+        return None
     v, vt, vn = ord("v"), ord("t"), ord("n")
     positions = table((c0 == v) & (c1 == sp), b"v", 3, 3)
     uvs = table((c0 == v) & (c1 == vt) & (c2 == sp), b"vt", 1, 2)
@@ -216,6 +245,8 @@ def _parse_careful(text, path):
             elif c1 == "n":
                 vn_rows.append(line.split()[1:4])
                 vn_ln.append(ln)
+            elif not c1.strip():
+                raise MeshIOError(f"{path}:{ln}: vertex needs 3 numbers, got 0")
         elif c == "f":
             parts = line.split()
             if parts[0] != "f":
@@ -299,6 +330,10 @@ def _parse_tags(tags, n_vertices, path):
         if len(ints) != ni or len(floats) != nf or nf < 1:
             raise MeshIOError(f"{path}:{ln}: tag announces {ni} integers and {nf} floats but has "
                               f"fewer")
+        if not all(np.isfinite(x) and x >= 0 for x in floats) or any(
+                "_" in x for x in parts[2:2 + ni + nf]):
+            raise MeshIOError(f"{path}:{ln}: {name} sharpness must be a number >= 0, got "
+                              f"{' '.join(parts[2 + ni:2 + ni + nf])}")
         bad = [i for i in ints if not 0 <= i < n_vertices]
         if bad:
             raise MeshIOError(f"{path}:{ln}: tag refers to vertex {bad[0]} (0-based), but there "
@@ -321,11 +356,21 @@ def _parse_tags(tags, n_vertices, path):
     return creases, corners
 
 
+def normalize_text(raw):
+    """Drop a UTF-8 byte-order mark; turn CRLF and lone CR line endings into LF."""
+    if raw.startswith(b"\xef\xbb\xbf"):
+        raw = raw[3:]
+    if b"\r" in raw:
+        raw = raw.replace(b"\r\n", b"\n").replace(b"\r", b"\n")
+    return raw
+
+
 def read(path, *, repair=False):
     with open(path, "rb") as fh:
         raw = fh.read()
     if b"\0" in raw[:65536]:
         raise MeshIOError(f"{path}: binary data, not an OBJ text file")
+    raw = normalize_text(raw)
     return from_parsed(parse(raw, path), path, repair=repair)
 
 
@@ -386,11 +431,16 @@ def apply_tags(mesh, creases, corners, path):
         mesh.vertex_data["corner"] = sharp
 
 
+def _spec(precision):
+    """printf spec of one float: shortest round-trip text (repr) when precision is None."""
+    return "%r" if precision is None else f"%.{int(precision)}g"
+
+
 def _fmt(x, precision):
-    return f"%.{precision}g" % x
+    return _spec(precision) % float(x)
 
 
-def dumps(mesh, *, precision=17, **options):
+def dumps(mesh, *, precision=None, **options):
     """OBJ text (bytes) of a mesh: v, vt (deduplicated corner UVs), vn (corner normals), f, and
     crease / corner tags for non-zero sharpness (infinite sharpness is written as 10)."""
     if options:
@@ -400,31 +450,38 @@ def dumps(mesh, *, precision=17, **options):
     nv = mesh.n_vertex_slots
     vmap = np.cumsum(~mesh.v_dead) - 1
     out = ["# written by meshkit"]
-    fv = "v " + " ".join([f"%.{precision}g"] * 3)
+    fv = "v " + " ".join([_spec(precision)] * 3)
     out.extend(fv % tuple(r) for r in verts.tolist())
     corner_v = vmap[mesh.he_tail[hes]] + 1
-    cols = [corner_v.astype(str)]
-    sep = "/"
+    # per corner "v", "v/vt", "v//vn" or "v/vt/vn": corners whose UV or normal is missing
+    # (NaN, as the reader stores faces without vt) get no index, never a "vt nan nan" record
+    tokens = corner_v.astype(str).astype(object)
+    n_c = len(hes)
+    vt_col = vn_col = None
     if "uv" in mesh.corner_data:
         uv = mesh.corner_data["uv"][hes]
-        uniq, inv = np.unique(uv, axis=0, return_inverse=True)
-        fvt = "vt " + " ".join([f"%.{precision}g"] * 2)
+        have = np.isfinite(uv).all(axis=1)
+        uniq, inv = np.unique(uv[have], axis=0, return_inverse=True)
+        fvt = "vt " + " ".join([_spec(precision)] * 2)
         out.extend(fvt % tuple(r) for r in uniq.tolist())
-        cols.append((inv.ravel() + 1).astype(str))
+        vt_col = np.full(n_c, "", dtype=object)
+        vt_col[have] = (inv.ravel() + 1).astype(str)
     if "normal" in mesh.corner_data:
         nrm = mesh.corner_data["normal"][hes]
-        uniq, inv = np.unique(nrm, axis=0, return_inverse=True)
-        fvn = "vn " + " ".join([f"%.{precision}g"] * 3)
+        have = np.isfinite(nrm).all(axis=1)
+        uniq, inv = np.unique(nrm[have], axis=0, return_inverse=True)
+        fvn = "vn " + " ".join([_spec(precision)] * 3)
         out.extend(fvn % tuple(r) for r in uniq.tolist())
-        if len(cols) == 1:
-            cols.append(np.full(len(hes), "", dtype=object))
-        cols.append((inv.ravel() + 1).astype(str))
-    if len(cols) == 1:
-        tokens = cols[0]
-    else:
-        tokens = cols[0].astype(object)
-        for c in cols[1:]:
-            tokens = tokens + sep + c.astype(object)
+        vn_col = np.full(n_c, "", dtype=object)
+        vn_col[have] = (inv.ravel() + 1).astype(str)
+    if vt_col is not None or vn_col is not None:
+        vt_part = vt_col if vt_col is not None else np.full(n_c, "", dtype=object)
+        with_vn = vn_col != "" if vn_col is not None else np.zeros(n_c, bool)
+        with_vt = vt_part != ""
+        slash1 = np.where(with_vt | with_vn, "/", "").astype(object)
+        tokens = tokens + slash1 + vt_part
+        if vn_col is not None:
+            tokens = tokens + np.where(with_vn, "/", "").astype(object) + vn_col
     tokens = list(tokens)
     for a, b in zip(offsets[:-1].tolist(), offsets[1:].tolist()):
         out.append("f " + " ".join(tokens[a:b]))

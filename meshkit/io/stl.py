@@ -24,10 +24,15 @@ def read(path, *, repair=False):
         if 84 + 50 * int(n) == len(raw):
             corners = np.frombuffer(raw, _RECORD, int(n), 84)["v"].reshape(-1, 3).astype(np.float64)
     if corners is None:
+        if raw.startswith(b"\xef\xbb\xbf"):
+            raw = raw[3:]
         if not raw.lstrip().startswith(b"solid"):
             raise MeshIOError(f"{path}: neither a binary STL (size does not match the triangle "
                               f"count) nor an ASCII STL (no 'solid' header)")
         found = _VERTEX.findall(raw)
+        if any(b"_" in t for row in found for t in row):
+            raise MeshIOError(f"{path}: an ASCII STL vertex line has a value that is not a "
+                              f"plain number")
         try:
             corners = np.array(found, dtype=np.float64).reshape(-1, 3)
         except ValueError:
@@ -49,22 +54,21 @@ def read(path, *, repair=False):
     return Mesh.from_faces(uniq[order], faces, repair=repair)
 
 
-def dumps(mesh, *, binary=True, precision=9, **options):
-    """STL bytes (binary by default). Polygons are fan-triangulated; normals are the facet
-    normals."""
+def dumps(mesh, *, binary=True, precision=None, **options):
+    """STL bytes (binary by default). Polygons are triangulated (:meth:`Mesh.triangulate`);
+    normals are the facet normals."""
     if options:
         raise TypeError(f"STL writer got unexpected options {sorted(options)}")
-    verts, faces = mesh.to_faces()
-    if isinstance(faces, list):
-        tris = np.concatenate([np.stack([np.full(len(f) - 2, f[0]), f[1:-1], f[2:]], 1)
-                               for f in faces]) if faces else np.zeros((0, 3), int)
-    elif faces.shape[1] == 3:
-        tris = faces
-    else:
-        k = faces.shape[1]
-        tris = np.concatenate([faces[:, [0, i, i + 1]] for i in range(1, k - 1)])
+    if not mesh.is_triangle_mesh():
+        mesh = mesh.triangulate()   # ear clipping: correct for non-convex polygons too
+    verts, tris = mesh.to_faces()
+    tris = np.asarray(tris).reshape(-1, 3)
     p = verts[tris]
-    n = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+    # unit normals without overflow or underflow: edges scaled per triangle first
+    e1, e2 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
+    s = np.maximum(np.abs(e1).max(axis=1), np.abs(e2).max(axis=1))[:, None]
+    s = np.where(s > 0, s, 1.0)
+    n = np.cross(e1 / s, e2 / s)
     ln = np.linalg.norm(n, axis=1, keepdims=True)
     n = np.where(ln > 0, n / np.where(ln > 0, ln, 1), 0)
     if binary:
@@ -73,7 +77,7 @@ def dumps(mesh, *, binary=True, precision=9, **options):
         rec["v"] = p
         header = b"binary STL written by meshkit".ljust(80, b" ")
         return header + np.array([len(tris)], "<u4").tobytes() + rec.tobytes()
-    g = f"%.{precision}g"
+    g = "%r" if precision is None else f"%.{int(precision)}g"
     out = ["solid meshkit"]
     for nn, tri in zip(n.tolist(), p.tolist()):
         out.append(f"  facet normal {g % nn[0]} {g % nn[1]} {g % nn[2]}")
