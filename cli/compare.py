@@ -88,6 +88,16 @@ def run(args):
         params = {"levels": args.levels, "crease_rule": args.crease_rule,
                   "boundary": args.boundary, "feature_angle": args.feature_angle}
     params = {k: v for k, v in params.items() if v is not None}
+    # the operation's command refuses out-of-range values as bad usage naming its flags
+    # (exit 2): compare does the same with the same validator and flag names
+    if op in ("simplify", "remesh"):
+        from meshkit import remesh as remesh_lib, simplify as simplify_lib
+
+        from . import remesh as remesh_cmd, simplify as simplify_cmd
+        from ._common import check_library_options
+
+        lib, cmd = (simplify_lib, simplify_cmd) if op == "simplify" else (remesh_lib, remesh_cmd)
+        check_library_options(lib.check_options, cmd.FLAGS, **params)
     # the operation's own validator, before the mesh is read or any library runs: the same
     # values are refused with the same message and exit status as by the operation's command
     crossval.check_params(op, dict(params))

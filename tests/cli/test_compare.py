@@ -106,7 +106,9 @@ def test_compare_refuses_what_simplify_refuses(budget, tmp_path):
     theirs = run_cli("simplify", src, tmp_path / "out.obj", *budget)
     assert theirs.returncode != 0
     assert mine.returncode == theirs.returncode
-    assert mine.stderr.strip().splitlines()[-1] == theirs.stderr.strip().splitlines()[-1]
+    # the same message after the command's own name ("meshkit compare: error: ...")
+    assert mine.stderr.strip().splitlines()[-1].split("error: ")[-1] == \
+        theirs.stderr.strip().splitlines()[-1].split("error: ")[-1]
     assert "internal error" not in mine.stderr and mine.stdout == ""
 
 
@@ -115,7 +117,8 @@ def test_compare_refuses_what_remesh_and_subdivide_refuse(tmp_path):
     mine = run_cli("compare", src, "--operation", "remesh", "--edge-length", "-1")
     theirs = run_cli("remesh", src, tmp_path / "out.obj", "--edge-length", "-1")
     assert mine.returncode == theirs.returncode != 0
-    assert mine.stderr.strip().splitlines()[-1] == theirs.stderr.strip().splitlines()[-1]
+    assert mine.stderr.strip().splitlines()[-1].split("error: ")[-1] == \
+        theirs.stderr.strip().splitlines()[-1].split("error: ")[-1]
     mine = run_cli("compare", src, "--operation", "remesh", "--iterations", "-1")
     theirs = run_cli("remesh", src, tmp_path / "out.obj", "--iterations", "-1")
     assert mine.returncode == theirs.returncode != 0
