@@ -25,11 +25,20 @@ GOLDEN = SHARED / "golden" / "opensubdiv"
 BUNDLED = _ROOT / "data"
 
 
+def missing_shared(message):
+    """Skip the test because ../shared data is absent, or fail it under ``CI=true`` (CI lays
+    ../shared beside the clone, so missing data there is a broken setup, not a skip)."""
+    if os.environ.get("CI") == "true":
+        pytest.fail(f"{message} (CI=true: ../shared must be present)")
+    pytest.skip(message)
+
+
 def shared_file(rel):
-    """Path of a file under ../shared/data, skipping the test when it is absent."""
+    """Path of a file under ../shared/data, skipping the test when it is absent (failing it
+    under ``CI=true``)."""
     p = DATA / rel
     if not p.exists():
-        pytest.skip(f"../shared/data/{rel} not available")
+        missing_shared(f"../shared/data/{rel} not available")
     return p
 
 

@@ -13,7 +13,7 @@ import meshkit as mk
 from meshkit import shapes
 from meshkit.crossval import face_list_quality
 
-from .conftest import BUNDLED, DATA, MANIFOLD_FILES, shared_file
+from .conftest import BUNDLED, DATA, MANIFOLD_FILES, missing_shared, shared_file
 
 
 def noisy(mesh, amount, seed=0):
@@ -407,6 +407,6 @@ def test_bad_options(kwargs, match):
 def test_shared_data_location_is_consistent():
     # the manifold list names real files (guards the list above against typos)
     if not DATA.exists():
-        pytest.skip("../shared absent")
+        missing_shared("../shared absent")
     missing = [rel for rel in MANIFOLD_FILES if not (DATA / rel).exists()]
     assert not missing

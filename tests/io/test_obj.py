@@ -98,11 +98,11 @@ def test_crease_and_corner_tags_round_trip(tmp_path):
 
 
 def test_opensubdiv_tags_on_golden_input():
-    from ..conftest import GOLDEN
+    from ..conftest import GOLDEN, missing_shared
 
     p = GOLDEN / "cube_fractional" / "input.obj"
     if not p.exists():
-        pytest.skip("golden data not available")
+        missing_shared("golden data not available")
     m = mk.read(p)
     n_tags = sum(1 for line in p.read_text().splitlines() if line.startswith("t crease"))
     assert np.count_nonzero(m.edge_data["crease"]) == n_tags
