@@ -13,6 +13,9 @@ from .io import read, write
 from .subdivision import subdivide
 from .simplify import simplify
 from .remesh import remesh
+from . import bezier
+from .bezier import (BezierCurve, BezierSpline, BezierSurface, catmull_rom, hermite, read_bpt,
+                     tessellate)
 
 __version__ = "0.1.0"
 
@@ -20,5 +23,7 @@ __all__ = [
     "Mesh", "AttributeTable", "Topology",
     "read", "write", "subdivide", "simplify", "remesh",
     "crossval", "geometry", "shapes", "viz",
+    "bezier", "tessellate", "read_bpt", "BezierCurve", "BezierSpline", "BezierSurface", "hermite",
+    "catmull_rom",
     "MeshkitError", "InvalidInputError", "TopologyError", "NonManifoldError", "MeshIOError",
 ]

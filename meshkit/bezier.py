@@ -1,0 +1,916 @@
+"""Bézier curves and tensor-product Bézier surfaces; watertight tessellation of patch models.
+
+- :class:`BezierCurve`: any degree and dimension; de Casteljau evaluation, hodograph, splitting,
+  degree elevation, convex-hull bounding box, arc length, flattening to a polyline.
+- :func:`hermite`, :func:`catmull_rom`: interpolating cubics, returned as Bézier curves
+  (:class:`BezierSpline` for the piecewise Catmull-Rom curve).
+- :class:`BezierSurface`: (m, n) patches; de Casteljau in u, then in v on the moving curve;
+  partial derivatives, normals (with the limit normal at collapsed edges), splitting, flatness.
+- :func:`read_bpt`: the classic ``.bpt`` patch file (the Utah teapot).
+- :func:`tessellate`: patches to one welded half-edge :class:`~meshkit.mesh.Mesh`, uniform
+  (``resolution``) or adaptive (``tolerance``), crack-free across patches.
+
+Everything is vectorized numpy (many parameters at once); no numba: the work is small dense
+arithmetic that numpy's array operations already do at full speed.
+"""
+
+import math
+import os
+
+import numpy as np
+
+from .errors import InvalidInputError, NonManifoldError
+
+__all__ = ["BezierCurve", "BezierSpline", "BezierSurface", "hermite", "catmull_rom",
+           "read_bpt", "tessellate", "max_deviation"]
+
+
+# -- shared numerics ---------------------------------------------------------------------------
+
+def _de_casteljau(points, t):
+    """De Casteljau's algorithm along axis -2.
+
+    points : (..., k + 1, d) float; t : float array broadcastable against points.shape[:-2].
+    Returns (..., d): the point at t of every curve, and its derivative.
+    """
+    k = points.shape[-2] - 1
+    t = np.asarray(t, np.float64)[..., None, None]
+    s = 1.0 - t
+    q = points
+    if k == 0:
+        shape = np.broadcast_shapes(points.shape[:-2], t.shape[:-2]) + points.shape[-1:]
+        return np.broadcast_to(points[..., 0, :], shape).copy(), np.zeros(shape)
+    if k == 1:
+        q = np.broadcast_to(q, np.broadcast_shapes(q.shape[:-2], t.shape[:-2]) + q.shape[-2:])
+    for r in range(k, 1, -1):
+        q = s * q[..., :r, :] + t * q[..., 1:r + 1, :]
+    value = s[..., 0, :] * q[..., 0, :] + t[..., 0, :] * q[..., 1, :]
+    return value, k * (q[..., 1, :] - q[..., 0, :])
+
+
+def _split(points, t, axis=-2):
+    """Both halves' control points of the curves along ``axis`` split at scalar t."""
+    p = np.moveaxis(np.asarray(points, np.float64), axis, 0)
+    k = p.shape[0] - 1
+    left = [p[0]]
+    right = [p[k]]
+    q = p
+    for r in range(k, 0, -1):
+        q = (1.0 - t) * q[:r] + t * q[1:r + 1]
+        left.append(q[0])
+        right.append(q[-1])
+    left = np.stack(left)
+    right = np.stack(right[::-1])
+    return np.moveaxis(left, 0, axis), np.moveaxis(right, 0, axis)
+
+
+def _basis(k, t):
+    """Bernstein basis of degree k at parameters t, (len(t), k + 1), computed by de Casteljau's
+    recursion (convex combinations only), and its derivative."""
+    eye = np.eye(k + 1)[None, :, :]            # curve j has control points e_j
+    val, der = _de_casteljau(np.broadcast_to(eye, (1, k + 1, k + 1)), np.asarray(t)[:, None])
+    return val[:, 0, :], der[:, 0, :]
+
+
+def _as_points(a, name, min_points=1, ndim=2):
+    try:
+        arr = np.array(a, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"{name} must be an array of numbers") from None
+    if arr.ndim != ndim or any(s < min_points for s in arr.shape[:-1]) or arr.shape[-1] < 1:
+        want = "(n + 1, d)" if ndim == 2 else "(m + 1, n + 1, d)"
+        raise InvalidInputError(f"{name} must have shape {want} with at least {min_points} "
+                                f"point(s) per direction, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InvalidInputError(f"{name} contains NaN or infinite coordinates")
+    return arr
+
+
+def _params(t, name="t"):
+    t = np.asarray(t, np.float64)
+    if not np.all(np.isfinite(t)):
+        raise InvalidInputError(f"parameter {name} must be finite")
+    return t
+
+
+# -- curves ------------------------------------------------------------------------------------
+
+class BezierCurve:
+    """A Bézier curve of any degree n in any dimension d.
+
+    Parameters
+    ----------
+    control_points : (n + 1, d) float
+        Control polygon; the curve interpolates the first and the last point.
+
+    Raises
+    ------
+    InvalidInputError
+        Wrong shape, or NaN / infinite coordinates.
+
+    Notes
+    -----
+    Evaluation uses de Casteljau's algorithm (repeated convex combinations: numerically stable,
+    no binomials or powers), for many parameters at once. The parameter domain is [0, 1];
+    other values extrapolate.
+    """
+
+    def __init__(self, control_points):
+        self.control_points = _as_points(control_points, "control_points")
+        self.control_points.setflags(write=False)
+
+    @property
+    def degree(self):
+        return len(self.control_points) - 1
+
+    @property
+    def dimension(self):
+        return self.control_points.shape[1]
+
+    def __repr__(self):
+        return f"BezierCurve(degree={self.degree}, dimension={self.dimension})"
+
+    def __call__(self, t):
+        return self.evaluate(t)
+
+    def evaluate(self, t):
+        """Points at parameters t.
+
+        Parameters
+        ----------
+        t : float or (k,) float
+
+        Returns
+        -------
+        (d,) or (k, d) float
+        """
+        t = _params(t)
+        out, _ = _de_casteljau(self.control_points, t)
+        return out
+
+    def derivative(self, order=1):
+        """The hodograph: the derivative curve, degree n - order (degree 0, zero, once the
+        order exceeds n).
+
+        Returns
+        -------
+        BezierCurve
+        """
+        p = self.control_points
+        for _ in range(int(order)):
+            if len(p) == 1:
+                p = np.zeros_like(p)
+                break
+            p = (len(p) - 1) * np.diff(p, axis=0)
+        return BezierCurve(p)
+
+    def split(self, t=0.5):
+        """Split at scalar t into two curves of the same degree: the left covers [0, t], the
+        right [t, 1], each re-parametrized over [0, 1]."""
+        left, right = _split(self.control_points, float(t), axis=0)
+        return BezierCurve(left), BezierCurve(right)
+
+    def elevate(self, times=1):
+        """The same curve written with degree n + times (Forrest's degree elevation)."""
+        p = self.control_points
+        for _ in range(int(times)):
+            n = len(p) - 1
+            a = (np.arange(1, n + 1) / (n + 1))[:, None]
+            mid = a * p[:-1] + (1 - a) * p[1:]
+            p = np.vstack([p[:1], mid, p[-1:]])
+        return BezierCurve(p)
+
+    def bounding_box(self):
+        """(lo, hi), each (d,): the box of the control points, which holds the curve on
+        [0, 1] (convex hull property)."""
+        return self.control_points.min(axis=0), self.control_points.max(axis=0)
+
+    def arc_length(self, t0=0.0, t1=1.0, *, tol=1e-10):
+        """Length of the curve between t0 and t1, by adaptive Gauss-Legendre quadrature.
+
+        Each interval is accepted when its 10-point Gauss-Legendre value agrees with the sum of
+        its two halves' to ``tol`` times the total (relative); otherwise it is halved.
+        """
+        speed_curve = self.derivative()
+        x, w = np.polynomial.legendre.leggauss(10)
+
+        def gauss(a, b):
+            t = 0.5 * (b - a) * x + 0.5 * (a + b)
+            return 0.5 * (b - a) * float(w @ np.linalg.norm(speed_curve.evaluate(t), axis=1))
+
+        total = 0.0
+        stack = [(float(t0), float(t1), gauss(float(t0), float(t1)), 0)]
+        scale = abs(stack[0][2]) + 1e-300
+        while stack:
+            a, b, whole, depth = stack.pop()
+            m = 0.5 * (a + b)
+            left, right = gauss(a, m), gauss(m, b)
+            if abs(left + right - whole) <= tol * scale or depth >= 40:
+                total += left + right
+            else:
+                stack.append((a, m, left, depth + 1))
+                stack.append((m, b, right, depth + 1))
+        return total
+
+    def flatten(self, tolerance):
+        """A polyline within ``tolerance`` of the curve.
+
+        Parameters
+        ----------
+        tolerance : float
+            Maximum distance (in the curve's units) between the curve and the polyline.
+
+        Returns
+        -------
+        points : (k, d) float
+            Polyline vertices, on the curve, the first and last control points included.
+        params : (k,) float
+            Their parameters, increasing from 0 to 1.
+
+        Notes
+        -----
+        A piece is accepted when every inner control point lies within ``tolerance`` of the
+        chord; by the convex hull property the piece then lies within ``tolerance`` of it.
+        """
+        tolerance = float(tolerance)
+        if not tolerance > 0:
+            raise InvalidInputError(f"tolerance must be > 0, got {tolerance}")
+        params = [0.0]
+        stack = [(self.control_points, 0.0, 1.0, 0)]
+        while stack:
+            p, a, b, depth = stack.pop()
+            if depth >= 50 or _chord_distance(p) <= tolerance:
+                params.append(b)
+                continue
+            left, right = _split(p, 0.5, axis=0)
+            m = 0.5 * (a + b)
+            stack.append((right, m, b, depth + 1))
+            stack.append((left, a, m, depth + 1))
+        params = np.asarray(params)
+        points = self.evaluate(params)
+        points[0], points[-1] = self.control_points[0], self.control_points[-1]
+        return points, params
+
+
+def _chord_distance(p):
+    """Largest distance of the control points from the chord p[0]-p[-1] (the segment)."""
+    a, b = p[0], p[-1]
+    ab = b - a
+    L2 = float(ab @ ab)
+    d = p - a
+    if L2 == 0.0:
+        return float(np.sqrt((d * d).sum(axis=1)).max())
+    s = np.clip(d @ ab / L2, 0.0, 1.0)
+    r = d - s[:, None] * ab
+    return float(np.sqrt((r * r).sum(axis=1)).max())
+
+
+_HERMITE_TO_BEZIER = np.array([[1.0, 0.0, 0.0, 0.0],
+                               [1.0, 0.0, 1 / 3, 0.0],
+                               [0.0, 1.0, 0.0, -1 / 3],
+                               [0.0, 1.0, 0.0, 0.0]])
+
+
+def hermite(p0, p1, m0, m1):
+    """The cubic Hermite curve from p0 to p1 with end tangents m0, m1, as a Bézier curve.
+
+    Parameters
+    ----------
+    p0, p1 : (d,) float
+        End points.
+    m0, m1 : (d,) float
+        Derivatives at t = 0 and t = 1.
+
+    Returns
+    -------
+    BezierCurve
+        Degree 3: control points p0, p0 + m0 / 3, p1 - m1 / 3, p1.
+
+    Notes
+    -----
+    H(t) = [h00 h01 h10 h11](t) . [p0 p1 m0 m1], with the Hermite basis matrix
+    M_H (h00 = 2t^3 - 3t^2 + 1 ...). Writing the same cubic in the Bernstein basis,
+    B = M_B^-1 M_H G; the product M_B^-1 M_H is the constant matrix used here.
+    """
+    g = np.vstack([np.atleast_1d(np.asarray(x, np.float64)) for x in (p0, p1, m0, m1)])
+    if g.ndim != 2:
+        raise InvalidInputError("hermite: p0, p1, m0, m1 must be points of one dimension")
+    return BezierCurve(_HERMITE_TO_BEZIER @ g)
+
+
+class BezierSpline:
+    """A piecewise Bézier curve: segment k covers the parameters [knots[k], knots[k + 1]].
+
+    Attributes
+    ----------
+    segments : list of BezierCurve
+    knots : (len(segments) + 1,) float
+        Increasing parameter values of the joints.
+    """
+
+    def __init__(self, segments, knots=None):
+        self.segments = list(segments)
+        if not self.segments:
+            raise InvalidInputError("a spline needs at least one segment")
+        self.knots = (np.arange(len(self.segments) + 1, dtype=np.float64) if knots is None
+                      else np.asarray(knots, np.float64))
+        if len(self.knots) != len(self.segments) + 1 or np.any(np.diff(self.knots) <= 0):
+            raise InvalidInputError("knots must increase, one more than the segments")
+
+    def __repr__(self):
+        return f"BezierSpline({len(self.segments)} segments)"
+
+    def __call__(self, t):
+        return self.evaluate(t)
+
+    def _locate(self, t):
+        t = _params(t)
+        k = np.clip(np.searchsorted(self.knots, t, side="right") - 1, 0, len(self.segments) - 1)
+        h = self.knots[k + 1] - self.knots[k]
+        return t, k, (t - self.knots[k]) / h, h
+
+    def evaluate(self, t):
+        """Points at spline parameters t (scalar or (k,)), in [knots[0], knots[-1]]."""
+        t, k, s, _ = self._locate(t)
+        nets = np.stack([seg.control_points for seg in self.segments])
+        out, _ = _de_casteljau(nets[k], s)
+        return out
+
+    def derivative_at(self, t):
+        """Derivative with respect to the spline parameter at t."""
+        t, k, s, h = self._locate(t)
+        nets = np.stack([seg.control_points for seg in self.segments])
+        _, der = _de_casteljau(nets[k], s)
+        return der / np.asarray(h)[..., None]
+
+
+def catmull_rom(points, closed=False, alpha=0.0):
+    """A Catmull-Rom spline through the points, as piecewise cubic Bézier segments.
+
+    Parameters
+    ----------
+    points : (k, d) float
+        At least 2 points (3 when closed); consecutive points must differ.
+    closed : bool
+        Also join the last point to the first, with a smooth joint there.
+    alpha : float in [0, 1]
+        Knot spacing |P_{i+1} - P_i|^alpha: 0 uniform, 0.5 centripetal (no cusps or
+        self-intersections within a segment), 1 chordal.
+
+    Returns
+    -------
+    BezierSpline
+        Segment i runs from point i to point i + 1 over the knots t_i..t_{i+1} (for alpha = 0
+        the knots are 0, 1, 2, ...); the spline is C1 in this parameter.
+
+    Notes
+    -----
+    The tangent at P_i (per unit of the knot parameter) is the derivative of the
+    Barry-Goldman pyramid, (P_i - P_{i-1}) / (t_i - t_{i-1}) - (P_{i+1} - P_{i-1}) /
+    (t_{i+1} - t_{i-1}) + (P_{i+1} - P_i) / (t_{i+1} - t_i); for alpha = 0 that is the classic
+    (P_{i+1} - P_{i-1}) / 2. Each segment is the Hermite cubic between its end points with these
+    tangents scaled to the segment's length in knots. Open ends use a phantom point reflected
+    through the end point (2 P_0 - P_1).
+    """
+    p = _as_points(points, "points")
+    alpha = float(alpha)
+    if not 0.0 <= alpha <= 1.0:
+        raise InvalidInputError(f"alpha must be in [0, 1], got {alpha}")
+    if len(p) < (3 if closed else 2):
+        raise InvalidInputError(f"catmull_rom needs at least {3 if closed else 2} points")
+    if closed:
+        ext = np.vstack([p[-1:], p, p[:2]])
+    else:
+        ext = np.vstack([2 * p[0] - p[1], p, 2 * p[-1] - p[-2]])
+    step = np.linalg.norm(np.diff(ext, axis=0), axis=1)
+    if np.any(step == 0):
+        raise InvalidInputError("catmull_rom: consecutive points must differ")
+    knots = np.concatenate([[0.0], np.cumsum(step ** alpha)])
+    # tangent at every interior point of ext (ext[1:-1], the input points + wrap)
+    t = knots
+    P0, P1, P2 = ext[:-2], ext[1:-1], ext[2:]
+    d0 = (t[1:-1] - t[:-2])[:, None]
+    d1 = (t[2:] - t[1:-1])[:, None]
+    tangent = (P1 - P0) / d0 - (P2 - P0) / (d0 + d1) + (P2 - P1) / d1
+    n_seg = len(p) if closed else len(p) - 1
+    segments = []
+    for i in range(n_seg):
+        h = t[i + 2] - t[i + 1]
+        segments.append(hermite(ext[i + 1], ext[i + 2], h * tangent[i], h * tangent[i + 1]))
+    knots_out = t[1:n_seg + 2] - t[1]
+    return BezierSpline(segments, knots_out)
+
+
+# -- surfaces ----------------------------------------------------------------------------------
+
+class BezierSurface:
+    """A tensor-product Bézier patch of degree (m, n).
+
+    Parameters
+    ----------
+    control_net : (m + 1, n + 1, d) float
+        ``control_net[i, j]`` is the control point of the Bernstein polynomials B_i^m(u)
+        B_j^n(v). d is usually 3.
+
+    Raises
+    ------
+    InvalidInputError
+        Wrong shape, degree 0 in a direction, or NaN / infinite coordinates.
+    """
+
+    def __init__(self, control_net):
+        self.control_net = _as_points(control_net, "control_net", min_points=1, ndim=3)
+        self.control_net.setflags(write=False)
+
+    @property
+    def degree(self):
+        """(m, n): degrees in u and v."""
+        return self.control_net.shape[0] - 1, self.control_net.shape[1] - 1
+
+    def __repr__(self):
+        return f"BezierSurface(degree={self.degree})"
+
+    def __call__(self, u, v):
+        return self.evaluate(u, v)
+
+    def _moving_curve(self, u):
+        """Control points (..., n + 1, d) of the v-curves at parameters u, and their u
+        derivative."""
+        net = np.swapaxes(self.control_net, 0, 1)          # (n + 1, m + 1, d): u on axis -2
+        return _de_casteljau(net, np.asarray(u)[..., None])
+
+    def evaluate(self, u, v):
+        """Points S(u, v); u and v broadcast against each other.
+
+        Returns
+        -------
+        (..., d) float
+            One point per broadcast (u, v) pair.
+        """
+        u, v = np.broadcast_arrays(_params(u, "u"), _params(v, "v"))
+        curve, _ = self._moving_curve(u)
+        out, _ = _de_casteljau(curve, v)
+        return out
+
+    def evaluate_grid(self, u, v):
+        """Points on the grid u x v: (len(u), len(v), d)."""
+        u = _params(u, "u")
+        v = _params(v, "v")
+        return self.evaluate(u[:, None], v[None, :])
+
+    def derivatives(self, u, v):
+        """S, dS/du and dS/dv at broadcast (u, v): three (..., d) arrays."""
+        u, v = np.broadcast_arrays(_params(u, "u"), _params(v, "v"))
+        curve, curve_u = self._moving_curve(u)
+        s, sv = _de_casteljau(curve, v)
+        su, _ = _de_casteljau(curve_u, v)
+        return s, su, sv
+
+    def derivative(self, du=1, dv=0):
+        """The partial derivative surface d^(du+dv) S / du^du dv^dv (a BezierSurface)."""
+        net = self.control_net
+        for axis, k in ((0, du), (1, dv)):
+            for _ in range(int(k)):
+                if net.shape[axis] == 1:
+                    net = np.zeros_like(net)
+                    break
+                net = (net.shape[axis] - 1) * np.diff(net, axis=axis)
+        return BezierSurface(net)
+
+    def normal(self, u, v):
+        """Unit normals (dS/du x dS/dv normalized), (..., 3).
+
+        Where one partial derivative vanishes (a collapsed patch edge, as at the teapot's lid
+        tip and bottom centre), the normal is the limit from inside the patch:
+        dS/du x d2S/dudv on a collapsed u = const edge (dS/dv = 0), d2S/dudv x dS/dv on a
+        collapsed v = const edge, with the sign of the side the patch lies on. If that is zero
+        too, the normal at a point moved 1e-6 towards the patch centre is used.
+        """
+        if self.control_net.shape[2] != 3:
+            raise InvalidInputError("normals need a patch in 3-D")
+        u, v = np.broadcast_arrays(_params(u, "u"), _params(v, "v"))
+        _, su, sv = self.derivatives(u, v)
+        return _normals(self, u, v, su, sv)
+
+    def split_u(self, t=0.5):
+        """Two patches covering u in [0, t] and [t, 1] (v unchanged)."""
+        a, b = _split(self.control_net, float(t), axis=0)
+        return BezierSurface(a), BezierSurface(b)
+
+    def split_v(self, t=0.5):
+        """Two patches covering v in [0, t] and [t, 1] (u unchanged)."""
+        a, b = _split(self.control_net, float(t), axis=1)
+        return BezierSurface(a), BezierSurface(b)
+
+    def flatness(self):
+        """An upper bound on the distance between the patch and the bilinear patch through its
+        four corners: the largest distance between a control point P_ij and that bilinear patch
+        at (i / m, j / n) (the bilinear patch degree-elevated to (m, n) has exactly those control
+        points; the difference surface lies in the convex hull of the differences)."""
+        return float(_flatness(self.control_net[None])[0])
+
+    def bounding_box(self):
+        """(lo, hi) of the control net, which holds the patch (convex hull property)."""
+        p = self.control_net.reshape(-1, self.control_net.shape[2])
+        return p.min(axis=0), p.max(axis=0)
+
+
+def _flatness(nets):
+    """Flatness bound of many (m + 1, n + 1, d) nets at once: (P,) float."""
+    m, n = nets.shape[1] - 1, nets.shape[2] - 1
+    a = (np.arange(m + 1) / max(m, 1))[None, :, None, None]
+    b = (np.arange(n + 1) / max(n, 1))[None, None, :, None]
+    c00, c10 = nets[:, :1, :1], nets[:, -1:, :1]
+    c01, c11 = nets[:, :1, -1:], nets[:, -1:, -1:]
+    bil = (1 - a) * (1 - b) * c00 + a * (1 - b) * c10 + (1 - a) * b * c01 + a * b * c11
+    d = nets - bil
+    return np.sqrt((d * d).sum(axis=-1)).reshape(len(nets), -1).max(axis=1)
+
+
+def _normals(patch, u, v, su, sv):
+    nrm = np.cross(su, sv)
+    ln = np.linalg.norm(nrm, axis=-1)
+    scale = np.ptp(patch.control_net.reshape(-1, 3), axis=0).max() or 1.0
+    tiny = 1e-10 * scale * scale
+    bad = ln <= tiny
+    if np.any(bad):
+        ub, vb = u[bad], v[bad]
+        suv = patch.derivative(1, 1).evaluate(ub, vb)
+        lu = np.linalg.norm(su[bad], axis=-1)
+        lv = np.linalg.norm(sv[bad], axis=-1)
+        # sv vanishes on a collapsed u = const edge: sv ~ (u - u0) suv
+        fix = np.where((lv <= lu)[:, None],
+                       np.where((ub < 0.5)[:, None], 1.0, -1.0) * np.cross(su[bad], suv),
+                       np.where((vb < 0.5)[:, None], 1.0, -1.0) * np.cross(suv, sv[bad]))
+        fl = np.linalg.norm(fix, axis=-1)
+        still = fl <= tiny
+        if np.any(still):
+            uu = ub[still] + 1e-6 * np.sign(0.5 - ub[still])
+            vv = vb[still] + 1e-6 * np.sign(0.5 - vb[still])
+            _, a, b = patch.derivatives(uu, vv)
+            fix[still] = np.cross(a, b)
+            fl[still] = np.linalg.norm(fix[still], axis=-1)
+        nrm[bad] = fix
+        ln[bad] = fl
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = nrm / ln[..., None]
+    out[ln == 0] = 0.0
+    return out
+
+
+# -- the .bpt reader -----------------------------------------------------------------------------
+
+def read_bpt(path):
+    """Read a ``.bpt`` Bézier patch file (the Utah teapot's classic format).
+
+    Parameters
+    ----------
+    path : str or Path
+        First line: the number of patches; per patch a line ``u_degree v_degree`` and then its
+        (u_degree + 1) * (v_degree + 1) control points ``x y z``, one per line, row by row
+        (the v index runs fastest).
+
+    Returns
+    -------
+    list of BezierSurface
+
+    Raises
+    ------
+    MeshIOError
+        Missing file, wrong counts, non-numbers, truncated file, degrees 0 or above
+        ``meshkit.io.bpt.MAX_DEGREE``; the message names the file and the line.
+    """
+    from .io.bpt import parse_bpt
+
+    return [BezierSurface(net) for net in parse_bpt(path)]
+
+
+# -- tessellation --------------------------------------------------------------------------------
+
+def _as_patches(patches):
+    if isinstance(patches, (BezierSurface, np.ndarray)) and (
+            isinstance(patches, BezierSurface) or np.ndim(patches) == 3):
+        patches = [patches]
+    if isinstance(patches, (str, os.PathLike)):
+        return read_bpt(patches)
+    out = []
+    for k, p in enumerate(patches):
+        if not isinstance(p, BezierSurface):
+            try:
+                p = BezierSurface(p)
+            except InvalidInputError as exc:
+                raise InvalidInputError(f"patch {k}: {exc}") from None
+        if p.control_net.shape[2] != 3:
+            raise InvalidInputError(f"patch {k}: tessellation needs 3-D control points, got "
+                                    f"{p.control_net.shape[2]}-D")
+        out.append(p)
+    if not out:
+        raise InvalidInputError("tessellate: no patches")
+    return out
+
+
+# A patch edge: (patch, side). Sides: 0 = (u=0, v from 0 to 1), 1 = (u=1, v...), 2 = (v=0, u...),
+# 3 = (v=1, u...); the edge parameter runs with v for sides 0, 1 and with u for sides 2, 3.
+def _edge_rows(net):
+    return (net[0], net[-1], net[:, 0], net[:, -1])
+
+
+def _patch_edges(patches):
+    """Edge adjacency from exactly coincident boundary control rows.
+
+    Returns
+    -------
+    collapsed : set of (patch, side) whose control points are all equal (a degenerate edge).
+    pairs : list of ((p, side), (q, side), reversed) edges with identical control rows, reversed
+        when q's row is p's row backwards.
+    """
+    collapsed = set()
+    groups = {}
+    for p, patch in enumerate(patches):
+        for side, row in enumerate(_edge_rows(patch.control_net)):
+            if np.all(row == row[0]):
+                collapsed.add((p, side))
+                continue
+            fwd = row.tobytes()
+            rev = row[::-1].copy().tobytes()
+            key, flip = (fwd, False) if fwd <= rev else (rev, True)
+            groups.setdefault(key, []).append(((p, side), flip))
+    pairs = []
+    for members in groups.values():
+        if len(members) > 2:
+            names = ", ".join(f"patch {p} side {s}" for (p, s), _ in members)
+            raise NonManifoldError(f"{len(members)} patch edges share the same control points "
+                                   f"({names}): more than two patches meet at one edge")
+        if len(members) == 2:
+            (a, fa), (b, fb) = members
+            pairs.append((a, b, fa != fb))
+    return collapsed, pairs
+
+
+def _relative_tolerance(patches, tolerance):
+    pts = np.concatenate([p.control_net.reshape(-1, 3) for p in patches])
+    diag = float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0)))
+    return tolerance * diag, diag
+
+
+def tessellate(patches, *, resolution=16, tolerance=None, quads=False, reverse=False):
+    """Tessellate Bézier patches into one welded, watertight half-edge mesh.
+
+    Parameters
+    ----------
+    patches : sequence of BezierSurface or of (m + 1, n + 1, 3) float control nets, or a path
+        of a ``.bpt`` file. Any degrees, mixed.
+    resolution : int
+        Uniform mode: resolution x resolution cells per patch (ignored with ``tolerance``).
+    tolerance : float, optional
+        Adaptive mode: the largest allowed distance between the surface and the mesh, as a
+        fraction of the bounding-box diagonal of all control points. Each patch is split in
+        halves until a provable bound (see Notes) is within the tolerance.
+    quads : bool
+        Uniform mode: emit the grid cells as quads (cells next to a collapsed patch edge become
+        triangles) instead of two triangles each. Adaptive mode always emits triangles.
+    reverse : bool
+        Flip the orientation: faces and normals follow dS/dv x dS/du instead of
+        dS/du x dS/dv. The Newell teapot's patches are written with dS/du x dS/dv pointing
+        into the pot, so ``reverse=True`` gives it outward normals and a positive volume.
+
+    Returns
+    -------
+    Mesh
+        ``vertex_data["normal"]``: unit normals from the surface derivatives (averaged where
+        patches meet); ``corner_data["uv"]``: the patch parameters (u, v) of each face corner;
+        ``corner_data["normal"]``: the patch's own normal at that corner;
+        ``face_data["patch"]`` (int32): the source patch index.
+
+    Raises
+    ------
+    InvalidInputError
+        Not patches, non-finite coordinates, resolution < 1, tolerance <= 0.
+    NonManifoldError
+        More than two patches share one edge, or the welded patches are not consistently
+        oriented.
+
+    Notes
+    -----
+    Welding comes from patch adjacency, not from distances: two patch edges are glued when
+    their boundary control rows are exactly equal (forwards or backwards), which makes the
+    boundary curves identical; a patch edge whose control points are all equal is collapsed to
+    one vertex, and the faces it would make degenerate are dropped (a quad cell loses the
+    repeated corner, a triangle with a repeated vertex is left out), so there are no zero-area
+    faces and the vertex stays manifold. Edges that touch without sharing control points stay
+    open (boundary loops).
+
+    Adaptive mode splits a (sub-)patch while 2 * flatness + |twist| / 2 exceeds the absolute
+    tolerance (flatness: :meth:`BezierSurface.flatness`; twist: P00 - P10 - P01 + P11 of the
+    corners): this bounds the distance between the surface and its triangles, including the
+    fans that close T-junctions. A cell edge shared with finer neighbours (in the same patch or
+    across a glued patch edge) takes all of their vertices, and the cell is fanned from its
+    centre, so the mesh has no cracks.
+    """
+    patches = _as_patches(patches)
+    if tolerance is not None:
+        tolerance = float(tolerance)
+        if not (tolerance > 0 and math.isfinite(tolerance)):
+            raise InvalidInputError(f"tolerance must be a positive number, got {tolerance}")
+        return _tessellate_adaptive(patches, _relative_tolerance(patches, tolerance)[0],
+                                    bool(reverse))
+    if isinstance(resolution, bool) or int(resolution) != resolution or resolution < 1:
+        raise InvalidInputError(f"resolution must be an integer >= 1, got {resolution!r}")
+    return _tessellate_uniform(patches, int(resolution), bool(quads), bool(reverse))
+
+
+def _grid_samples(patches, r):
+    """Positions, du and dv on the (r + 1) x (r + 1) grid of every patch: (P, r+1, r+1, 3)."""
+    t = np.linspace(0.0, 1.0, r + 1)
+    P = len(patches)
+    S = np.empty((P, r + 1, r + 1, 3))
+    Su = np.empty_like(S)
+    Sv = np.empty_like(S)
+    by_degree = {}
+    for k, p in enumerate(patches):
+        by_degree.setdefault(p.degree, []).append(k)
+    for (m, n), idx in by_degree.items():
+        nets = np.stack([patches[k].control_net for k in idx])          # (G, m+1, n+1, 3)
+        bu, dbu = _basis(m, t)                                           # (r+1, m+1)
+        bv, dbv = _basis(n, t)
+        T = np.einsum("ai,gijd->gajd", bu, nets)                         # (G, r+1, n+1, 3)
+        Tu = np.einsum("ai,gijd->gajd", dbu, nets)
+        S[idx] = np.einsum("bj,gajd->gabd", bv, T)
+        Sv[idx] = np.einsum("bj,gajd->gabd", dbv, T)
+        Su[idx] = np.einsum("bj,gajd->gabd", bv, Tu)
+    return S, Su, Sv
+
+
+def _side_samples(side, r):
+    """Grid indices (i, j) of the r + 1 samples along a patch side, in edge-parameter order."""
+    k = np.arange(r + 1)
+    z = np.zeros(r + 1, np.int64)
+    return [(z, k), (z + r, k), (k, z), (k, z + r)][side]
+
+
+def _weld(n_patches, r, collapsed, pairs):
+    """Labels (n_patches * (r+1)^2,) of welded grid samples, via connected components."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    g = (r + 1) ** 2
+    rows, cols = [], []
+    for p, side in collapsed:
+        i, j = _side_samples(side, r)
+        ids = p * g + i * (r + 1) + j
+        rows.append(ids)
+        cols.append(np.full_like(ids, ids[0]))
+    for (p, sp), (q, sq), rev in pairs:
+        i, j = _side_samples(sp, r)
+        a = p * g + i * (r + 1) + j
+        i, j = _side_samples(sq, r)
+        b = q * g + i * (r + 1) + j
+        rows.append(a)
+        cols.append(b[::-1] if rev else b)
+    n = n_patches * g
+    if rows:
+        rows = np.concatenate(rows)
+        cols = np.concatenate(cols)
+    else:
+        rows = cols = np.zeros(0, np.int64)
+    graph = coo_matrix((np.ones(len(rows), np.int8), (rows, cols)), shape=(n, n))
+    _, labels = connected_components(graph, directed=False)
+    # renumber in order of first appearance (stable, deterministic)
+    first = np.full(labels.max() + 1, n, np.int64)
+    np.minimum.at(first, labels, np.arange(n))
+    order = np.argsort(first, kind="stable")
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    return rank[labels], len(order)
+
+
+def _tessellate_uniform(patches, r, quads, reverse):
+    from .mesh import Mesh
+
+    P = len(patches)
+    S, Su, Sv = _grid_samples(patches, r)
+    t = np.linspace(0.0, 1.0, r + 1)
+    U, V = np.meshgrid(t, t, indexing="ij")
+    nrm = np.empty_like(S)
+    for k, p in enumerate(patches):
+        nrm[k] = _normals(p, U, V, Su[k], Sv[k])
+    collapsed, pairs = _patch_edges(patches)
+    labels, nv = _weld(P, r, collapsed, pairs)
+
+    S = S.reshape(-1, 3)
+    nrm = nrm.reshape(-1, 3)
+    first = np.full(nv, len(labels), np.int64)
+    np.minimum.at(first, labels, np.arange(len(labels)))
+    positions = S[first]
+    vnormal = np.zeros((nv, 3))
+    np.add.at(vnormal, labels, nrm)
+    ln = np.linalg.norm(vnormal, axis=1)
+    vnormal /= np.where(ln > 0, ln, 1.0)[:, None]
+
+    g = (r + 1) ** 2
+    i, j = np.meshgrid(np.arange(r), np.arange(r), indexing="ij")
+    a = (i * (r + 1) + j).ravel()
+    cell = np.stack([a, a + (r + 1), a + (r + 2), a + 1], axis=1)         # ccw in (u, v)
+    grid = (np.arange(P)[:, None, None] * g + cell[None]).reshape(-1, 4)   # sample ids
+    patch_of = np.repeat(np.arange(P, dtype=np.int32), r * r)
+    if quads:
+        faces, corners, fpatch = _quad_faces(grid, labels, patch_of)
+    else:
+        tri = np.concatenate([grid[:, [0, 1, 2]], grid[:, [0, 2, 3]]], axis=1).reshape(-1, 3)
+        tpatch = np.repeat(patch_of, 2)
+        lt = labels[tri]
+        ok = (lt[:, 0] != lt[:, 1]) & (lt[:, 1] != lt[:, 2]) & (lt[:, 2] != lt[:, 0])
+        corners = tri[ok]
+        faces = lt[ok]
+        fpatch = tpatch[ok]
+    flat = corners.ravel() if isinstance(corners, np.ndarray) else np.concatenate(corners)
+    uv = np.stack([np.tile(U.ravel(), P), np.tile(V.ravel(), P)], axis=1)
+    return _build(Mesh, positions, faces, fpatch, uv[flat], nrm[flat], vnormal, reverse)
+
+
+def _quad_faces(grid, labels, patch_of):
+    lg = labels[grid]
+    nxt = np.roll(lg, -1, axis=1)
+    keep = lg != nxt                                 # drop a corner equal to the next one
+    n_keep = keep.sum(axis=1)
+    quads = n_keep == 4
+    tris = n_keep == 3
+    faces = [lg[quads]]
+    corners = [grid[quads]]
+    tri_rows = np.flatnonzero(tris)
+    if len(tri_rows):
+        k = keep[tri_rows]
+        faces.append(lg[tri_rows][k].reshape(-1, 3))
+        corners.append(grid[tri_rows][k].reshape(-1, 3))
+    fpatch = np.concatenate([patch_of[quads], patch_of[tri_rows]])
+    if len(tri_rows) == 0:
+        return faces[0], corners[0], fpatch
+    # mixed polygons: a list per face, quads first then triangles, patch order kept per kind
+    fl = [f for block in faces for f in block]
+    cl = [c for block in corners for c in block]
+    return fl, cl, fpatch
+
+
+def _build(Mesh, positions, faces, fpatch, corner_uv, corner_normal, vnormal, reverse=False):
+    if reverse:
+        corner_normal = -corner_normal
+        vnormal = -vnormal
+        if isinstance(faces, np.ndarray):
+            k = faces.shape[1]
+            order = (np.arange(faces.size).reshape(-1, k))[:, ::-1].ravel()
+            faces = faces[:, ::-1]
+        else:
+            starts = np.cumsum([0] + [len(f) for f in faces])
+            order = np.concatenate([np.arange(a, b)[::-1] for a, b in zip(starts[:-1], starts[1:])])
+            faces = [f[::-1] for f in faces]
+        corner_uv = corner_uv[order]
+        corner_normal = corner_normal[order]
+    try:
+        mesh = Mesh.from_faces(positions, faces, face_data={"patch": fpatch},
+                               corner_data={"uv": corner_uv, "normal": corner_normal})
+    except NonManifoldError as exc:
+        raise NonManifoldError(f"the welded patches do not form an oriented manifold: {exc}",
+                               exc.edges, exc.vertices) from None
+    mesh.vertex_data["normal"] = vnormal
+    return mesh
+
+
+def _tessellate_adaptive(patches, tol, reverse):
+    raise NotImplementedError
+
+
+def max_deviation(mesh, patches, *, samples=64):
+    """Largest distance from surface samples to the mesh (absolute units).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        Triangles or polygons (polygons are triangulated for the query).
+    patches : sequence of BezierSurface (or control nets, or a .bpt path)
+    samples : int
+        Each patch is sampled on a samples x samples grid of parameters, offset by half a step
+        from the tessellation's own grid lines, plus its (samples + 1)^2 grid nodes.
+
+    Returns
+    -------
+    float
+
+    Notes
+    -----
+    Point-to-triangle distances come from libigl's AABB tree (``igl.point_mesh_squared_distance``).
+    """
+    import igl
+
+    patches = _as_patches(patches)
+    tri = mesh if mesh.is_triangle_mesh() else mesh.triangulate()
+    v, f = tri.to_faces()
+    t1 = (np.arange(samples) + 0.5) / samples
+    t2 = np.linspace(0.0, 1.0, samples + 1)
+    pts = []
+    for p in patches:
+        pts.append(p.evaluate_grid(t1, t1).reshape(-1, 3))
+        pts.append(p.evaluate_grid(t2, t2).reshape(-1, 3))
+    pts = np.concatenate(pts)
+    d2, _, _ = igl.point_mesh_squared_distance(pts, np.asarray(v, np.float64),
+                                               np.asarray(f, np.int64))
+    return float(np.sqrt(d2.max()))
