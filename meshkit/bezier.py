@@ -22,7 +22,7 @@ import numpy as np
 from .errors import InvalidInputError, NonManifoldError
 
 __all__ = ["BezierCurve", "BezierSpline", "BezierSurface", "hermite", "catmull_rom",
-           "read_bpt", "tessellate", "max_deviation"]
+           "read_bpt", "tessellate", "max_deviation", "control_diagonal"]
 
 
 # -- shared numerics ---------------------------------------------------------------------------
@@ -647,10 +647,12 @@ def _patch_edges(patches):
     return collapsed, pairs
 
 
-def _relative_tolerance(patches, tolerance):
+def control_diagonal(patches):
+    """Length of the diagonal of the bounding box of all control points (the unit of
+    ``tessellate``'s relative ``tolerance``)."""
+    patches = _as_patches(patches)
     pts = np.concatenate([p.control_net.reshape(-1, 3) for p in patches])
-    diag = float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0)))
-    return tolerance * diag, diag
+    return float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0)))
 
 
 def tessellate(patches, *, resolution=16, tolerance=None, quads=False, reverse=False):
@@ -664,8 +666,9 @@ def tessellate(patches, *, resolution=16, tolerance=None, quads=False, reverse=F
         Uniform mode: resolution x resolution cells per patch (ignored with ``tolerance``).
     tolerance : float, optional
         Adaptive mode: the largest allowed distance between the surface and the mesh, as a
-        fraction of the bounding-box diagonal of all control points. Each patch is split in
-        halves until a provable bound (see Notes) is within the tolerance.
+        fraction of the bounding-box diagonal of all control points (:func:`control_diagonal`).
+        Each patch is split in halves until its triangles are within the tolerance (see
+        Notes).
     quads : bool
         Uniform mode: emit the grid cells as quads (cells next to a collapsed patch edge become
         triangles) instead of two triangles each. Adaptive mode always emits triangles.
@@ -700,19 +703,20 @@ def tessellate(patches, *, resolution=16, tolerance=None, quads=False, reverse=F
     faces and the vertex stays manifold. Edges that touch without sharing control points stay
     open (boundary loops).
 
-    Adaptive mode splits a (sub-)patch while 2 * flatness + |twist| / 2 exceeds the absolute
-    tolerance (flatness: :meth:`BezierSurface.flatness`; twist: P00 - P10 - P01 + P11 of the
-    corners): this bounds the distance between the surface and its triangles, including the
-    fans that close T-junctions. A cell edge shared with finer neighbours (in the same patch or
-    across a glued patch edge) takes all of their vertices, and the cell is fanned from its
-    centre, so the mesh has no cracks.
+    Adaptive mode splits a (sub-)patch in halves (in u, in v or both, whichever way its
+    control net bends more) while its two triangles are farther than the absolute tolerance from
+    it, measured on a 9 x 9 grid of the cell's parameters (sides included; the sub-patch's
+    control net comes from de Casteljau splitting). A cell edge shared with finer neighbours
+    (in the same patch or across a glued patch edge) takes all of their vertices, the shared
+    edge is tessellated once, and such a cell is fanned from a vertex at its centre: the mesh
+    has no cracks and no T-junctions.
     """
     patches = _as_patches(patches)
     if tolerance is not None:
         tolerance = float(tolerance)
         if not (tolerance > 0 and math.isfinite(tolerance)):
             raise InvalidInputError(f"tolerance must be a positive number, got {tolerance}")
-        return _tessellate_adaptive(patches, _relative_tolerance(patches, tolerance)[0],
+        return _tessellate_adaptive(patches, tolerance * control_diagonal(patches),
                                     bool(reverse))
     if isinstance(resolution, bool) or int(resolution) != resolution or resolution < 1:
         raise InvalidInputError(f"resolution must be an integer >= 1, got {resolution!r}")
@@ -875,8 +879,247 @@ def _build(Mesh, positions, faces, fpatch, corner_uv, corner_normal, vnormal, re
     return mesh
 
 
+_MAX_DEPTH = 20            # cells down to 2^-20 of a patch side
+_MAX_CELLS = 4_000_000
+
+
+_ERROR_SAMPLES = np.linspace(0.0, 1.0, 9)               # 9 x 9 samples per cell, sides included
+
+
+def _cell_error(nets):
+    """Largest distance, over a 9 x 9 grid of parameters (sides included), between each (sub-)patch and its two
+    triangles (c00, c10, c11), (c00, c11, c01) at the same parameters: (K,) float."""
+    m, n = nets.shape[1] - 1, nets.shape[2] - 1
+    s = _ERROR_SAMPLES
+    bs, _ = _basis(m, s)
+    bt, _ = _basis(n, s)
+    S = np.einsum("ai,kijd,bj->kabd", bs, nets, bt, optimize=True)
+    c00, c10 = nets[:, None, None, 0, 0], nets[:, None, None, -1, 0]
+    c01, c11 = nets[:, None, None, 0, -1], nets[:, None, None, -1, -1]
+    u = s[None, :, None, None]
+    v = s[None, None, :, None]
+    low = c00 + u * (c10 - c00) + v * (c11 - c10)            # v <= u
+    high = c00 + v * (c01 - c00) + u * (c11 - c01)           # v > u
+    T = np.where(v <= u, low, high)
+    d = S - T
+    return np.sqrt((d * d).sum(axis=-1)).reshape(len(nets), -1).max(axis=1)
+
+
+def _direction_flatness(nets, axis):
+    """Largest distance of the control points from the chords of their rows along ``axis``
+    (1: the u curves, 2: the v curves)."""
+    k = nets.shape[axis] - 1
+    a = np.arange(k + 1) / k
+    shape = [1, 1, 1, 1]
+    shape[axis] = k + 1
+    a = a.reshape(shape)
+    first = np.take(nets, [0], axis=axis)
+    last = np.take(nets, [k], axis=axis)
+    d = nets - ((1 - a) * first + a * last)
+    return np.sqrt((d * d).sum(axis=-1)).reshape(len(nets), -1).max(axis=1)
+
+
+def _adaptive_leaves(patch, tol):
+    """Leaves (i0, j0, size_u, size_v) of one patch's adaptive split, in integer units of
+    2^-_MAX_DEPTH of the parameter square."""
+    N = 1 << _MAX_DEPTH
+    nets = patch.control_net[None]
+    cells = np.array([[0, 0, N, N]], np.int64)
+    leaves = []
+    n_total = 1
+    while len(cells):
+        err = _cell_error(nets)
+        done = (err <= tol) | ((cells[:, 2] == 1) & (cells[:, 3] == 1))
+        leaves.append(cells[done])
+        nets, cells = nets[~done], cells[~done]
+        if not len(cells):
+            break
+        du = _direction_flatness(nets, 1)
+        dv = _direction_flatness(nets, 2)
+        split_u = ((du >= 0.5 * dv) & (cells[:, 2] > 1)) | (cells[:, 3] == 1)
+        split_v = ((dv >= 0.5 * du) & (cells[:, 3] > 1)) | (cells[:, 2] == 1)
+        n_total += int(split_u.sum() + split_v.sum())
+        if n_total > _MAX_CELLS:
+            raise InvalidInputError(f"tolerance {tol:g} needs more than {_MAX_CELLS:,} cells "
+                                    f"per patch; use a larger tolerance")
+        new_nets, new_cells = [], []
+        for su_, sv_ in ((True, True), (True, False), (False, True)):
+            sel = (split_u == su_) & (split_v == sv_)
+            if not sel.any():
+                continue
+            parts = [(nets[sel], cells[sel].copy())]
+            if su_:
+                out = []
+                for n_, c_ in parts:
+                    a, b = _split(n_, 0.5, axis=1)
+                    h = c_[:, 2] // 2
+                    ca, cb = c_.copy(), c_.copy()
+                    ca[:, 2] = h
+                    cb[:, 0] += h
+                    cb[:, 2] = c_[:, 2] - h
+                    out += [(a, ca), (b, cb)]
+                parts = out
+            if sv_:
+                out = []
+                for n_, c_ in parts:
+                    a, b = _split(n_, 0.5, axis=2)
+                    h = c_[:, 3] // 2
+                    ca, cb = c_.copy(), c_.copy()
+                    ca[:, 3] = h
+                    cb[:, 1] += h
+                    cb[:, 3] = c_[:, 3] - h
+                    out += [(a, ca), (b, cb)]
+                parts = out
+            new_nets += [n_ for n_, _ in parts]
+            new_cells += [c_ for _, c_ in parts]
+        nets = np.concatenate(new_nets)
+        cells = np.concatenate(new_cells)
+    return np.concatenate(leaves)
+
+
 def _tessellate_adaptive(patches, tol, reverse):
-    raise NotImplementedError
+    """Adaptive quadtree tessellation (see tessellate's Notes)."""
+    from bisect import bisect_right
+
+    from .mesh import Mesh
+
+    N = 1 << _MAX_DEPTH
+    P = len(patches)
+    leaves = [_adaptive_leaves(p, tol) for p in patches]
+    collapsed, pairs = _patch_edges(patches)
+    # corner points on every horizontal (v = const: key j) and vertical (u = const: key i) line
+    rows = [dict() for _ in range(P)]       # j -> set of i
+    cols = [dict() for _ in range(P)]       # i -> set of j
+    for p, lv in enumerate(leaves):
+        i0, j0, s, t = lv[:, 0], lv[:, 1], lv[:, 2], lv[:, 3]
+        for ci, cj in ((i0, j0), (i0 + s, j0), (i0, j0 + t), (i0 + s, j0 + t)):
+            for a, b in zip(ci.tolist(), cj.tolist()):
+                rows[p].setdefault(b, set()).add(a)
+                cols[p].setdefault(a, set()).add(b)
+
+    def edge_points(p, side):
+        line = (cols[p], 0) if side == 0 else (cols[p], N) if side == 1 else \
+            (rows[p], 0) if side == 2 else (rows[p], N)
+        return line[0].setdefault(line[1], set())
+
+    # the shared edge is tessellated once: both patches get the union of their points
+    for (p, sp), (q, sq), rev in pairs:
+        a, b = edge_points(p, sp), edge_points(q, sq)
+        union = a | {N - t for t in b} if rev else a | b
+        a |= union
+        b |= {N - t for t in union} if rev else union
+    rows = [{k: sorted(v) for k, v in d.items()} for d in rows]
+    cols = [{k: sorted(v) for k, v in d.items()} for d in cols]
+
+    def between(line, lo, hi):
+        if line is None:
+            return []
+        return line[bisect_right(line, lo):bisect_right(line, hi - 1)]
+
+    keys, tri_keys, tri_patch = [], [], []
+    for p, lv in enumerate(leaves):
+        pk = {}
+        pts = []
+
+        def vid(i, j):
+            k = i * (N + 1) + j
+            v = pk.get(k)
+            if v is None:
+                v = pk[k] = len(pts)
+                pts.append((i, j))
+            return v
+
+        R, C = rows[p], cols[p]
+        tris = []
+        for i0, j0, s, t in lv.tolist():
+            i1, j1 = i0 + s, j0 + t
+            bottom = between(R.get(j0), i0, i1)
+            right = between(C.get(i1), j0, j1)
+            top = between(R.get(j1), i0, i1)
+            left = between(C.get(i0), j0, j1)
+            c00, c10, c11, c01 = vid(i0, j0), vid(i1, j0), vid(i1, j1), vid(i0, j1)
+            if not (bottom or right or top or left):
+                tris.append((c00, c10, c11))
+                tris.append((c00, c11, c01))
+                continue
+            ring = [c00] + [vid(i, j0) for i in bottom] + [c10] + \
+                [vid(i1, j) for j in right] + [c11] + [vid(i, j1) for i in top[::-1]] + \
+                [c01] + [vid(i0, j) for j in left[::-1]]
+            c = vid(i0 + s // 2, j0 + t // 2)
+            tris.extend((c, ring[k], ring[(k + 1) % len(ring)]) for k in range(len(ring)))
+        keys.append(np.array(pts, np.int64).reshape(-1, 2))
+        tri_keys.append(np.array(tris, np.int64).reshape(-1, 3))
+        tri_patch.append(np.full(len(tris), p, np.int32))
+
+    # evaluate every point of every patch
+    offsets = np.cumsum([0] + [len(k) for k in keys])
+    S = np.empty((offsets[-1], 3))
+    nrm = np.empty_like(S)
+    uv = np.empty((offsets[-1], 2))
+    for p, k in enumerate(keys):
+        u, v = k[:, 0] / N, k[:, 1] / N
+        s_, su, sv = patches[p].derivatives(u, v)
+        S[offsets[p]:offsets[p + 1]] = s_
+        nrm[offsets[p]:offsets[p + 1]] = _normals(patches[p], u, v, su, sv)
+        uv[offsets[p]:offsets[p + 1]] = np.c_[u, v]
+
+    # weld: collapsed edges and glued edges, by the integer parameters on the shared line
+    lookup = [dict(zip((k[:, 0] * (N + 1) + k[:, 1]).tolist(), range(offsets[p],
+                                                                      offsets[p + 1])))
+              for p, k in enumerate(keys)]
+
+    def side_ids(p, side):
+        ts = (cols[p].get(0) if side == 0 else cols[p].get(N) if side == 1 else
+              rows[p].get(0) if side == 2 else rows[p].get(N)) or []
+        out = []
+        for t in ts:
+            i, j = ((0, t), (N, t), (t, 0), (t, N))[side]
+            g = lookup[p].get(i * (N + 1) + j)
+            out.append(-1 if g is None else g)
+        return np.array(out, np.int64), np.array(ts, np.int64)
+
+    ra, ca = [], []
+    for p, side in collapsed:
+        ids, _ = side_ids(p, side)
+        ids = ids[ids >= 0]
+        ra.append(ids)
+        ca.append(np.full_like(ids, ids[0]) if len(ids) else ids)
+    for (p, sp), (q, sq), rev in pairs:
+        a, ta = side_ids(p, sp)
+        b, tb = side_ids(q, sq)
+        if rev:
+            b, tb = b[::-1], N - tb[::-1]
+        ok = (a >= 0) & (b >= 0)
+        ra.append(a[ok])
+        ca.append(b[ok])
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    n = int(offsets[-1])
+    ra = np.concatenate(ra) if ra else np.zeros(0, np.int64)
+    ca = np.concatenate(ca) if ca else np.zeros(0, np.int64)
+    _, labels = connected_components(coo_matrix((np.ones(len(ra), np.int8), (ra, ca)),
+                                                shape=(n, n)), directed=False)
+    first = np.full(labels.max() + 1, n, np.int64)
+    np.minimum.at(first, labels, np.arange(n))
+    order = np.argsort(first, kind="stable")
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    labels = rank[labels]
+    first = first[order]
+    nv = len(order)
+
+    tri = np.concatenate([t + offsets[p] for p, t in enumerate(tri_keys)])
+    tpatch = np.concatenate(tri_patch)
+    lt = labels[tri]
+    ok = (lt[:, 0] != lt[:, 1]) & (lt[:, 1] != lt[:, 2]) & (lt[:, 2] != lt[:, 0])
+    corners = tri[ok]
+    vnormal = np.zeros((nv, 3))
+    np.add.at(vnormal, labels, nrm)
+    ln = np.linalg.norm(vnormal, axis=1)
+    vnormal /= np.where(ln > 0, ln, 1.0)[:, None]
+    flat = corners.ravel()
+    return _build(Mesh, S[first], lt[ok], tpatch[ok], uv[flat], nrm[flat], vnormal, reverse)
 
 
 def max_deviation(mesh, patches, *, samples=64):

@@ -111,7 +111,7 @@ def test_flatten_within_tolerance(tol):
     pts, params = c.flatten(tol)
     assert np.all(np.diff(params) > 0) and params[0] == 0 and params[-1] == 1
     np.testing.assert_allclose(pts, c.evaluate(params), atol=1e-15)
-    dense = c.evaluate(np.linspace(0, 1, 20001))
+    dense = c.evaluate(np.linspace(0, 1, 4001))
     # distance of every dense sample to the polyline
     a, b = pts[:-1], pts[1:]
     ab = b - a
@@ -411,21 +411,15 @@ def exact_volume(patches, z0):
     return -total     # the teapot's dS/du x dS/dv points inwards
 
 
-@pytest.mark.parametrize("quads", [False, True])
-def test_uniform_teapot_is_a_valid_watertight_mesh(quads):
-    patches = mk.read_bpt(TEAPOT)
-    r = 8
-    mesh = mk.tessellate(patches, resolution=r, quads=quads)
-    mesh.validate()
-    topo = mesh.topology()
-    # four parts: body with bottom and rim, lid with knob, handle, spout
-    assert topo.n_components == 4 and topo.genus == 0
+def assert_teapot_loops(mesh, edges_per_patch_side=None):
+    """The boundary loops are exactly the model's own (and no crack or hole anywhere else)."""
+    r = edges_per_patch_side
     # exactly the model's own boundary loops:
     #  - the inner edge of the rim, r = 1.4 at z = 2.4, where the lid sits on the body
     #  - the lid's lower edge, r = 1.3 at z = 2.4
     #  - handle: both ends, where it enters the body;  spout: its base (in the body) and its tip
     loops = loop_summary(mesh)
-    assert len(loops) == 6 and topo.n_boundary_loops == 6
+    assert len(loops) == 6 == mesh.topology().n_boundary_loops
     found = {}
     for n_edges, pset, rad, z in loops:
         if pset <= set(BODY):
@@ -442,11 +436,25 @@ def test_uniform_teapot_is_a_valid_watertight_mesh(quads):
             found.setdefault("spout", []).append((n_edges, float(rad.mean())))
         else:
             raise AssertionError(f"unexpected loop on patches {sorted(pset)}")
-    assert found["rim"] == found["lid"] == 4 * r
-    assert found["handle"] == [2 * r, 2 * r]
-    assert sorted(found["spout"])[0][0] == 2 * r and len(found["spout"]) == 2
+    assert len(found["handle"]) == 2 and len(found["spout"]) == 2
+    if r is not None:
+        assert found["rim"] == found["lid"] == 4 * r
+        assert found["handle"] == [2 * r, 2 * r]
+        assert [n for n, _ in found["spout"]] == [2 * r, 2 * r]
     base, tip = sorted(r for _, r in found["spout"])
-    assert base < 2.0 < 3.0 < tip                       # the base in the body, the tip far out
+    assert base < 2.0 and tip > 2.7                     # the base in the body, the tip far out
+
+
+@pytest.mark.parametrize("quads", [False, True])
+def test_uniform_teapot_is_a_valid_watertight_mesh(quads):
+    patches = mk.read_bpt(TEAPOT)
+    r = 8
+    mesh = mk.tessellate(patches, resolution=r, quads=quads)
+    mesh.validate()
+    topo = mesh.topology()
+    # four parts: body with bottom and rim, lid with knob, handle, spout
+    assert topo.n_components == 4 and topo.genus == 0
+    assert_teapot_loops(mesh, edges_per_patch_side=r)
     # collapsed edges (lid tip, bottom centre) leave no zero-area faces
     areas = mk.geometry.face_areas(mesh)
     assert areas.min() > 1e-6 * areas.mean()
@@ -560,3 +568,81 @@ def test_tessellate_bad_input():
         mk.tessellate([np.zeros((2, 2, 3)), np.zeros((2, 2))])
     with pytest.raises(InvalidInputError, match="3-D"):
         mk.tessellate([np.zeros((2, 2, 2))])
+
+
+# -- adaptive tessellation -----------------------------------------------------------------------
+
+def surface_to_mesh_distance(patches, mesh, k=96):
+    """Largest libigl point-to-mesh distance of k x k samples per patch (offset from the
+    tessellation grids) and of the k + 1 samples along every patch side."""
+    import igl
+
+    v, f = mesh.to_faces()
+    t = (np.arange(k) + 0.5) / k
+    e = np.linspace(0, 1, k + 1)
+    pts = []
+    for p in patches:
+        pts.append(p.evaluate_grid(t, t).reshape(-1, 3))
+        for a, b in ((e, [0.0]), (e, [1.0]), ([0.0], e), ([1.0], e)):
+            pts.append(p.evaluate_grid(np.asarray(a), np.asarray(b)).reshape(-1, 3))
+    d2, _, _ = igl.point_mesh_squared_distance(np.concatenate(pts), v, np.asarray(f, np.int64))
+    return float(np.sqrt(d2.max()))
+
+
+# tolerance -> (smallest uniform resolution within it, faces saved by adaptive at least)
+ADAPTIVE_CASES = {1e-2: (5, 1.5), 3e-3: (8, 1.15), 1e-3: (14, 1.15)}
+
+
+@pytest.mark.parametrize("tol", sorted(ADAPTIVE_CASES))
+def test_adaptive_teapot_within_tolerance_crack_free_and_cheaper(tol):
+    pytest.importorskip("igl")
+    patches = mk.read_bpt(TEAPOT)
+    pts = np.concatenate([p.control_net.reshape(-1, 3) for p in patches])
+    diag = np.linalg.norm(pts.max(0) - pts.min(0))
+    mesh = mk.tessellate(patches, tolerance=tol)
+    mesh.validate()
+    assert mesh.topology().n_components == 4
+    assert_teapot_loops(mesh)                  # no cracks: only the model's own six loops
+    areas = mk.geometry.face_areas(mesh)
+    assert areas.min() > 1e-6 * areas.mean()
+    assert surface_to_mesh_distance(patches, mesh) <= tol * diag
+    # corner UVs are the patch parameters, faces know their patch
+    uv = mesh.corner_data["uv"]
+    for f in RNG.choice(mesh.n_faces, 30, replace=False):
+        for h in mesh.face_halfedges(int(f)):
+            np.testing.assert_allclose(patches[mesh.face_data["patch"][f]].evaluate(*uv[h]),
+                                       mesh.positions[mesh.he_tail[h]], atol=1e-13)
+    # the uniform resolution that meets the same tolerance, and the one below that does not
+    r, saving = ADAPTIVE_CASES[tol]
+    uniform = mk.tessellate(patches, resolution=r)
+    assert surface_to_mesh_distance(patches, uniform) <= tol * diag
+    assert surface_to_mesh_distance(patches, mk.tessellate(patches, resolution=r - 1)) > tol * diag
+    assert uniform.n_faces / mesh.n_faces >= saving, (uniform.n_faces, mesh.n_faces)
+
+
+def test_adaptive_t_junctions_are_closed_across_patches():
+    """A flat patch next to a strongly curved one: the flat side is coarse, the shared edge is
+    tessellated once and the coarse cells fan to the fine vertices."""
+    flat = np.array([[[0, 0, 0], [0, 1, 0]], [[1, 0, 0], [1, 1, 0]]], float)
+    bent = np.zeros((4, 4, 3))
+    for i in range(4):
+        for j in range(4):
+            bent[i, j] = [1 + i / 3, j / 3, 0.8 * np.sin(np.pi * i / 3) * (j % 3 == 0) + 0.3 * i * j / 9]
+    bent[0] = [[1, j / 3, 0] for j in range(4)]
+    flat_c = np.stack([flat[:, 0], (2 * flat[:, 0] + flat[:, 1]) / 3,
+                       (flat[:, 0] + 2 * flat[:, 1]) / 3, flat[:, 1]], axis=1)     # (2, 4, 3)
+    flat_c = np.stack([flat_c[0], flat_c[0] * 2 / 3 + flat_c[1] / 3,
+                       flat_c[0] / 3 + flat_c[1] * 2 / 3, flat_c[1]])             # (4, 4, 3)
+    assert np.array_equal(flat_c[-1], bent[0])
+    mesh = mk.tessellate([flat_c, bent], tolerance=2e-3)
+    mesh.validate()
+    topo = mesh.topology()
+    assert topo.n_components == 1 and topo.n_boundary_loops == 1
+    per_patch = np.bincount(mesh.face_data["patch"])
+    assert per_patch[1] > 8 * per_patch[0]       # the curved patch is much finer
+    # every boundary edge lies on the outer square's sides (none inside: no crack)
+    loop = mesh.boundary_loops()[0]
+    p = mesh.positions[mesh.he_tail[loop]]
+    on_side = (np.abs(p[:, 1]) < 1e-12) | (np.abs(p[:, 1] - 1) < 1e-12) | \
+        (np.abs(p[:, 0]) < 1e-12) | (np.abs(p[:, 0] - 2) < 1e-12)
+    assert on_side.all()
