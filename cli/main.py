@@ -7,7 +7,7 @@ Set ``MESHKIT_DEBUG=1`` to see the traceback of an unexpected error.
 import argparse
 import sys
 
-from . import compare, convert, info, remesh, simplify, subdivide
+from . import compare, convert, info, remesh, simplify, subdivide, tessellate
 from ._common import UsageError, debug
 
 COMMANDS = {
@@ -17,6 +17,7 @@ COMMANDS = {
     "simplify": simplify,
     "remesh": remesh,
     "compare": compare,
+    "tessellate": tessellate,
 }
 
 

@@ -349,12 +349,12 @@ def test_read_bpt_round_trip_and_rectangular(tmp_path):
     ("1\n3\n", 2, "degree line"),
     ("1\n0 3\n", 2, "out of range"),
     ("1\n3 400\n", 2, "out of range"),
-    ("1\n1 1\n0 0 0\n1 0 0\n0 1 0\n", 6, "ends early"),
+    ("1\n1 1\n0 0 0\n1 0 0\n0 1 0\n", 5, "ends early"),
     ("1\n1 1\n0 0 0\n1 0 0\n0 1\n1 1 1\n", 5, "3 coordinates"),
     ("1\n1 1\n0 0 0\n1 0 x\n0 1 0\n1 1 1\n", 4, "not a number"),
     ("1\n1 1\n0 0 0\n1 0 nan\n0 1 0\n1 1 1\n", 4, "not finite"),
     ("1\n1 1\n0 0 0\n1 0 0\n0 1 0\n1 1 1\n1 1\n", 7, "after the 1 patches"),
-    ("2\n1 1\n0 0 0\n1 0 0\n0 1 0\n1 1 1\n", 7, "patch 2"),
+    ("2\n1 1\n0 0 0\n1 0 0\n0 1 0\n1 1 1\n", 6, "patch 2 of 2"),
 ])
 def test_read_bpt_errors_name_file_and_line(tmp_path, text, line, words):
     path = tmp_path / "bad.bpt"

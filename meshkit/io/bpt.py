@@ -73,7 +73,7 @@ def parse_bpt(path):
     except UnicodeDecodeError as exc:
         raise MeshIOError(f"{path}: not a text .bpt file ({exc.reason})") from None
     lines = _lines(text)
-    last = text.count("\n") + 1
+    last = max(1, text.count("\n") + (0 if text.endswith("\n") else 1))   # the last line
 
     def take(what):
         try:
