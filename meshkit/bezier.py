@@ -682,7 +682,6 @@ def tessellate(patches, *, resolution=16, tolerance=None, quads=False, reverse=F
     Mesh
         ``vertex_data["normal"]``: unit normals from the surface derivatives (averaged where
         patches meet); ``corner_data["uv"]``: the patch parameters (u, v) of each face corner;
-        ``corner_data["normal"]``: the patch's own normal at that corner;
         ``face_data["patch"]`` (int32): the source patch index.
 
     Raises
@@ -735,13 +734,16 @@ def _grid_samples(patches, r):
         by_degree.setdefault(p.degree, []).append(k)
     for (m, n), idx in by_degree.items():
         nets = np.stack([patches[k].control_net for k in idx])          # (G, m+1, n+1, 3)
+        G = len(idx)
         bu, dbu = _basis(m, t)                                           # (r+1, m+1)
         bv, dbv = _basis(n, t)
-        T = np.einsum("ai,gijd->gajd", bu, nets)                         # (G, r+1, n+1, 3)
-        Tu = np.einsum("ai,gijd->gajd", dbu, nets)
-        S[idx] = np.einsum("bj,gajd->gabd", bv, T)
-        Sv[idx] = np.einsum("bj,gajd->gabd", dbv, T)
-        Su[idx] = np.einsum("bj,gajd->gabd", bv, Tu)
+        # u first: (G, r+1, 3, n+1), then v as one matrix product per row
+        flat = nets.reshape(G, m + 1, (n + 1) * 3)
+        T = np.matmul(bu, flat).reshape(G, r + 1, n + 1, 3).transpose(0, 1, 3, 2)
+        Tu = np.matmul(dbu, flat).reshape(G, r + 1, n + 1, 3).transpose(0, 1, 3, 2)
+        S[idx] = np.matmul(T, bv.T).transpose(0, 1, 3, 2)
+        Sv[idx] = np.matmul(T, dbv.T).transpose(0, 1, 3, 2)
+        Su[idx] = np.matmul(Tu, bv.T).transpose(0, 1, 3, 2)
     return S, Su, Sv
 
 
@@ -783,9 +785,33 @@ def _weld(n_patches, r, collapsed, pairs):
     first = np.full(labels.max() + 1, n, np.int64)
     np.minimum.at(first, labels, np.arange(n))
     order = np.argsort(first, kind="stable")
-    rank = np.empty_like(order)
-    rank[order] = np.arange(len(order))
-    return rank[labels], len(order)
+    rank = np.empty(len(order), np.int32)
+    rank[order] = np.arange(len(order), dtype=np.int32)
+    return rank[labels], first[order]
+
+
+def _all_normals(patches, U, V, Su, Sv):
+    """_normals for the (P, r+1, r+1, 3) derivative grids of all patches; the degenerate-point
+    fallback runs only for the patches that need it."""
+    nrm = np.cross(Su, Sv)
+    ln = np.sqrt((nrm * nrm).sum(axis=-1))
+    scale = np.array([np.ptp(p.control_net.reshape(-1, 3), axis=0).max() or 1.0
+                      for p in patches])
+    bad = ln <= 1e-10 * (scale * scale)[:, None, None]
+    for k in np.flatnonzero(bad.any(axis=(1, 2))):
+        nrm[k] = _normals(patches[k], U, V, Su[k], Sv[k])
+        ln[k] = 1.0
+    ln[ln == 0] = 1.0
+    nrm /= ln[..., None]
+    return nrm
+
+
+def _scatter_mean_direction(labels, values, n):
+    out = np.stack([np.bincount(labels, weights=values[:, c], minlength=n) for c in range(3)],
+                   axis=1)
+    ln = np.sqrt((out * out).sum(axis=1))
+    out /= np.where(ln > 0, ln, 1.0)[:, None]
+    return out
 
 
 def _tessellate_uniform(patches, r, quads, reverse):
@@ -795,41 +821,34 @@ def _tessellate_uniform(patches, r, quads, reverse):
     S, Su, Sv = _grid_samples(patches, r)
     t = np.linspace(0.0, 1.0, r + 1)
     U, V = np.meshgrid(t, t, indexing="ij")
-    nrm = np.empty_like(S)
-    for k, p in enumerate(patches):
-        nrm[k] = _normals(p, U, V, Su[k], Sv[k])
+    nrm = _all_normals(patches, U, V, Su, Sv).reshape(-1, 3)
     collapsed, pairs = _patch_edges(patches)
-    labels, nv = _weld(P, r, collapsed, pairs)
-
-    S = S.reshape(-1, 3)
-    nrm = nrm.reshape(-1, 3)
-    first = np.full(nv, len(labels), np.int64)
-    np.minimum.at(first, labels, np.arange(len(labels)))
-    positions = S[first]
-    vnormal = np.zeros((nv, 3))
-    np.add.at(vnormal, labels, nrm)
-    ln = np.linalg.norm(vnormal, axis=1)
-    vnormal /= np.where(ln > 0, ln, 1.0)[:, None]
+    labels, first = _weld(P, r, collapsed, pairs)
+    positions = S.reshape(-1, 3)[first]
+    vnormal = _scatter_mean_direction(labels, nrm, len(first))
 
     g = (r + 1) ** 2
-    i, j = np.meshgrid(np.arange(r), np.arange(r), indexing="ij")
+    i, j = np.meshgrid(np.arange(r, dtype=np.int32), np.arange(r, dtype=np.int32),
+                       indexing="ij")
     a = (i * (r + 1) + j).ravel()
     cell = np.stack([a, a + (r + 1), a + (r + 2), a + 1], axis=1)         # ccw in (u, v)
-    grid = (np.arange(P)[:, None, None] * g + cell[None]).reshape(-1, 4)   # sample ids
+    grid = (np.arange(P, dtype=np.int32)[:, None, None] * g + cell[None]).reshape(-1, 4)
     patch_of = np.repeat(np.arange(P, dtype=np.int32), r * r)
     if quads:
         faces, corners, fpatch = _quad_faces(grid, labels, patch_of)
     else:
-        tri = np.concatenate([grid[:, [0, 1, 2]], grid[:, [0, 2, 3]]], axis=1).reshape(-1, 3)
-        tpatch = np.repeat(patch_of, 2)
-        lt = labels[tri]
+        corners = grid[:, [0, 1, 2, 0, 2, 3]].reshape(-1, 3)
+        lt = labels[corners]
         ok = (lt[:, 0] != lt[:, 1]) & (lt[:, 1] != lt[:, 2]) & (lt[:, 2] != lt[:, 0])
-        corners = tri[ok]
-        faces = lt[ok]
-        fpatch = tpatch[ok]
+        if not ok.all():
+            corners = corners[ok]
+            lt = lt[ok]
+        faces = lt
+        fpatch = np.repeat(patch_of, 2)[ok]
     flat = corners.ravel() if isinstance(corners, np.ndarray) else np.concatenate(corners)
-    uv = np.stack([np.tile(U.ravel(), P), np.tile(V.ravel(), P)], axis=1)
-    return _build(Mesh, positions, faces, fpatch, uv[flat], nrm[flat], vnormal, reverse)
+    local = flat % g
+    uv = np.stack([(local // (r + 1)) / r, (local % (r + 1)) / r], axis=1)
+    return _build(Mesh, positions, faces, fpatch, uv, vnormal, reverse)
 
 
 def _quad_faces(grid, labels, patch_of):
@@ -855,9 +874,8 @@ def _quad_faces(grid, labels, patch_of):
     return fl, cl, fpatch
 
 
-def _build(Mesh, positions, faces, fpatch, corner_uv, corner_normal, vnormal, reverse=False):
+def _build(Mesh, positions, faces, fpatch, corner_uv, vnormal, reverse=False):
     if reverse:
-        corner_normal = -corner_normal
         vnormal = -vnormal
         if isinstance(faces, np.ndarray):
             k = faces.shape[1]
@@ -868,21 +886,39 @@ def _build(Mesh, positions, faces, fpatch, corner_uv, corner_normal, vnormal, re
             order = np.concatenate([np.arange(a, b)[::-1] for a, b in zip(starts[:-1], starts[1:])])
             faces = [f[::-1] for f in faces]
         corner_uv = corner_uv[order]
-        corner_normal = corner_normal[order]
     try:
-        mesh = Mesh.from_faces(positions, faces, face_data={"patch": fpatch},
-                               corner_data={"uv": corner_uv, "normal": corner_normal})
+        mesh = Mesh.from_faces(positions, faces)
     except NonManifoldError as exc:
         raise NonManifoldError(f"the welded patches do not form an oriented manifold: {exc}",
                                exc.edges, exc.vertices) from None
+    # face corners -> halfedges (corner k of face f is f_he[f] advanced k times)
+    if isinstance(faces, np.ndarray):
+        k = faces.shape[1]
+        h = np.empty((len(faces), k), np.int64)
+        h[:, 0] = mesh.f_he
+        for c in range(1, k):
+            h[:, c] = mesh.he_next[h[:, c - 1]]
+        corner_he = h.ravel()
+    else:
+        deg = np.array([len(f) for f in faces])
+        starts = np.concatenate([[0], np.cumsum(deg)[:-1]])
+        corner_he = np.empty(int(deg.sum()), np.int64)
+        h = mesh.f_he.astype(np.int64)
+        for c in range(int(deg.max())):
+            live = deg > c
+            corner_he[starts[live] + c] = h[live]
+            h = mesh.he_next[h]
+    nh = mesh.n_halfedge_slots
+    uv = np.zeros((nh, 2))
+    uv[corner_he] = corner_uv
+    mesh.corner_data["uv"] = uv
+    mesh.face_data["patch"] = np.asarray(fpatch, np.int32)
     mesh.vertex_data["normal"] = vnormal
     return mesh
 
 
 _MAX_DEPTH = 20            # cells down to 2^-20 of a patch side
 _MAX_CELLS = 4_000_000
-
-
 _ERROR_SAMPLES = np.linspace(0.0, 1.0, 9)               # 9 x 9 samples per cell, sides included
 
 
@@ -1114,12 +1150,9 @@ def _tessellate_adaptive(patches, tol, reverse):
     lt = labels[tri]
     ok = (lt[:, 0] != lt[:, 1]) & (lt[:, 1] != lt[:, 2]) & (lt[:, 2] != lt[:, 0])
     corners = tri[ok]
-    vnormal = np.zeros((nv, 3))
-    np.add.at(vnormal, labels, nrm)
-    ln = np.linalg.norm(vnormal, axis=1)
-    vnormal /= np.where(ln > 0, ln, 1.0)[:, None]
+    vnormal = _scatter_mean_direction(labels, nrm, nv)
     flat = corners.ravel()
-    return _build(Mesh, S[first], lt[ok], tpatch[ok], uv[flat], nrm[flat], vnormal, reverse)
+    return _build(Mesh, S[first], lt[ok], tpatch[ok], uv[flat], vnormal, reverse)
 
 
 def max_deviation(mesh, patches, *, samples=64):

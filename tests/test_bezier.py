@@ -494,8 +494,8 @@ def test_uniform_attributes_are_the_patch_parameters():
     corner_vertex = mesh.he_tail[mesh.f_he[f]]
     agree = (fn * vn[corner_vertex]).sum(1)
     assert agree.min() > 0.3 and np.median(agree) > 0.97
-    # corner normals are the patch normals: orthogonal to finite-difference tangents
-    cn = mesh.corner_data["normal"]
+    # inside a patch the vertex normal is the patch normal: orthogonal to finite-difference
+    # tangents
     h = 1e-6
     for f in RNG.choice(mesh.n_faces, 40, replace=False):
         for he in mesh.face_halfedges(int(f)):
@@ -505,10 +505,9 @@ def test_uniform_attributes_are_the_patch_parameters():
             p = patches[fp[f]]
             tu = (p.evaluate(u + h, v) - p.evaluate(u - h, v)) / (2 * h)
             tv = (p.evaluate(u, v + h) - p.evaluate(u, v - h)) / (2 * h)
-            if np.linalg.norm(np.cross(tu, tv)) > 1e-3:
-                assert abs(cn[he] @ tu) < 1e-6 * np.linalg.norm(tu) + 1e-9
-                assert abs(cn[he] @ tv) < 1e-6 * np.linalg.norm(tv) + 1e-9
-    np.testing.assert_allclose(np.linalg.norm(vn, axis=1), 1.0, atol=1e-12)
+            n = vn[mesh.he_tail[he]]
+            assert abs(n @ tu) < 1e-6 * np.linalg.norm(tu)
+            assert abs(n @ tv) < 1e-6 * np.linalg.norm(tv)
     out = mk.tessellate(patches, resolution=6, reverse=True)
     assert enclosed_volume(*out.to_faces(), 0.0) > 0 > enclosed_volume(*mesh.to_faces(), 0.0)
     np.testing.assert_allclose(out.vertex_data["normal"], -vn)

@@ -24,7 +24,7 @@ def test_tessellate_uniform_matches_the_api(tmp_path):
     mv, mf = m.to_faces()
     np.testing.assert_array_equal(mf, f)
     np.testing.assert_allclose(mv, v, atol=1e-15)
-    assert "uv" in m.corner_data and "normal" in m.corner_data
+    np.testing.assert_allclose(m.corner_data["uv"], api.corner_data["uv"], atol=1e-15)
 
 
 def test_tessellate_json_adaptive_and_quads(tmp_path):
