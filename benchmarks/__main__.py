@@ -5,12 +5,13 @@ import platform
 import sys
 import time
 
-from . import bench_core, bench_operators, bench_remesh, bench_simplify, bench_subdivision
+from . import (bench_core, bench_operators, bench_remesh, bench_simplify, bench_subdivision,
+               bench_tessellate)
 from ._harness import print_groups
 
 FAMILIES = {"core": bench_core, "operators": bench_operators,
             "subdivision": bench_subdivision, "simplify": bench_simplify,
-            "remesh": bench_remesh}
+            "remesh": bench_remesh, "tessellate": bench_tessellate}
 
 
 def main(argv=None):
