@@ -59,6 +59,7 @@ def main():
     viz._save(p, OUT / "catmull_clark_creases.png", None)
     simplification_images()
     remeshing_images()
+    bezier_images()
     print("wrote", sorted(p.name for p in OUT.glob("*.png")))
 
 
@@ -98,3 +99,54 @@ def remeshing_images():
 
 if __name__ == "__main__":
     main()
+
+
+def de_casteljau_figure(path):
+    """The de Casteljau construction of a cubic at t = 0.4 (matplotlib, off-screen)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    p = np.array([[0.0, 0.0], [1.0, 2.2], [3.2, 2.4], [4.0, 0.3]])
+    t = 0.4
+    curve = mk.BezierCurve(p)
+    fig, ax = plt.subplots(figsize=(7.5, 4.2), dpi=110)
+    xy = curve.evaluate(np.linspace(0, 1, 200))
+    ax.plot(xy[:, 0], xy[:, 1], color="black", lw=2.5, label="curve")
+    levels = [p]
+    while len(levels[-1]) > 1:
+        q = levels[-1]
+        levels.append((1 - t) * q[:-1] + t * q[1:])
+    colours = ["tab:blue", "tab:green", "tab:orange", "tab:red"]
+    names = ["control points P0..P3", "level 1", "level 2", "C(0.4)"]
+    for q, c, name in zip(levels, colours, names):
+        ax.plot(q[:, 0], q[:, 1], "-o", color=c, lw=1.2, ms=6, label=name)
+    for k, q in enumerate(p):
+        ax.annotate(f"P{k}", q, textcoords="offset points", xytext=(6, 6))
+    left, right = curve.split(t)
+    ax.plot(left.control_points[:, 0], left.control_points[:, 1], ":", color="purple", lw=1,
+            label="left half's control polygon")
+    ax.set_title("de Casteljau at t = 0.4: repeated linear interpolation gives C(0.4);\n"
+                 "the first point of each level is the left half's control polygon",
+                 fontsize=9)
+    ax.set_aspect("equal")
+    ax.axis("off")
+    ax.legend(loc="lower center", fontsize=8, ncol=3, bbox_to_anchor=(0.5, -0.22))
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def bezier_images():
+    de_casteljau_figure(OUT / "de_casteljau.png")
+    patches = mk.read_bpt(Path(__file__).resolve().parents[1] / "data" / "teapot.bpt")
+    uniform = mk.tessellate(patches, resolution=14, reverse=True)
+    adaptive = mk.tessellate(patches, tolerance=1e-3, reverse=True)
+    cam = [(7.5, -6.5, 5.5), (0.3, 0.0, 1.4), (0.0, 0.0, 1.0)]
+    viz.compare(uniform, adaptive, OUT / "teapot_uniform_adaptive.png",
+                titles=(f"resolution=14: {uniform.n_faces:,} triangles",
+                        f"tolerance=1e-3: {adaptive.n_faces:,} triangles"),
+                window_size=(1400, 620), camera=cam,
+                options_a={"scalars": uniform.face_data["patch"], "cmap": "tab20"},
+                options_b={"scalars": adaptive.face_data["patch"], "cmap": "tab20"})
