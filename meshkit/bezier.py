@@ -292,8 +292,12 @@ def hermite(p0, p1, m0, m1):
     M_H (h00 = 2t^3 - 3t^2 + 1 ...). Writing the same cubic in the Bernstein basis,
     B = M_B^-1 M_H G; the product M_B^-1 M_H is the constant matrix used here.
     """
-    g = np.vstack([np.atleast_1d(np.asarray(x, np.float64)) for x in (p0, p1, m0, m1)])
-    if g.ndim != 2:
+    try:
+        g = np.vstack([np.atleast_1d(np.asarray(x, np.float64)) for x in (p0, p1, m0, m1)])
+    except (TypeError, ValueError):
+        raise InvalidInputError("hermite: p0, p1, m0, m1 must be points of one dimension") \
+            from None
+    if g.shape[0] != 4:
         raise InvalidInputError("hermite: p0, p1, m0, m1 must be points of one dimension")
     return BezierCurve(_HERMITE_TO_BEZIER @ g)
 
@@ -717,9 +721,19 @@ def tessellate(patches, *, resolution=16, tolerance=None, quads=False, reverse=F
             raise InvalidInputError(f"tolerance must be a positive number, got {tolerance}")
         return _tessellate_adaptive(patches, tolerance * control_diagonal(patches),
                                     bool(reverse))
-    if isinstance(resolution, bool) or int(resolution) != resolution or resolution < 1:
+    try:
+        ok = not isinstance(resolution, bool) and int(resolution) == resolution >= 1
+    except (TypeError, ValueError):
+        ok = False
+    if not ok:
         raise InvalidInputError(f"resolution must be an integer >= 1, got {resolution!r}")
+    if len(patches) * (int(resolution) + 1) ** 2 > _MAX_SAMPLES:
+        raise InvalidInputError(f"resolution {resolution} on {len(patches)} patches makes more "
+                                f"than {_MAX_SAMPLES:,} vertices")
     return _tessellate_uniform(patches, int(resolution), bool(quads), bool(reverse))
+
+
+_MAX_SAMPLES = 50_000_000
 
 
 def _grid_samples(patches, r):

@@ -551,9 +551,22 @@ def test_welding_is_by_adjacency_not_by_distance():
     m = mk.tessellate([quad, flipped], resolution=3)
     m.validate()
     assert m.topology().n_components == 1
+    # glued, but the second patch faces the other way: refused, not silently flipped
+    with pytest.raises(mk.NonManifoldError, match="oriented manifold"):
+        mk.tessellate([quad, right[:, ::-1]], resolution=2)
     # three patches on one edge: refused with the patches named
     with pytest.raises(mk.NonManifoldError, match="patch 0 side 1"):
         mk.tessellate([quad, right, right.copy()[:, ::-1]], resolution=2)
+
+
+@pytest.mark.parametrize("name, parts, loops", [("teacup", 2, 4), ("teaspoon", 1, 2)])
+def test_teacup_and_teaspoon_tessellate_to_valid_meshes(name, parts, loops):
+    patches = mk.read_bpt(shared_file(f"teapot/{name}.bpt"))
+    for mesh in (mk.tessellate(patches, resolution=6), mk.tessellate(patches, tolerance=3e-3)):
+        mesh.validate()
+        topo = mesh.topology()
+        assert (topo.n_components, topo.n_boundary_loops) == (parts, loops)
+        assert mk.geometry.face_areas(mesh).min() > 0
 
 
 def test_tessellate_bad_input():
@@ -567,6 +580,12 @@ def test_tessellate_bad_input():
         mk.tessellate([np.zeros((2, 2, 3)), np.zeros((2, 2))])
     with pytest.raises(InvalidInputError, match="3-D"):
         mk.tessellate([np.zeros((2, 2, 2))])
+    with pytest.raises(InvalidInputError):
+        mk.tessellate(mk.read_bpt(TEAPOT), resolution=2000)
+    with pytest.raises(InvalidInputError):
+        mk.tessellate(mk.read_bpt(TEAPOT), resolution="many")
+    with pytest.raises(InvalidInputError):
+        mk.hermite([0, 0], [1, 0, 0], [1, 1], [0, 1])
 
 
 # -- adaptive tessellation -----------------------------------------------------------------------
