@@ -63,6 +63,8 @@ def run(args):
     topo = mesh.topology()
     diag = mk.bezier.control_diagonal(patches)
     dev = mk.bezier.max_deviation(mesh, patches, samples=args.samples) if args.samples else None
+    # OBJ writes per-corner normals (vn): give every corner its vertex's surface normal
+    mesh.corner_data["normal"] = mesh.vertex_data["normal"][mesh.he_tail]
     mk.write(mesh, args.output)
     report = {
         "patches": len(patches),

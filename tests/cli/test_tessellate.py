@@ -25,6 +25,9 @@ def test_tessellate_uniform_matches_the_api(tmp_path):
     np.testing.assert_array_equal(mf, f)
     np.testing.assert_allclose(mv, v, atol=1e-15)
     np.testing.assert_allclose(m.corner_data["uv"], api.corner_data["uv"], atol=1e-15)
+    vn = api.vertex_data["normal"][api.he_tail]
+    inner = api.he_face >= 0
+    np.testing.assert_allclose(m.corner_data["normal"][inner], vn[inner], atol=1e-15)
 
 
 def test_tessellate_json_adaptive_and_quads(tmp_path):
