@@ -691,7 +691,9 @@ def tessellate(patches, *, resolution=16, tolerance=None, quads=False, reverse=F
     Raises
     ------
     InvalidInputError
-        Not patches, non-finite coordinates, resolution < 1, tolerance <= 0.
+        Not patches, non-finite coordinates, resolution < 1 or so large that the mesh would
+        exceed 50 million vertices, tolerance <= 0 or so small that a patch needs more than
+        4 million cells.
     NonManifoldError
         More than two patches share one edge, or the welded patches are not consistently
         oriented.
@@ -712,7 +714,10 @@ def tessellate(patches, *, resolution=16, tolerance=None, quads=False, reverse=F
     control net comes from de Casteljau splitting). A cell edge shared with finer neighbours
     (in the same patch or across a glued patch edge) takes all of their vertices, the shared
     edge is tessellated once, and such a cell is fanned from a vertex at its centre: the mesh
-    has no cracks and no T-junctions.
+    has no cracks and no T-junctions. The distance test is a dense sampled check, not a proven
+    bound (the convex-hull bound, :meth:`BezierSurface.flatness`, is 2-3 times too pessimistic
+    and would double the faces); on the teapot the libigl-measured distance stays within the
+    tolerance (docs/bezier.md).
     """
     patches = _as_patches(patches)
     if tolerance is not None:
