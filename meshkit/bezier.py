@@ -708,9 +708,9 @@ def tessellate(patches, *, resolution=16, tolerance=None, quads=False, reverse=F
     faces and the vertex stays manifold. Edges that touch without sharing control points stay
     open (boundary loops).
 
-    Adaptive mode splits a (sub-)patch in halves (in u, in v or both, whichever way its
-    control net bends more) while its two triangles are farther than the absolute tolerance from
-    it, measured on a 9 x 9 grid of the cell's parameters (sides included; the sub-patch's
+    Adaptive mode splits a (sub-)patch in halves, in u or in v (whichever leaves the smaller
+    error in the two halves), while its two triangles are farther than the absolute tolerance
+    from it, measured on a 9 x 9 grid of the cell's parameters (sides included; the sub-patch's
     control net comes from de Casteljau splitting). A cell edge shared with finer neighbours
     (in the same patch or across a glued patch edge) takes all of their vertices, the shared
     edge is tessellated once, and such a cell is fanned from a vertex at its centre: the mesh
@@ -960,75 +960,47 @@ def _cell_error(nets):
     return np.sqrt((d * d).sum(axis=-1)).reshape(len(nets), -1).max(axis=1)
 
 
-def _direction_flatness(nets, axis):
-    """Largest distance of the control points from the chords of their rows along ``axis``
-    (1: the u curves, 2: the v curves)."""
-    k = nets.shape[axis] - 1
-    a = np.arange(k + 1) / k
-    shape = [1, 1, 1, 1]
-    shape[axis] = k + 1
-    a = a.reshape(shape)
-    first = np.take(nets, [0], axis=axis)
-    last = np.take(nets, [k], axis=axis)
-    d = nets - ((1 - a) * first + a * last)
-    return np.sqrt((d * d).sum(axis=-1)).reshape(len(nets), -1).max(axis=1)
-
-
 def _adaptive_leaves(patch, tol):
-    """Leaves (i0, j0, size_u, size_v) of one patch's adaptive split, in integer units of
-    2^-_MAX_DEPTH of the parameter square."""
+    """Leaves (i0, j0, size_u, size_v) of one patch's adaptive split (a k-d tree of halvings),
+    in integer units of 2^-_MAX_DEPTH of the parameter square."""
     N = 1 << _MAX_DEPTH
     nets = patch.control_net[None]
     cells = np.array([[0, 0, N, N]], np.int64)
     leaves = []
     n_total = 1
+    err = _cell_error(nets)
     while len(cells):
-        err = _cell_error(nets)
         done = (err <= tol) | ((cells[:, 2] == 1) & (cells[:, 3] == 1))
         leaves.append(cells[done])
         nets, cells = nets[~done], cells[~done]
         if not len(cells):
             break
-        du = _direction_flatness(nets, 1)
-        dv = _direction_flatness(nets, 2)
-        split_u = ((du >= 0.5 * dv) & (cells[:, 2] > 1)) | (cells[:, 3] == 1)
-        split_v = ((dv >= 0.5 * du) & (cells[:, 3] > 1)) | (cells[:, 2] == 1)
-        n_total += int(split_u.sum() + split_v.sum())
+        # binary split along u or v, whichever leaves the smaller largest child error
+        ua, ub = _split(nets, 0.5, axis=1)
+        va, vb = _split(nets, 0.5, axis=2)
+        e_ua, e_ub, e_va, e_vb = (_cell_error(x) for x in (ua, ub, va, vb))
+        eu = np.maximum(e_ua, e_ub)
+        ev = np.maximum(e_va, e_vb)
+        split_u = ((eu <= ev) & (cells[:, 2] > 1)) | (cells[:, 3] == 1)
+        n_total += len(cells)
         if n_total > _MAX_CELLS:
             raise InvalidInputError(f"tolerance {tol:g} needs more than {_MAX_CELLS:,} cells "
                                     f"per patch; use a larger tolerance")
-        new_nets, new_cells = [], []
-        for su_, sv_ in ((True, True), (True, False), (False, True)):
-            sel = (split_u == su_) & (split_v == sv_)
-            if not sel.any():
-                continue
-            parts = [(nets[sel], cells[sel].copy())]
-            if su_:
-                out = []
-                for n_, c_ in parts:
-                    a, b = _split(n_, 0.5, axis=1)
-                    h = c_[:, 2] // 2
-                    ca, cb = c_.copy(), c_.copy()
-                    ca[:, 2] = h
-                    cb[:, 0] += h
-                    cb[:, 2] = c_[:, 2] - h
-                    out += [(a, ca), (b, cb)]
-                parts = out
-            if sv_:
-                out = []
-                for n_, c_ in parts:
-                    a, b = _split(n_, 0.5, axis=2)
-                    h = c_[:, 3] // 2
-                    ca, cb = c_.copy(), c_.copy()
-                    ca[:, 3] = h
-                    cb[:, 1] += h
-                    cb[:, 3] = c_[:, 3] - h
-                    out += [(a, ca), (b, cb)]
-                parts = out
-            new_nets += [n_ for n_, _ in parts]
-            new_cells += [c_ for _, c_ in parts]
+        cu, cv = cells[split_u], cells[~split_u]
+        hu = cu[:, 2] // 2
+        hv = cv[:, 3] // 2
+        cua, cub, cva, cvb = cu.copy(), cu.copy(), cv.copy(), cv.copy()
+        cua[:, 2] = hu
+        cub[:, 0] += hu
+        cub[:, 2] -= hu
+        cva[:, 3] = hv
+        cvb[:, 1] += hv
+        cvb[:, 3] -= hv
+        new_nets = [ua[split_u], ub[split_u], va[~split_u], vb[~split_u]]
+        new_cells = [cua, cub, cva, cvb]
         nets = np.concatenate(new_nets)
         cells = np.concatenate(new_cells)
+        err = np.concatenate([e_ua[split_u], e_ub[split_u], e_va[~split_u], e_vb[~split_u]])
     return np.concatenate(leaves)
 
 

@@ -608,7 +608,7 @@ def surface_to_mesh_distance(patches, mesh, k=96):
 
 
 # tolerance -> (smallest uniform resolution within it, faces saved by adaptive at least)
-ADAPTIVE_CASES = {1e-2: (5, 1.5), 3e-3: (8, 1.15), 1e-3: (14, 1.15)}
+ADAPTIVE_CASES = {1e-2: (5, 1.9), 3e-3: (8, 1.4), 1e-3: (14, 1.45)}
 
 
 @pytest.mark.parametrize("tol", sorted(ADAPTIVE_CASES))
