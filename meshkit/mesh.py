@@ -97,6 +97,20 @@ class AttributeTable(MutableMapping):
         buf[:n] = arr
         self._data[name] = buf
 
+    def _adopt(self, name, arr):
+        """Store ``arr`` as attribute ``name`` without copying it (for constructors that made
+        the array themselves): it must be C-contiguous with exactly ``capacity`` rows and, for
+        the known attributes, the right dtype and row shape."""
+        known = _KNOWN.get((self.kind, name))
+        ok = (isinstance(arr, np.ndarray) and arr.ndim >= 1 and arr.flags.c_contiguous
+              and arr.shape[0] == self._capacity)
+        if ok and known is not None:
+            ok = arr.dtype == known[0] and arr.shape[1:] == known[1]
+        if not ok:
+            self[name] = arr          # the checked, copying path
+            return
+        self._data[name] = arr
+
     def __delitem__(self, name):
         if self.kind == "vertex" and name == "position":
             raise InvalidInputError("vertex positions cannot be deleted")
@@ -249,8 +263,16 @@ class Mesh:
                           face_data=face_data, corner_data=corner_data)
 
     @classmethod
-    def _from_arrays(cls, positions, he_next, he_prev, he_tail, he_face, v_he, f_he):
-        """Wrap arrays that already satisfy the invariants (compact, no tombstones)."""
+    def _from_arrays(cls, positions, he_next, he_prev, he_tail, he_face, v_he, f_he, *,
+                     vertex_data=None, face_data=None, corner_data=None, adopt=False):
+        """Wrap arrays that already satisfy the invariants (compact, no tombstones).
+
+        The optional attribute dicts (name -> array with one row per vertex / face / halfedge)
+        are taken over without copying when they are C-contiguous with the right length and
+        dtype (copied and checked like ``table[name] = arr`` otherwise). ``positions`` is
+        copied unless ``adopt`` (then taken over like the attributes: only for arrays the
+        caller made and does not keep).
+        """
         m = cls()
         nv = len(positions)
         nh = len(he_next)
@@ -269,7 +291,14 @@ class Mesh:
         m.edge_data = AttributeTable(m, "edge", len(m._e_dead))
         m.face_data = AttributeTable(m, "face", len(m._f_dead))
         m.corner_data = AttributeTable(m, "corner", len(m._he_next))
-        m.vertex_data["position"] = np.asarray(positions, np.float64)
+        if adopt:
+            m.vertex_data._adopt("position", np.asarray(positions, np.float64))
+        else:
+            m.vertex_data["position"] = np.asarray(positions, np.float64)
+        for table, extra in ((m.vertex_data, vertex_data), (m.face_data, face_data),
+                             (m.corner_data, corner_data)):
+            for name, arr in (extra or {}).items():
+                table._adopt(name, arr)
         return m
 
     def copy(self):
