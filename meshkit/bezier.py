@@ -742,27 +742,33 @@ _MAX_SAMPLES = 50_000_000
 
 
 def _grid_samples(patches, r):
-    """Positions, du and dv on the (r + 1) x (r + 1) grid of every patch: (P, r+1, r+1, 3)."""
+    """Positions, du and dv on the (r + 1) x (r + 1) grid of every patch: (P, r+1, r+1, 3).
+
+    Bernstein-matrix products per degree group: T = [B(u); B'(u)] P (one matrix product per
+    patch), then S = B(v) T, dS/du = B(v) T', dS/dv = B'(v) T. The basis matrices come from
+    :func:`_basis` (de Casteljau's recursion on the unit control points)."""
     t = np.linspace(0.0, 1.0, r + 1)
+    R = r + 1
     P = len(patches)
-    S = np.empty((P, r + 1, r + 1, 3))
-    Su = np.empty_like(S)
-    Sv = np.empty_like(S)
     by_degree = {}
     for k, p in enumerate(patches):
         by_degree.setdefault(p.degree, []).append(k)
+    single = len(by_degree) == 1
+    if not single:
+        S = np.empty((P, R, R, 3))
+        Su = np.empty_like(S)
+        Sv = np.empty_like(S)
     for (m, n), idx in by_degree.items():
         nets = np.stack([patches[k].control_net for k in idx])          # (G, m+1, n+1, 3)
         G = len(idx)
         bu, dbu = _basis(m, t)                                           # (r+1, m+1)
         bv, dbv = _basis(n, t)
-        # u first: (G, r+1, 3, n+1), then v as one matrix product per row
-        flat = nets.reshape(G, m + 1, (n + 1) * 3)
-        T = np.matmul(bu, flat).reshape(G, r + 1, n + 1, 3).transpose(0, 1, 3, 2)
-        Tu = np.matmul(dbu, flat).reshape(G, r + 1, n + 1, 3).transpose(0, 1, 3, 2)
-        S[idx] = np.matmul(T, bv.T).transpose(0, 1, 3, 2)
-        Sv[idx] = np.matmul(T, dbv.T).transpose(0, 1, 3, 2)
-        Su[idx] = np.matmul(Tu, bv.T).transpose(0, 1, 3, 2)
+        T = np.matmul(np.concatenate([bu, dbu]), nets.reshape(G, m + 1, (n + 1) * 3))
+        T = T.reshape(G, 2 * R, n + 1, 3)                # rows: the v-curves at each u (and d/du)
+        s, su, sv = np.matmul(bv, T[:, :R]), np.matmul(bv, T[:, R:]), np.matmul(dbv, T[:, :R])
+        if single:
+            return s, su, sv
+        S[idx], Su[idx], Sv[idx] = s, su, sv
     return S, Su, Sv
 
 
@@ -774,11 +780,16 @@ def _side_samples(side, r):
 
 
 def _weld(n_patches, r, collapsed, pairs):
-    """Labels (n_patches * (r+1)^2,) of welded grid samples, via connected components."""
+    """Labels (n_patches * (r+1)^2,) int32 of welded grid samples and the first sample of each
+    label ((n_labels,) int64), labels numbered in order of their first sample.
+
+    Only samples on glued or collapsed patch sides take part: their connected components come
+    from scipy on that small graph; every other sample is its own vertex."""
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
 
     g = (r + 1) ** 2
+    n = n_patches * g
     rows, cols = [], []
     for p, side in collapsed:
         i, j = _side_samples(side, r)
@@ -792,27 +803,32 @@ def _weld(n_patches, r, collapsed, pairs):
         b = q * g + i * (r + 1) + j
         rows.append(a)
         cols.append(b[::-1] if rev else b)
-    n = n_patches * g
+    rep = np.arange(n, dtype=np.int64)
     if rows:
         rows = np.concatenate(rows)
         cols = np.concatenate(cols)
-    else:
-        rows = cols = np.zeros(0, np.int64)
-    graph = coo_matrix((np.ones(len(rows), np.int8), (rows, cols)), shape=(n, n))
-    _, labels = connected_components(graph, directed=False)
-    # renumber in order of first appearance (stable, deterministic)
-    first = np.full(labels.max() + 1, n, np.int64)
-    np.minimum.at(first, labels, np.arange(n))
-    order = np.argsort(first, kind="stable")
-    rank = np.empty(len(order), np.int32)
-    rank[order] = np.arange(len(order), dtype=np.int32)
-    return rank[labels], first[order]
+        nodes, inv = np.unique(np.concatenate([rows, cols]), return_inverse=True)
+        k = len(rows)
+        graph = coo_matrix((np.ones(k, np.int8), (inv[:k], inv[k:])),
+                           shape=(len(nodes), len(nodes)))
+        n_comp, comp = connected_components(graph, directed=False)
+        low = np.full(n_comp, n, np.int64)
+        np.minimum.at(low, comp, nodes)
+        rep[nodes] = low[comp]                 # the lowest sample of each welded class
+    is_first = rep == np.arange(n)
+    new_id = np.cumsum(is_first, dtype=np.int64) - 1
+    return new_id[rep].astype(np.int32), np.flatnonzero(is_first)
 
 
 def _all_normals(patches, U, V, Su, Sv):
     """_normals for the (P, r+1, r+1, 3) derivative grids of all patches; the degenerate-point
     fallback runs only for the patches that need it."""
-    nrm = np.cross(Su, Sv)
+    ax, ay, az = Su[..., 0], Su[..., 1], Su[..., 2]
+    bx, by, bz = Sv[..., 0], Sv[..., 1], Sv[..., 2]
+    nrm = np.empty_like(Su)
+    nrm[..., 0] = ay * bz - az * by
+    nrm[..., 1] = az * bx - ax * bz
+    nrm[..., 2] = ax * by - ay * bx
     ln = np.sqrt((nrm * nrm).sum(axis=-1))
     scale = np.array([np.ptp(p.control_net.reshape(-1, 3), axis=0).max() or 1.0
                       for p in patches])
@@ -825,6 +841,21 @@ def _all_normals(patches, U, V, Su, Sv):
     return nrm
 
 
+def _welded_normals(labels, first, nrm):
+    """Per-label unit mean direction of the unit sample normals nrm ((n, 3)): a sample that is
+    its own vertex keeps its normal; welded samples are summed, then normalized."""
+    out = nrm[first]
+    dup = np.ones(len(labels), np.bool_)
+    dup[first] = False
+    dup = np.flatnonzero(dup)
+    if len(dup):
+        np.add.at(out, labels[dup], nrm[dup])
+        w = np.unique(labels[dup])
+        ln = np.sqrt((out[w] * out[w]).sum(axis=1))
+        out[w] /= np.where(ln > 0, ln, 1.0)[:, None]
+    return out
+
+
 def _scatter_mean_direction(labels, values, n):
     out = np.stack([np.bincount(labels, weights=values[:, c], minlength=n) for c in range(3)],
                    axis=1)
@@ -833,7 +864,109 @@ def _scatter_mean_direction(labels, values, n):
     return out
 
 
-def _tessellate_uniform(patches, r, quads, reverse):
+def _uniform_connectivity(P, r, labels, n_vertices, reverse):
+    """Half-edge mesh arrays of the welded uniform triangle grids, from the grid's arithmetic.
+
+    Faces are the cells' triangles (a, a + R, a + R + 1), (a, a + R + 1, a + 1) (R = r + 1,
+    a = i R + j; patch after patch, cell (i, j) row-major), minus those with a repeated label
+    (next to collapsed edges); with ``reverse`` each triangle's corners are reversed. Twins
+    inside a patch are arithmetic; only the corners of the cells along the patch sides (where
+    the welding, the collapsed edges and the dropped triangles are) are paired here by their
+    welded end vertices, which also finds any edge used more than twice or twice in one
+    direction. Everything is numbered exactly as ``Mesh.from_faces`` numbers the same face
+    list. The arrays are written by :mod:`meshkit._kernels.tessellate`.
+
+    Returns
+    -------
+    tuple (he_next, he_prev, he_tail, he_face, v_he, f_he, uv, face_patch), or None when the
+    welded faces are not an oriented manifold (the caller then goes through
+    ``Mesh.from_faces``, which names the problem).
+    """
+    from ._kernels import build as kb
+    from ._kernels import tessellate as kt
+
+    R = r + 1
+    g = R * R
+    nc_patch = 6 * r * r
+    i, j = np.meshgrid(np.arange(r), np.arange(r), indexing="ij")
+    cell = i * r + j
+    # local grid sample of each slot corner: T0 = (a, a+R, a+R+1), T1 = (a, a+R+1, a+1)
+    local = ((i * R + j)[..., None] + np.array([0, R, R + 1, 0, R + 1, 1])).reshape(-1)
+    # arithmetic twin of each slot corner inside the patch (-1: across a patch side)
+    tw = np.full((r, r, 6), -1, np.int64)
+    tw[:, 1:, 0] = cell[:, :-1] * 6 + 4           # (i,j)->(i+1,j)  ~ cell (i, j-1), corner 4
+    tw[:-1, :, 1] = cell[1:, :] * 6 + 5           # (i+1,j)->(i+1,j+1) ~ cell (i+1, j), corner 5
+    tw[:, :, 2] = cell * 6 + 3                     # the cell's diagonal
+    tw[:, :, 3] = cell * 6 + 2
+    tw[:, :-1, 4] = cell[:, 1:] * 6 + 0
+    tw[1:, :, 5] = cell[:-1, :] * 6 + 1
+    tw = tw.reshape(-1)
+    border = ((i == 0) | (i == r - 1) | (j == 0) | (j == r - 1)).reshape(-1)
+    border_slot = np.repeat(border, 6)
+    offs = np.arange(P, dtype=np.int64) * nc_patch
+
+    # triangles with a repeated label (only in the side cells: inner samples are unique)
+    bt = (np.flatnonzero(np.repeat(border, 2))[None, :] + offs[:, None] // 3).reshape(-1)
+    bs = bt[:, None] * 3 + np.arange(3)
+    lt = labels[(bs // nc_patch) * g + local[bs % nc_patch]]
+    tri_ok = np.ones(P * 2 * r * r, np.bool_)
+    tri_ok[bt] = (lt[:, 0] != lt[:, 1]) & (lt[:, 1] != lt[:, 2]) & (lt[:, 2] != lt[:, 0])
+
+    # the kept corners of the side cells, paired by their welded end labels
+    K = bs[tri_ok[bt]].reshape(-1)
+    tl = lt[tri_ok[bt]].reshape(-1).astype(np.int64)
+    head = K - K % 3 + (K % 3 + 1) % 3
+    hl = labels[(head // nc_patch) * g + local[head % nc_patch]].astype(np.int64)
+    key = np.minimum(tl, hl) * n_vertices + np.maximum(tl, hl)
+    order = np.argsort(key)
+    ks = key[order]
+    start = np.flatnonzero(np.r_[True, ks[1:] != ks[:-1]])
+    size = np.diff(np.r_[start, len(ks)])
+    if size.max(initial=0) > 2:
+        return None                                   # an edge with more than two faces
+    at = tw[K % nc_patch]
+    arith = np.where(at >= 0, at + (K - K % nc_patch), -1)
+    special = (arith < 0) | ~tri_ok[np.maximum(arith, 0) // 3]
+    one = order[start[size == 1]]
+    # alone in its group: a boundary edge (special), or an edge towards the inner cells whose
+    # arithmetic twin lies outside the side cells
+    inner = one[~special[one]]
+    if np.any(border_slot[arith[inner] % nc_patch]):
+        return None
+    one = one[special[one]]
+    x, y = order[start[size == 2]], order[start[size == 2] + 1]
+    if np.any(tl[x] != hl[y]):
+        return None                                   # two faces use an edge in one direction
+    sx, sy = special[x], special[y]
+    if np.any(sx != sy) or np.any(~sx & (arith[x] != K[y])):
+        return None
+    x, y = x[sx], y[sx]
+    fix_slot = np.concatenate([K[one], K[x], K[y]])
+    fix_twin = np.concatenate([np.full(len(one), -1, np.int64), K[y], K[x]])
+    # outputs and scratch allocated by numpy (large allocations get huge pages there)
+    nf = int(np.count_nonzero(tri_ok))
+    nc = 3 * nf
+    i32 = np.int32
+    newc, twin, tail, sample, corner_he = (np.empty(n, i32) for n in (len(tri_ok) * 3, nc, nc,
+                                                                      nc, nc))
+    face_patch = np.empty(nf, i32)
+    n_edges = kt.grid_corners(np.ascontiguousarray(labels, i32), P, r, tri_ok, fix_slot,
+                              fix_twin, bool(reverse), newc, twin, tail, sample, face_patch,
+                              corner_he)
+    nh = 2 * n_edges
+    he_next, he_prev, he_tail, he_face = (np.empty(nh, i32) for _ in range(4))
+    v_he = np.full(n_vertices, -1, i32)
+    f_he = np.empty(nf, i32)
+    uv = np.zeros((nh, 2))
+    if kt.grid_assemble(tail, sample, twin, corner_he, r, he_next, he_prev, he_tail, he_face,
+                        v_he, f_he, uv):
+        return None                                   # a vertex with two boundary fans
+    if kb.count_bad_fans(he_next, he_tail, v_he):
+        return None
+    return he_next, he_prev, he_tail, he_face, v_he, f_he, uv, face_patch
+
+
+def _tessellate_uniform(patches, r, quads, reverse, direct=True):
     from .mesh import Mesh
 
     P = len(patches)
@@ -844,7 +977,17 @@ def _tessellate_uniform(patches, r, quads, reverse):
     collapsed, pairs = _patch_edges(patches)
     labels, first = _weld(P, r, collapsed, pairs)
     positions = S.reshape(-1, 3)[first]
-    vnormal = _scatter_mean_direction(labels, nrm, len(first))
+    vnormal = _welded_normals(labels, first, nrm)
+
+    if direct and not quads:
+        c = _uniform_connectivity(P, r, labels, len(first), reverse)
+        if c is not None:
+            he_next, he_prev, he_tail, he_face, v_he, f_he, uv, fpatch = c
+            if reverse:
+                vnormal = -vnormal
+            return Mesh._from_arrays(positions, he_next, he_prev, he_tail, he_face, v_he, f_he,
+                                     adopt=True, vertex_data={"normal": vnormal},
+                                     face_data={"patch": fpatch}, corner_data={"uv": uv})
 
     g = (r + 1) ** 2
     i, j = np.meshgrid(np.arange(r, dtype=np.int32), np.arange(r, dtype=np.int32),

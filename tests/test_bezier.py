@@ -559,6 +559,74 @@ def test_welding_is_by_adjacency_not_by_distance():
         mk.tessellate([quad, right, right.copy()[:, ::-1]], resolution=2)
 
 
+def assert_same_mesh(a, b):
+    """Identical connectivity arrays and attributes (positions and normals to 1e-12)."""
+    for name in ("he_next", "he_prev", "he_tail", "he_face", "v_he", "f_he"):
+        np.testing.assert_array_equal(getattr(a, "_" + name), getattr(b, "_" + name), name)
+    np.testing.assert_allclose(a.positions, b.positions, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(a.vertex_data["normal"], b.vertex_data["normal"], rtol=0,
+                               atol=1e-12)
+    np.testing.assert_array_equal(a.corner_data["uv"], b.corner_data["uv"])
+    np.testing.assert_array_equal(a.face_data["patch"], b.face_data["patch"])
+
+
+def quad_patches():
+    quad = np.array([[[0, 0, 0], [0, 1, 0]], [[1, 0, 0], [1, 1, 0]]], float)
+    right = quad + [1, 0, 0]
+    flipped = right[:, ::-1][::-1]                 # glued with the row reversed
+    cone = quad.copy()
+    cone[0] = [0.5, 0.5, 1.0]                      # a collapsed u = 0 side
+    return [quad, flipped, cone + [0, 0, 3]]
+
+
+@pytest.mark.parametrize("source", ["teapot", "teacup", "teaspoon", "quads"])
+@pytest.mark.parametrize("reverse", [False, True])
+def test_direct_grid_connectivity_equals_from_faces(source, reverse):
+    """The uniform path writes the half-edge arrays from the grid arithmetic; they are the
+    arrays Mesh.from_faces builds from the same welded triangle list."""
+    if source == "quads":
+        patches = bz._as_patches(quad_patches())
+    elif source == "teapot":
+        patches = mk.read_bpt(TEAPOT)
+    else:
+        patches = mk.read_bpt(shared_file(f"teapot/{source}.bpt"))
+    for r in (2, 3, 5, 8):
+        labels, first = bz._weld(len(patches), r, *bz._patch_edges(patches))
+        assert bz._uniform_connectivity(len(patches), r, labels, len(first), reverse) \
+            is not None                            # the direct path is the one taken
+        direct = mk.tessellate(patches, resolution=r, reverse=reverse)
+        generic = bz._tessellate_uniform(patches, r, False, reverse, direct=False)
+        direct.validate()
+        assert_same_mesh(direct, generic)
+
+
+def test_direct_grid_connectivity_refuses_what_from_faces_refuses():
+    # the teapot at resolution 1: the rim's two one-cell patches share an edge 4 times
+    patches = mk.read_bpt(TEAPOT)
+    labels, first = bz._weld(len(patches), 1, *bz._patch_edges(patches))
+    assert bz._uniform_connectivity(len(patches), 1, labels, len(first), False) is None
+    with pytest.raises(mk.NonManifoldError, match="shared by 4 faces"):
+        mk.tessellate(patches, resolution=1)
+    # inconsistently oriented glued patches
+    quad = quad_patches()[0]
+    pair = bz._as_patches([quad, (quad + [1, 0, 0])[:, ::-1]])
+    labels, first = bz._weld(2, 3, *bz._patch_edges(pair))
+    assert bz._uniform_connectivity(2, 3, labels, len(first), False) is None
+
+
+def test_tessellation_grid_matches_de_casteljau_on_the_teapot():
+    """tessellate evaluates by Bernstein-matrix products; they agree with the de Casteljau
+    evaluator (BezierSurface.derivatives) to 1e-12 on every teapot patch."""
+    patches = mk.read_bpt(TEAPOT)
+    t = np.linspace(0, 1, 17)
+    S, Su, Sv = bz._grid_samples(patches, 16)
+    for k, p in enumerate(patches):
+        s, su, sv = p.derivatives(t[:, None], t[None, :])
+        np.testing.assert_allclose(S[k], s, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(Su[k], su, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(Sv[k], sv, rtol=0, atol=1e-12)
+
+
 @pytest.mark.parametrize("name, parts, loops", [("teacup", 2, 4), ("teaspoon", 1, 2)])
 def test_teacup_and_teaspoon_tessellate_to_valid_meshes(name, parts, loops):
     patches = mk.read_bpt(shared_file(f"teapot/{name}.bpt"))
