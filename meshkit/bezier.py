@@ -741,11 +741,12 @@ def tessellate(patches, *, resolution=16, tolerance=None, quads=False, reverse=F
 _MAX_SAMPLES = 50_000_000
 
 
-def _grid_samples(patches, r):
-    """Positions, du and dv on the (r + 1) x (r + 1) grid of every patch: (P, r+1, r+1, 3).
+def _grid_components(patches, r):
+    """Positions, du and dv on the (r + 1) x (r + 1) grid of every patch, one coordinate per
+    leading row: three (3, P, r+1, r+1) float arrays.
 
-    Bernstein-matrix products per degree group: T = [B(u); B'(u)] P (one matrix product per
-    patch), then S = B(v) T, dS/du = B(v) T', dS/dv = B'(v) T. The basis matrices come from
+    Bernstein-matrix products per degree group: T = [B(u); B'(u)] P (per patch and coordinate),
+    then S = T B(v)^T, dS/du = T' B(v)^T, dS/dv = T B'(v)^T. The basis matrices come from
     :func:`_basis` (de Casteljau's recursion on the unit control points)."""
     t = np.linspace(0.0, 1.0, r + 1)
     R = r + 1
@@ -755,21 +756,25 @@ def _grid_samples(patches, r):
         by_degree.setdefault(p.degree, []).append(k)
     single = len(by_degree) == 1
     if not single:
-        S = np.empty((P, R, R, 3))
+        S = np.empty((3, P, R, R))
         Su = np.empty_like(S)
         Sv = np.empty_like(S)
     for (m, n), idx in by_degree.items():
         nets = np.stack([patches[k].control_net for k in idx])          # (G, m+1, n+1, 3)
-        G = len(idx)
+        nets = np.ascontiguousarray(np.moveaxis(nets, 3, 0))             # (3, G, m+1, n+1)
         bu, dbu = _basis(m, t)                                           # (r+1, m+1)
         bv, dbv = _basis(n, t)
-        T = np.matmul(np.concatenate([bu, dbu]), nets.reshape(G, m + 1, (n + 1) * 3))
-        T = T.reshape(G, 2 * R, n + 1, 3)                # rows: the v-curves at each u (and d/du)
-        s, su, sv = np.matmul(bv, T[:, :R]), np.matmul(bv, T[:, R:]), np.matmul(dbv, T[:, :R])
+        T = np.matmul(np.concatenate([bu, dbu]), nets)                   # (3, G, 2(r+1), n+1)
+        s, su, sv = T[:, :, :R] @ bv.T, T[:, :, R:] @ bv.T, T[:, :, :R] @ dbv.T
         if single:
             return s, su, sv
-        S[idx], Su[idx], Sv[idx] = s, su, sv
+        S[:, idx], Su[:, idx], Sv[:, idx] = s, su, sv
     return S, Su, Sv
+
+
+def _grid_samples(patches, r):
+    """:func:`_grid_components` as (P, r+1, r+1, 3) arrays: S, dS/du, dS/dv."""
+    return tuple(np.moveaxis(a, 0, -1) for a in _grid_components(patches, r))
 
 
 def _side_samples(side, r):
@@ -821,36 +826,43 @@ def _weld(n_patches, r, collapsed, pairs):
 
 
 def _all_normals(patches, U, V, Su, Sv):
-    """_normals for the (P, r+1, r+1, 3) derivative grids of all patches; the degenerate-point
-    fallback runs only for the patches that need it."""
-    ax, ay, az = Su[..., 0], Su[..., 1], Su[..., 2]
-    bx, by, bz = Sv[..., 0], Sv[..., 1], Sv[..., 2]
+    """_normals for the (3, P, r+1, r+1) derivative grids of all patches, (3, P, r+1, r+1);
+    the degenerate-point fallback runs only at the points that need it."""
+    ax, ay, az = Su
+    bx, by, bz = Sv
     nrm = np.empty_like(Su)
-    nrm[..., 0] = ay * bz - az * by
-    nrm[..., 1] = az * bx - ax * bz
-    nrm[..., 2] = ax * by - ay * bx
-    ln = np.sqrt((nrm * nrm).sum(axis=-1))
+    np.subtract(ay * bz, az * by, out=nrm[0])
+    np.subtract(az * bx, ax * bz, out=nrm[1])
+    np.subtract(ax * by, ay * bx, out=nrm[2])
+    ln = np.sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2])
     scale = np.array([np.ptp(p.control_net.reshape(-1, 3), axis=0).max() or 1.0
                       for p in patches])
     bad = ln <= 1e-10 * (scale * scale)[:, None, None]
-    for k in np.flatnonzero(bad.any(axis=(1, 2))):
-        nrm[k] = _normals(patches[k], U, V, Su[k], Sv[k])
-        ln[k] = 1.0
     ln[ln == 0] = 1.0
-    nrm /= ln[..., None]
+    nrm /= ln
+    for k in np.flatnonzero(bad.any(axis=(1, 2))):
+        b = bad[k]
+        fix = _normals(patches[k], U[b], V[b], Su[:, k][:, b].T, Sv[:, k][:, b].T)
+        for c in range(3):
+            nrm[c, k][b] = fix[:, c]
     return nrm
 
 
 def _welded_normals(labels, first, nrm):
-    """Per-label unit mean direction of the unit sample normals nrm ((n, 3)): a sample that is
-    its own vertex keeps its normal; welded samples are summed, then normalized."""
-    out = nrm[first]
+    """Per-label unit mean direction ((n_labels, 3)) of the unit sample normals nrm ((3, n)):
+    a sample that is its own vertex keeps its normal; welded samples are summed, then
+    normalized."""
+    out = np.empty((len(first), 3))
     dup = np.ones(len(labels), np.bool_)
     dup[first] = False
     dup = np.flatnonzero(dup)
+    to = labels[dup]
+    for c in range(3):
+        col = np.take(nrm[c], first)
+        np.add.at(col, to, nrm[c][dup])
+        out[:, c] = col
     if len(dup):
-        np.add.at(out, labels[dup], nrm[dup])
-        w = np.unique(labels[dup])
+        w = np.unique(to)
         ln = np.sqrt((out[w] * out[w]).sum(axis=1))
         out[w] /= np.where(ln > 0, ln, 1.0)[:, None]
     return out
@@ -970,13 +982,15 @@ def _tessellate_uniform(patches, r, quads, reverse, direct=True):
     from .mesh import Mesh
 
     P = len(patches)
-    S, Su, Sv = _grid_samples(patches, r)
+    S, Su, Sv = _grid_components(patches, r)
     t = np.linspace(0.0, 1.0, r + 1)
     U, V = np.meshgrid(t, t, indexing="ij")
-    nrm = _all_normals(patches, U, V, Su, Sv).reshape(-1, 3)
+    nrm = _all_normals(patches, U, V, Su, Sv).reshape(3, -1)
     collapsed, pairs = _patch_edges(patches)
     labels, first = _weld(P, r, collapsed, pairs)
-    positions = S.reshape(-1, 3)[first]
+    positions = np.empty((len(first), 3))
+    for c in range(3):
+        positions[:, c] = np.take(S[c].reshape(-1), first)
     vnormal = _welded_normals(labels, first, nrm)
 
     if direct and not quads:
