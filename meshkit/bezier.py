@@ -955,21 +955,29 @@ def _uniform_connectivity(P, r, labels, n_vertices, reverse):
     x, y = x[sx], y[sx]
     fix_slot = np.concatenate([K[one], K[x], K[y]])
     fix_twin = np.concatenate([np.full(len(one), -1, np.int64), K[y], K[x]])
-    # outputs and scratch allocated by numpy (large allocations get huge pages there)
+    # outputs and scratch are slices of a few large blocks: numpy advises huge pages for
+    # allocations of 4 MB and more, which makes first touching them several times cheaper
+    # than many separate 3 MB arrays
     nf = int(np.count_nonzero(tri_ok))
     nc = 3 * nf
     i32 = np.int32
-    newc, twin, tail, sample, corner_he = (np.empty(n, i32) for n in (len(tri_ok) * 3, nc, nc,
-                                                                      nc, nc))
-    face_patch = np.empty(nf, i32)
+    ns = len(tri_ok) * 3
+    scratch = np.empty(ns + 4 * nc, i32)
+    newc = scratch[:ns]
+    twin, tail, sample, corner_he = (scratch[ns + k * nc:ns + (k + 1) * nc] for k in range(4))
+    nh = nc + int(np.count_nonzero(fix_twin < 0))       # face and boundary halfedges
+    block = np.empty(4 * nh + n_vertices + 2 * nf, i32)
+    he_next, he_prev, he_tail, he_face = (block[k * nh:(k + 1) * nh] for k in range(4))
+    v_he = block[4 * nh:4 * nh + n_vertices]
+    f_he = block[4 * nh + n_vertices:4 * nh + n_vertices + nf]
+    face_patch = block[4 * nh + n_vertices + nf:]
     n_edges = kt.grid_corners(np.ascontiguousarray(labels, i32), P, r, tri_ok, fix_slot,
                               fix_twin, bool(reverse), newc, twin, tail, sample, face_patch,
                               corner_he)
-    nh = 2 * n_edges
-    he_next, he_prev, he_tail, he_face = (np.empty(nh, i32) for _ in range(4))
-    v_he = np.full(n_vertices, -1, i32)
-    f_he = np.empty(nf, i32)
-    uv = np.zeros((nh, 2))
+    if 2 * n_edges != nh:                   # cannot happen: every lone corner is in fix_twin
+        return None
+    v_he.fill(-1)
+    uv = np.empty((nh, 2))
     if kt.grid_assemble(tail, sample, twin, corner_he, r, he_next, he_prev, he_tail, he_face,
                         v_he, f_he, uv):
         return None                                   # a vertex with two boundary fans

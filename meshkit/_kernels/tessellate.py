@@ -96,8 +96,9 @@ def grid_corners(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse,
 def grid_assemble(tail, sample, twin, corner_he, r, he_next, he_prev, he_tail, he_face, v_he,
                   f_he, uv):
     """Write the half-edge arrays of the triangles from :func:`grid_corners` (as
-    ``meshkit._kernels.build.assemble`` does), and ``uv`` (zero-filled, (n_halfedges, 2)):
-    the grid parameters (i / r, j / r) of each face corner. ``v_he`` comes in filled with -1.
+    ``meshkit._kernels.build.assemble`` does), and ``uv`` ((n_halfedges, 2)): the grid
+    parameters (i / r, j / r) of each face corner, zero on boundary halfedges. ``v_he`` comes
+    in filled with -1.
 
     Returns 0, or the number of vertices with more than one outgoing boundary halfedge (the
     arrays are then incomplete).
@@ -147,6 +148,8 @@ def grid_assemble(tail, sample, twin, corner_he, r, he_next, he_prev, he_tail, h
             t = tail[n + 1] if n % 3 != 2 else tail[n - 2]
             he_tail[bh] = t
             he_face[bh] = -1
+            uv[bh, 0] = 0.0
+            uv[bh, 1] = 0.0
             v_he[t] = bh
             n_bnd[t] += 1
     status = 0
