@@ -897,64 +897,14 @@ def _uniform_connectivity(P, r, labels, n_vertices, reverse):
     from ._kernels import build as kb
     from ._kernels import tessellate as kt
 
-    R = r + 1
-    g = R * R
-    nc_patch = 6 * r * r
-    i, j = np.meshgrid(np.arange(r), np.arange(r), indexing="ij")
-    cell = i * r + j
-    # local grid sample of each slot corner: T0 = (a, a+R, a+R+1), T1 = (a, a+R+1, a+1)
-    local = ((i * R + j)[..., None] + np.array([0, R, R + 1, 0, R + 1, 1])).reshape(-1)
-    # arithmetic twin of each slot corner inside the patch (-1: across a patch side)
-    tw = np.full((r, r, 6), -1, np.int64)
-    tw[:, 1:, 0] = cell[:, :-1] * 6 + 4           # (i,j)->(i+1,j)  ~ cell (i, j-1), corner 4
-    tw[:-1, :, 1] = cell[1:, :] * 6 + 5           # (i+1,j)->(i+1,j+1) ~ cell (i+1, j), corner 5
-    tw[:, :, 2] = cell * 6 + 3                     # the cell's diagonal
-    tw[:, :, 3] = cell * 6 + 2
-    tw[:, :-1, 4] = cell[:, 1:] * 6 + 0
-    tw[1:, :, 5] = cell[:-1, :] * 6 + 1
-    tw = tw.reshape(-1)
-    border = ((i == 0) | (i == r - 1) | (j == 0) | (j == r - 1)).reshape(-1)
-    border_slot = np.repeat(border, 6)
-    offs = np.arange(P, dtype=np.int64) * nc_patch
-
-    # triangles with a repeated label (only in the side cells: inner samples are unique)
-    bt = (np.flatnonzero(np.repeat(border, 2))[None, :] + offs[:, None] // 3).reshape(-1)
-    bs = bt[:, None] * 3 + np.arange(3)
-    lt = labels[(bs // nc_patch) * g + local[bs % nc_patch]]
     tri_ok = np.ones(P * 2 * r * r, np.bool_)
-    tri_ok[bt] = (lt[:, 0] != lt[:, 1]) & (lt[:, 1] != lt[:, 2]) & (lt[:, 2] != lt[:, 0])
+    labels = np.ascontiguousarray(labels, np.int32)
+    K, tl, hl, key, arith, special = kt.grid_side_corners(labels, P, r, n_vertices, tri_ok)
+    status, fix_slot, fix_twin = kt.grid_side_match(r, K, tl, hl, key, arith, special,
+                                                    np.argsort(key))
+    if status:
+        return None           # an edge used more than twice or twice in one direction
 
-    # the kept corners of the side cells, paired by their welded end labels
-    K = bs[tri_ok[bt]].reshape(-1)
-    tl = lt[tri_ok[bt]].reshape(-1).astype(np.int64)
-    head = K - K % 3 + (K % 3 + 1) % 3
-    hl = labels[(head // nc_patch) * g + local[head % nc_patch]].astype(np.int64)
-    key = np.minimum(tl, hl) * n_vertices + np.maximum(tl, hl)
-    order = np.argsort(key)
-    ks = key[order]
-    start = np.flatnonzero(np.r_[True, ks[1:] != ks[:-1]])
-    size = np.diff(np.r_[start, len(ks)])
-    if size.max(initial=0) > 2:
-        return None                                   # an edge with more than two faces
-    at = tw[K % nc_patch]
-    arith = np.where(at >= 0, at + (K - K % nc_patch), -1)
-    special = (arith < 0) | ~tri_ok[np.maximum(arith, 0) // 3]
-    one = order[start[size == 1]]
-    # alone in its group: a boundary edge (special), or an edge towards the inner cells whose
-    # arithmetic twin lies outside the side cells
-    inner = one[~special[one]]
-    if np.any(border_slot[arith[inner] % nc_patch]):
-        return None
-    one = one[special[one]]
-    x, y = order[start[size == 2]], order[start[size == 2] + 1]
-    if np.any(tl[x] != hl[y]):
-        return None                                   # two faces use an edge in one direction
-    sx, sy = special[x], special[y]
-    if np.any(sx != sy) or np.any(~sx & (arith[x] != K[y])):
-        return None
-    x, y = x[sx], y[sx]
-    fix_slot = np.concatenate([K[one], K[x], K[y]])
-    fix_twin = np.concatenate([np.full(len(one), -1, np.int64), K[y], K[x]])
     # outputs and scratch are slices of a few large blocks: numpy advises huge pages for
     # allocations of 4 MB and more, which makes first touching them several times cheaper
     # than many separate 3 MB arrays
@@ -971,7 +921,7 @@ def _uniform_connectivity(P, r, labels, n_vertices, reverse):
     v_he = block[4 * nh:4 * nh + n_vertices]
     f_he = block[4 * nh + n_vertices:4 * nh + n_vertices + nf]
     face_patch = block[4 * nh + n_vertices + nf:]
-    n_edges = kt.grid_corners(np.ascontiguousarray(labels, i32), P, r, tri_ok, fix_slot,
+    n_edges = kt.grid_corners(labels, P, r, tri_ok, fix_slot,
                               fix_twin, bool(reverse), newc, twin, tail, sample, face_patch,
                               corner_he)
     if 2 * n_edges != nh:                   # cannot happen: every lone corner is in fix_twin

@@ -165,3 +165,120 @@ def grid_assemble(tail, sample, twin, corner_he, r, he_next, he_prev, he_tail, h
             he_next[bh] = nb
             he_prev[nb] = bh
     return 0
+
+
+@njit(cache=True)
+def grid_side_corners(labels, n_patches, r, n_vertices, tri_ok):
+    """Drop the degenerate slot triangles; list the kept corners of the side cells.
+
+    Only the cells along the patch sides (i or j = 0 or r - 1) can hold a repeated label (the
+    inner samples are unique), so only their triangles are tested; ``tri_ok`` (one flag per
+    slot triangle, coming in all True) gets False for those with a repeated label.
+
+    Returns
+    -------
+    K, tl, hl, key, arith : int64 arrays
+        The kept side-cell slot corners, their tail and head labels, the key of their
+        undirected edge, their arithmetic twin (-1 across a side).
+    special : bool array
+        The arithmetic twin is across a side or was dropped.
+    """
+    R = r + 1
+    g = R * R
+    nc_patch = 6 * r * r
+    di = np.array([0, 1, 1, 0, 1, 0])
+    dj = np.array([0, 0, 1, 0, 1, 1])
+    n_side = 4 * r - 4 if r > 1 else 1
+    K = np.empty(n_patches * n_side * 6, np.int64)
+    tl = np.empty(K.size, np.int64)
+    hl = np.empty(K.size, np.int64)
+    nk = 0
+    lab = np.empty(3, np.int64)
+    for p in range(n_patches):
+        for i in range(r):
+            for j in range(r):
+                if not (i == 0 or i == r - 1 or j == 0 or j == r - 1):
+                    continue
+                for h in range(2):
+                    for m in range(3):
+                        c = 3 * h + m
+                        lab[m] = labels[p * g + (i + di[c]) * R + j + dj[c]]
+                    s0 = p * nc_patch + 6 * (i * r + j) + 3 * h
+                    if lab[0] == lab[1] or lab[1] == lab[2] or lab[2] == lab[0]:
+                        tri_ok[s0 // 3] = False
+                        continue
+                    for m in range(3):
+                        K[nk] = s0 + m
+                        tl[nk] = lab[m]
+                        hl[nk] = lab[(m + 1) % 3]
+                        nk += 1
+    key = np.empty(nk, np.int64)
+    for k in range(nk):
+        key[k] = min(tl[k], hl[k]) * n_vertices + max(tl[k], hl[k])
+    arith = np.empty(nk, np.int64)
+    special = np.empty(nk, np.bool_)
+    for k in range(nk):
+        s = K[k]
+        base = s - s % nc_patch
+        loc = s % nc_patch
+        cell = loc // 6
+        tw = grid_slot_twin(r, loc % 6, cell // r, cell % r)
+        arith[k] = base + tw if tw >= 0 else -1
+        special[k] = tw < 0 or not tri_ok[(base + tw) // 3]
+    return K[:nk], tl[:nk], hl[:nk], key, arith, special
+
+
+@njit(cache=True)
+def grid_side_match(r, K, tl, hl, key, arith, special, order):
+    """Group the corners from :func:`grid_side_corners` by edge (``order`` sorts ``key``).
+
+    A corner alone is a boundary edge (special) or an edge towards the inner cells (its
+    arithmetic twin is kept and outside the side cells); two corners are an edge used once in
+    each direction, paired here when their arithmetic twins are not.
+
+    Returns
+    -------
+    status : int
+        0, or 1 when some edge is used by more than two faces, twice in one direction, or
+        otherwise not as the arithmetic pairing says (the caller falls back to from_faces).
+    fix_slot, fix_twin : int64 arrays
+        Corners whose twin differs from the arithmetic one, and that twin (-1: boundary).
+    """
+    nc_patch = 6 * r * r
+    nk = K.size
+    fix_slot = np.empty(nk, np.int64)
+    fix_twin = np.empty(nk, np.int64)
+    nfix = 0
+    a = 0
+    while a < nk:
+        b = a + 1
+        while b < nk and key[order[b]] == key[order[a]]:
+            b += 1
+        if b - a > 2:
+            return 1, fix_slot[:0], fix_twin[:0]
+        x = order[a]
+        if b - a == 1:
+            if special[x]:
+                fix_slot[nfix] = K[x]
+                fix_twin[nfix] = -1
+                nfix += 1
+            else:
+                t = arith[x] % nc_patch // 6
+                ti = t // r
+                tj = t % r
+                if ti == 0 or ti == r - 1 or tj == 0 or tj == r - 1:
+                    return 1, fix_slot[:0], fix_twin[:0]
+        else:
+            y = order[a + 1]
+            if tl[x] != hl[y] or special[x] != special[y]:
+                return 1, fix_slot[:0], fix_twin[:0]
+            if special[x]:
+                fix_slot[nfix] = K[x]
+                fix_twin[nfix] = K[y]
+                fix_slot[nfix + 1] = K[y]
+                fix_twin[nfix + 1] = K[x]
+                nfix += 2
+            elif arith[x] != K[y]:
+                return 1, fix_slot[:0], fix_twin[:0]
+        a = b
+    return 0, fix_slot[:nfix].copy(), fix_twin[:nfix].copy()
