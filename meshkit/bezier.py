@@ -831,10 +831,17 @@ def _all_normals(patches, U, V, Su, Sv):
     ax, ay, az = Su
     bx, by, bz = Sv
     nrm = np.empty_like(Su)
-    np.subtract(ay * bz, az * by, out=nrm[0])
-    np.subtract(az * bx, ax * bz, out=nrm[1])
-    np.subtract(ax * by, ay * bx, out=nrm[2])
-    ln = np.sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2])
+    tmp = np.empty_like(ax)
+    for out, (a1, b1, a2, b2) in zip(nrm, ((ay, bz, az, by), (az, bx, ax, bz),
+                                           (ax, by, ay, bx))):
+        np.multiply(a1, b1, out=out)
+        np.multiply(a2, b2, out=tmp)
+        out -= tmp
+    ln = np.multiply(nrm[0], nrm[0])
+    for c in (1, 2):
+        np.multiply(nrm[c], nrm[c], out=tmp)
+        ln += tmp
+    np.sqrt(ln, out=ln)
     scale = np.array([np.ptp(p.control_net.reshape(-1, 3), axis=0).max() or 1.0
                       for p in patches])
     bad = ln <= 1e-10 * (scale * scale)[:, None, None]
