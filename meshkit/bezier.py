@@ -754,21 +754,22 @@ def _grid_components(patches, r):
     by_degree = {}
     for k, p in enumerate(patches):
         by_degree.setdefault(p.degree, []).append(k)
+    out = np.empty((3, 3, P, R, R))        # one block: S, Su, Sv (large blocks page in faster)
+    S, Su, Sv = out
     single = len(by_degree) == 1
-    if not single:
-        S = np.empty((3, P, R, R))
-        Su = np.empty_like(S)
-        Sv = np.empty_like(S)
     for (m, n), idx in by_degree.items():
         nets = np.stack([patches[k].control_net for k in idx])          # (G, m+1, n+1, 3)
         nets = np.ascontiguousarray(np.moveaxis(nets, 3, 0))             # (3, G, m+1, n+1)
         bu, dbu = _basis(m, t)                                           # (r+1, m+1)
         bv, dbv = _basis(n, t)
         T = np.matmul(np.concatenate([bu, dbu]), nets)                   # (3, G, 2(r+1), n+1)
-        s, su, sv = T[:, :, :R] @ bv.T, T[:, :, R:] @ bv.T, T[:, :, :R] @ dbv.T
         if single:
-            return s, su, sv
-        S[:, idx], Su[:, idx], Sv[:, idx] = s, su, sv
+            np.matmul(T[:, :, :R], bv.T, out=S)
+            np.matmul(T[:, :, R:], bv.T, out=Su)
+            np.matmul(T[:, :, :R], dbv.T, out=Sv)
+        else:
+            S[:, idx], Su[:, idx] = T[:, :, :R] @ bv.T, T[:, :, R:] @ bv.T
+            Sv[:, idx] = T[:, :, :R] @ dbv.T
     return S, Su, Sv
 
 
@@ -855,11 +856,12 @@ def _all_normals(patches, U, V, Su, Sv):
     return nrm
 
 
-def _welded_normals(labels, first, nrm):
+def _welded_normals(labels, first, nrm, out=None):
     """Per-label unit mean direction ((n_labels, 3)) of the unit sample normals nrm ((3, n)):
     a sample that is its own vertex keeps its normal; welded samples are summed, then
     normalized."""
-    out = np.empty((len(first), 3))
+    if out is None:
+        out = np.empty((len(first), 3))
     dup = np.ones(len(labels), np.bool_)
     dup[first] = False
     dup = np.flatnonzero(dup)
@@ -953,17 +955,18 @@ def _tessellate_uniform(patches, r, quads, reverse, direct=True):
     nrm = _all_normals(patches, U, V, Su, Sv).reshape(3, -1)
     collapsed, pairs = _patch_edges(patches)
     labels, first = _weld(P, r, collapsed, pairs)
-    positions = np.empty((len(first), 3))
+    block = np.empty((2, len(first), 3))      # positions and normals in one allocation
+    positions = block[0]
     for c in range(3):
         positions[:, c] = np.take(S[c].reshape(-1), first)
-    vnormal = _welded_normals(labels, first, nrm)
+    vnormal = _welded_normals(labels, first, nrm, out=block[1])
 
     if direct and not quads:
         c = _uniform_connectivity(P, r, labels, len(first), reverse)
         if c is not None:
             he_next, he_prev, he_tail, he_face, v_he, f_he, uv, fpatch = c
             if reverse:
-                vnormal = -vnormal
+                np.negative(vnormal, out=vnormal)
             return Mesh._from_arrays(positions, he_next, he_prev, he_tail, he_face, v_he, f_he,
                                      adopt=True, vertex_data={"normal": vnormal},
                                      face_data={"patch": fpatch}, corner_data={"uv": uv})
