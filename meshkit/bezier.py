@@ -10,8 +10,11 @@
 - :func:`tessellate`: patches to one welded half-edge :class:`~meshkit.mesh.Mesh`, uniform
   (``resolution``) or adaptive (``tolerance``), crack-free across patches.
 
-Everything is vectorized numpy (many parameters at once); no numba: the work is small dense
-arithmetic that numpy's array operations already do at full speed.
+Evaluation is vectorized numpy (many parameters at once): small dense arithmetic that numpy's
+array operations already do at full speed. The one exception is the uniform tessellation's
+half-edge arrays, written by numba kernels (:mod:`meshkit._kernels.tessellate`) straight from
+the grid arithmetic: scattered writes over ~800k halfedges, which numpy would do in dozens of
+passes.
 """
 
 import math

@@ -224,6 +224,7 @@ def test_surface_equals_bernstein_closed_form(m, n):
     U, V = np.meshgrid(t, t, indexing="ij")
     np.testing.assert_allclose(S[0].reshape(-1, 3), closed_form_surface(net, U.ravel(),
                                                                         V.ravel()), atol=1e-12)
+    np.testing.assert_allclose(S[0], s.evaluate_grid(t, t), rtol=0, atol=1e-12)   # de Casteljau
 
 
 @pytest.mark.parametrize("m, n", DEGREES)
