@@ -580,13 +580,25 @@ def quad_patches():
     return [quad, flipped, cone + [0, 0, 3]]
 
 
-@pytest.mark.parametrize("source", ["teapot", "teacup", "teaspoon", "quads"])
+def mixed_degree_patches():
+    rng = np.random.default_rng(1)
+    a = rng.uniform(-1, 1, (4, 4, 3))
+    b = rng.uniform(-1, 1, (3, 4, 3))
+    b[0] = a[-1]                                   # glued: b's u = 0 side is a's u = 1 side
+    c = rng.uniform(-1, 1, (2, 5, 3))
+    c[0] = c[0, 0]                                 # a collapsed side
+    return [a, b, c]
+
+
+@pytest.mark.parametrize("source", ["teapot", "teacup", "teaspoon", "quads", "mixed"])
 @pytest.mark.parametrize("reverse", [False, True])
 def test_direct_grid_connectivity_equals_from_faces(source, reverse):
     """The uniform path writes the half-edge arrays from the grid arithmetic; they are the
     arrays Mesh.from_faces builds from the same welded triangle list."""
     if source == "quads":
         patches = bz._as_patches(quad_patches())
+    elif source == "mixed":
+        patches = bz._as_patches(mixed_degree_patches())
     elif source == "teapot":
         patches = mk.read_bpt(TEAPOT)
     else:
