@@ -6,12 +6,13 @@ import sys
 import time
 
 from . import (bench_batch, bench_core, bench_operators, bench_remesh, bench_simplify,
-               bench_subdivision, bench_uv)
+               bench_subdivision, bench_tessellate, bench_uv)
 from ._harness import print_groups
 
 FAMILIES = {"core": bench_core, "operators": bench_operators,
             "subdivision": bench_subdivision, "simplify": bench_simplify,
-            "remesh": bench_remesh, "uv": bench_uv, "batch": bench_batch}
+            "remesh": bench_remesh, "tessellate": bench_tessellate, "uv": bench_uv,
+            "batch": bench_batch}
 
 
 def main(argv=None):

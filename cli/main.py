@@ -7,7 +7,8 @@ Set ``MESHKIT_DEBUG=1`` to see the traceback of an unexpected error.
 import argparse
 import sys
 
-from . import batch, compare, convert, demo, info, remesh, simplify, subdivide, uv, view
+from . import (batch, compare, convert, demo, info, remesh, simplify, subdivide, tessellate, uv,
+               view)
 from ._common import Terminated, UsageError, debug
 
 COMMANDS = {
@@ -17,6 +18,7 @@ COMMANDS = {
     "simplify": simplify,
     "remesh": remesh,
     "compare": compare,
+    "tessellate": tessellate,
     "uv": uv,
     "view": view,
     "demo": demo,

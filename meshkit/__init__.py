@@ -15,6 +15,9 @@ from .io import read, write
 from .subdivision import subdivide
 from .simplify import simplify
 from .remesh import remesh
+from . import bezier
+from .bezier import (BezierCurve, BezierSpline, BezierSurface, catmull_rom, hermite, read_bpt,
+                     tessellate)
 from .texture import Camera, MipPyramid, Texture, sample_at_footprint, uv_footprint
 
 __version__ = "0.1.0"
@@ -24,6 +27,8 @@ __all__ = [
     "read", "write", "subdivide", "simplify", "remesh",
     "batch", "crossval", "geometry", "shapes", "viz",
     "texture", "uv_footprint", "Camera", "Texture", "MipPyramid", "sample_at_footprint",
+    "bezier", "tessellate", "read_bpt", "BezierCurve", "BezierSpline", "BezierSurface", "hermite",
+    "catmull_rom",
     "MeshkitError", "InvalidInputError", "TopologyError", "NonManifoldError", "MeshIOError",
     "interop", "MissingDependencyError",
 ]
