@@ -72,9 +72,7 @@ def run(args):
                          "catmull-clark")
     if args.samples < 0:
         raise UsageError("--samples must be >= 0")
-    # the same usage checks as `meshkit remesh` and `meshkit subdivide`
-    if args.iterations is not None and args.iterations < 0:
-        raise UsageError("--iterations must be >= 0")
+    # the same usage check as `meshkit subdivide` (remesh's come from its validator below)
     if args.levels is not None and args.levels < 0:
         raise UsageError("--levels must be >= 0")
     if op == "simplify":
@@ -91,13 +89,15 @@ def run(args):
     # the operation's command refuses out-of-range values as bad usage naming its flags
     # (exit 2): compare does the same with the same validator and flag names
     if op in ("simplify", "remesh"):
-        from meshkit import remesh as remesh_lib, simplify as simplify_lib
+        from meshkit.remesh import check_options as check_remesh
+        from meshkit.simplify import check_options as check_simplify
 
         from . import remesh as remesh_cmd, simplify as simplify_cmd
         from ._common import check_library_options
 
-        lib, cmd = (simplify_lib, simplify_cmd) if op == "simplify" else (remesh_lib, remesh_cmd)
-        check_library_options(lib.check_options, cmd.FLAGS, **params)
+        check, cmd = ((check_simplify, simplify_cmd) if op == "simplify"
+                      else (check_remesh, remesh_cmd))
+        check_library_options(check, cmd.FLAGS, **params)
     # the operation's own validator, before the mesh is read or any library runs: the same
     # values are refused with the same message and exit status as by the operation's command
     crossval.check_params(op, dict(params))

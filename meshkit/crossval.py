@@ -677,9 +677,13 @@ def implementations(operation, against=None):
         if a not in table:
             raise InvalidInputError(f"{operation} is compared with {', '.join(table)}; not "
                                     f"{a!r}")
+        if a == "opensubdiv" and not _available(a):
+            raise InvalidInputError("the OpenSubdiv oracle is not built (run "
+                                    "../shared/tools/osd_ref/build.sh, or set MESHKIT_OSD_REF)")
         if not _available(a):
-            raise InvalidInputError(f"{a} is not available here (install it, or build the "
-                                    f"OpenSubdiv oracle for 'opensubdiv')")
+            from ._optional import require
+
+            require(_MODULES[a], "meshkit compare")   # MissingDependencyError naming the extra
     names = ["meshkit"]
     if operation == "loop" and "libigl" in against:
         names.append("meshkit warren")
