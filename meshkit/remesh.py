@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import geometry
+from ._options import OptionChecker
 from .errors import InvalidInputError
 
 __all__ = ["remesh", "check_options", "RemeshReport", "remesh_quality"]
@@ -174,20 +175,8 @@ def check_options(*, edge_length=None, iterations=10, feature_angle=None, diagon
     InvalidInputError
         The first bad option; its ``option`` attribute is the parameter name.
     """
-    names = names or {}
-
-    def bad(option, text):
-        err = InvalidInputError(f"{names.get(option, option)} {text}")
-        err.option = option
-        raise err
-
-    def number(option, value):
-        try:
-            if isinstance(value, bool):
-                raise TypeError
-            return float(value)
-        except (TypeError, ValueError):
-            bad(option, f"must be a number, got {value!r}")
+    check = OptionChecker(names)
+    bad, number = check.bad, check.number
 
     it = number("iterations", iterations)
     if not (np.isfinite(it) and it == int(it) and it >= 0):

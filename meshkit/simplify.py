@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import geometry
+from ._options import OptionChecker
 from .errors import InvalidInputError
 
 __all__ = ["simplify", "check_options", "SimplifyReport", "face_quadrics"]
@@ -100,34 +101,16 @@ def check_options(*, target_faces=None, ratio=None, max_error=None, placement="o
     InvalidInputError
         The first bad option; its ``option`` attribute is the parameter name.
     """
-    names = names or {}
-
-    def bad(option, text):
-        err = InvalidInputError(f"{names.get(option, option)} {text}")
-        err.option = option
-        raise err
-
-    def number(option, value):
-        if isinstance(value, bool):
-            bad(option, f"must be a number, got {value!r}")
-        try:
-            return float(value)
-        except (TypeError, ValueError):
-            bad(option, f"must be a number, got {value!r}")
+    check = OptionChecker(names)
+    bad, number, name = check.bad, check.number, check.name
 
     if placement not in _PLACEMENTS:
         bad("placement", f"must be one of {sorted(_PLACEMENTS)}, got {placement!r}")
     if target_faces is None and ratio is None and max_error is None:
-        err = InvalidInputError(f"give {names.get('target_faces', 'target_faces')}, "
-                                f"{names.get('ratio', 'ratio')} or "
-                                f"{names.get('max_error', 'max_error')}")
-        err.option = "target_faces"
-        raise err
+        check.fail("target_faces", f"give {name('target_faces')}, {name('ratio')} or "
+                                   f"{name('max_error')}")
     if target_faces is not None and ratio is not None:
-        err = InvalidInputError(f"give {names.get('target_faces', 'target_faces')} or "
-                                f"{names.get('ratio', 'ratio')}, not both")
-        err.option = "ratio"
-        raise err
+        check.fail("ratio", f"give {name('target_faces')} or {name('ratio')}, not both")
     if ratio is not None and not 0.0 < number("ratio", ratio) <= 1.0:
         bad("ratio", f"must lie in (0, 1], got {ratio}")
     if target_faces is not None:

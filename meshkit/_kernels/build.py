@@ -8,6 +8,8 @@ the next corner of its face; it becomes one face halfedge.
 import numpy as np
 from numba import njit
 
+from .nav import find_root
+
 
 @njit(cache=True)
 def face_corners(corners, face_start, n_vertices, nxt, prv, flags):
@@ -157,14 +159,6 @@ def pair_halfedges(corners, nxt, n_vertices, twin, problems):
     return n_problems
 
 
-@njit(inline="always")
-def _find(parent, i):
-    while parent[i] != i:
-        parent[i] = parent[parent[i]]
-        i = parent[i]
-    return i
-
-
 @njit(cache=True)
 def vertex_fans(corners, prv, twin, n_vertices, fan_vertex):
     """Group the corners around each vertex into fans (edge-connected sets of faces).
@@ -178,8 +172,8 @@ def vertex_fans(corners, prv, twin, n_vertices, fan_vertex):
     for i in range(nc):
         j = twin[prv[i]]
         if j != -1:
-            r1 = _find(parent, i)
-            r2 = _find(parent, j)
+            r1 = find_root(parent, i)
+            r2 = find_root(parent, j)
             if r1 != r2:
                 if r1 < r2:
                     parent[r2] = r1
@@ -190,7 +184,7 @@ def vertex_fans(corners, prv, twin, n_vertices, fan_vertex):
     extra = np.empty(nc, np.int32)
     n_extra = 0
     for i in range(nc):
-        r = _find(parent, i)
+        r = find_root(parent, i)
         if root_vertex[r] == -1:
             v = corners[i]
             if not claimed[v]:

@@ -3,13 +3,7 @@
 import numpy as np
 from numba import njit
 
-
-@njit(inline="always")
-def _find(parent, i):
-    while parent[i] != i:
-        parent[i] = parent[parent[i]]
-        i = parent[i]
-    return i
+from .nav import find_root
 
 
 @njit(cache=True)
@@ -40,8 +34,8 @@ def uv_islands(he_next, he_face, e_dead, u, v, tol, face_pos, labels, seam):
         d = t                   # the tip of h seen from the other face
         if (abs(u[a] - u[b]) <= tol and abs(v[a] - v[b]) <= tol
                 and abs(u[c] - u[d]) <= tol and abs(v[c] - v[d]) <= tol):
-            ra = _find(parent, face_pos[fh])
-            rb = _find(parent, face_pos[ft])
+            ra = find_root(parent, face_pos[fh])
+            rb = find_root(parent, face_pos[ft])
             if ra != rb:
                 if ra < rb:
                     parent[rb] = ra
@@ -51,7 +45,7 @@ def uv_islands(he_next, he_face, e_dead, u, v, tol, face_pos, labels, seam):
             seam[e] = True
     k = 0
     for i in range(n):
-        r = _find(parent, i)
+        r = find_root(parent, i)
         if r == i:
             labels[i] = k
             k += 1

@@ -63,6 +63,15 @@ def is_boundary_vertex(he_face, v_he, v):
 
 
 @njit(inline="always")
+def find_root(parent, i):
+    """Root of ``i`` in a union-find forest ``parent`` (int array), halving the path on the way."""
+    while parent[i] != i:
+        parent[i] = parent[parent[i]]
+        i = parent[i]
+    return i
+
+
+@njit(inline="always")
 def link(he_next, he_prev, a, b):
     """Make b follow a in its loop (sets next and prev together)."""
     he_next[a] = b
