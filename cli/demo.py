@@ -1,9 +1,10 @@
 """meshkit demo: run the main jobs on bundled data, write meshes, screenshots and a report.
 
 Each job is one entry of :data:`JOBS`: a name, a title and a function ``job(ctx)`` that reads
-bundled meshes (``ctx.data(name)``), writes results with ``ctx.mesh(...)`` and
-``ctx.image(...)`` and returns the Markdown paragraph shown under its title. Adding a job
-(say, teapot tessellation or UV analysis) is one function and one entry.
+bundled files (``ctx.data(name)`` reads a mesh, ``ctx.path(name)`` locates any bundled file),
+writes results with ``ctx.mesh(...)``, ``ctx.image(...)`` / ``ctx.figure(...)`` and
+``ctx.json(...)`` and returns the Markdown paragraph shown under its title. Adding a job is one
+function and one entry.
 """
 
 import html
@@ -16,16 +17,20 @@ from pathlib import Path
 
 from ._common import UsageError
 
-HELP = "run simplify, subdivide and remesh on bundled data; write meshes, PNGs and a report"
+HELP = ("run simplify, subdivide, remesh, teapot tessellation and UV analysis on bundled data; "
+        "write meshes, PNGs and a report")
 DESCRIPTION = (
-    "Run meshkit's main jobs on the meshes bundled with it and write, under OUTDIR (default "
-    "out/demo), every result mesh, PNG screenshots (off-screen, needs PyVista: pip install "
-    "\"meshkit[viz]\"; --no-images skips them) and a report in Markdown (report.md) and HTML "
+    "Run meshkit's main jobs (simplify, subdivide, remesh, tessellate: the Utah teapot, uv: "
+    "the UV sphere's UV layout) on the data bundled with it and write, under OUTDIR (default "
+    "out/demo), every result mesh, the UV summary (JSON), PNG screenshots and plots "
+    "(off-screen, needs PyVista and matplotlib: pip install \"meshkit[viz]\"; --no-images "
+    "skips them) and a report in Markdown (report.md) and HTML "
     "(report.html) that shows them, plus files.json listing every file written. The first "
     "run on a machine also compiles meshkit's numba kernels (a few minutes in all).")
 EXAMPLES = """examples:
   meshkit demo
   meshkit demo out/demo --only simplify subdivide
+  meshkit demo out/demo-teapot --only tessellate uv
   meshkit demo out/demo-meshes --no-images
   meshkit demo --list
 """
@@ -41,11 +46,16 @@ class Context:
     _job: str = ""
     _entries: list = field(default_factory=list)
 
+    def path(self, name):
+        """Path of a bundled file (``data/NAME`` of the source tree, package ``meshkit_data``
+        in an install)."""
+        return _data_dir(name) / name
+
     def data(self, name):
         """Read a bundled mesh (``data/NAME`` of the source tree)."""
         import meshkit as mk
 
-        return mk.read(_data_dir() / name)
+        return mk.read(self.path(name))
 
     def mesh(self, mesh, name):
         """Write ``mesh`` to OUTDIR/NAME (atomically) and record it."""
@@ -68,20 +78,38 @@ class Context:
         self._record(path, "image")
         return path
 
+    def figure(self, name, write):
+        """A PNG made by ``write(path)`` (any off-screen renderer or plot) at OUTDIR/NAME;
+        nothing (None) with --no-images."""
+        if not self.images:
+            return None
+        path = self.outdir / name
+        write(path)
+        self._record(path, "image")
+        return path
+
+    def json(self, data, name):
+        """Write ``data`` as JSON to OUTDIR/NAME (atomically) and record it."""
+        path = self.outdir / name
+        _write_text(path, json.dumps(data, indent=1) + "\n")
+        self._record(path, "data")
+        return path
+
     def _record(self, path, kind):
         rel = path.relative_to(self.outdir).as_posix()
         self.files.append(rel)
         self._entries.append((self._job, kind, rel))
 
 
-def _data_dir():
-    """The bundled meshes: package ``meshkit_data`` (the source tree's data/ folder, installed
-    as a namespace package), else data/ next to cli/ in a bare source tree."""
+def _data_dir(name="bumpy_torus.obj"):
+    """The folder of the bundled file ``name``: package ``meshkit_data`` (the source tree's
+    data/ folder, installed as a namespace package; the first of its locations that holds
+    ``name``), else data/ next to cli/ in a bare source tree."""
     try:
         import meshkit_data
 
         for location in meshkit_data.__path__:
-            if (Path(location) / "bumpy_torus.obj").is_file():
+            if (Path(location) / name).is_file():
                 return Path(location)
     except ImportError:
         pass
@@ -154,6 +182,87 @@ def job_remesh(ctx):
             f"(degrees).")
 
 
+def job_tessellate(ctx):
+    import meshkit as mk
+
+    patches = mk.read_bpt(ctx.path("teapot.bpt"))
+    t0 = time.perf_counter()
+    uniform = mk.tessellate(patches, resolution=16, reverse=True)
+    t_uniform = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    adaptive = mk.tessellate(patches, tolerance=1e-3, reverse=True)
+    t_adaptive = time.perf_counter() - t0
+    topo = uniform.topology()
+    for m in (uniform, adaptive):
+        # OBJ writes per-corner normals (vn): each corner gets its vertex's surface normal
+        m.corner_data["normal"] = m.vertex_data["normal"][m.he_tail]
+    ctx.mesh(uniform, "tessellate_teapot_uniform.obj")
+    ctx.mesh(adaptive, "tessellate_teapot_adaptive.obj")
+
+    def picture(path):
+        from meshkit import viz
+
+        viz.compare(uniform, adaptive, path,
+                    titles=(f"resolution=16: {uniform.n_faces:,} triangles",
+                            f"tolerance=1e-3: {adaptive.n_faces:,} triangles"),
+                    window_size=(1400, 620), camera=[(7.5, -6.5, 5.5), (0.3, 0.0, 1.4),
+                                                     (0.0, 0.0, 1.0)],
+                    options_a={"scalars": uniform.face_data["patch"], "cmap": "tab20"},
+                    options_b={"scalars": adaptive.face_data["patch"], "cmap": "tab20"})
+
+    ctx.figure("tessellate_teapot.png", picture)
+    return (f"`mk.tessellate(mk.read_bpt(\"data/teapot.bpt\"), reverse=True)`: the "
+            f"{len(patches)} Bézier patches of the Utah teapot welded into one mesh. Uniform "
+            f"(`resolution=16`): {uniform.n_faces:,} triangles, {uniform.n_vertices:,} "
+            f"vertices in {t_uniform:.2f} s; {topo.n_components} parts, "
+            f"{topo.n_boundary_loops} boundary loops. Adaptive (`tolerance=1e-3` of the "
+            f"control-point diagonal): {adaptive.n_faces:,} triangles in {t_adaptive:.2f} s. "
+            f"Coloured by source patch; the OBJ files keep the patch parameters as UVs and "
+            f"the surface normals.")
+
+
+#: texture size and camera of the UV job
+UV_TEXTURE = (2048, 1024)
+UV_CAMERA = dict(eye=(0, -4, 1), target=(0, 0, 0), up=(0, 0, 1), fov=35, size=(1280, 720))
+
+
+def job_uv(ctx):
+    import meshkit as mk
+
+    mesh = ctx.data("sphere_uv.obj")
+    t0 = time.perf_counter()
+    report = mk.uv_footprint(mesh, texture_size=UV_TEXTURE, camera=mk.Camera(**UV_CAMERA))
+    seconds = time.perf_counter() - t0
+    s = report.summary
+    ctx.json(report.as_dict(), "uv_sphere_summary.json")
+    ctx.figure("uv_sphere_histograms.png",
+               lambda path: report.plot(path, title="data/sphere_uv.obj"))
+    stretch = report.face_values("stretch_l2")
+
+    def picture(path):
+        from meshkit import viz
+
+        viz.screenshot(mesh, path, window_size=(1000, 800), scalars=stretch,
+                       show_edges=False, cmap="viridis", title="stretch L2",
+                       camera=[UV_CAMERA["eye"], UV_CAMERA["target"], UV_CAMERA["up"]])
+
+    ctx.figure("uv_sphere_stretch.png", picture)
+    c = s["camera"]
+    return (f"`mk.uv_footprint(mesh, texture_size=(2048, 1024), camera=...)` on the bundled "
+            f"UV sphere (`data/sphere_uv.obj`) in {seconds:.2f} s: {s['islands']} UV island(s), "
+            f"{s['seam_edges']} seam edges; texel density p5/p50/p95 "
+            f"{s['density']['p5']:.4g}/{s['density']['p50']:.4g}/{s['density']['p95']:.4g} "
+            f"texels per unit; stretch L2 {s['stretch']['l2']:.4g} (1 = uniform), conformal "
+            f"distortion max {s['conformal_distortion']['max']:.4g} (the poles); "
+            f"{s['flipped_faces']} flipped faces; {100 * s['coverage']['covered']:.1f}% of the "
+            f"texture covered. Seen from the camera (eye (0, -4, 1), 35°, 1280x720): "
+            f"{c['visible_faces']} visible faces, median mipmap level D {c['D']['p50']:.3g}, "
+            f"{100 * c['minified_share']:.1f}% of pixels minified, "
+            f"{100 * c['magnified_share']:.1f}% magnified. Histograms of density, stretch and "
+            f"D, and the sphere coloured by per-face stretch L2; the full summary is in the "
+            f"JSON file.")
+
+
 @dataclass
 class Job:
     name: str
@@ -166,6 +275,8 @@ JOBS = [
     Job("simplify", "Simplification", job_simplify),
     Job("subdivide", "Subdivision with creases", job_subdivide),
     Job("remesh", "Isotropic remeshing", job_remesh),
+    Job("tessellate", "Bézier teapot tessellation", job_tessellate),
+    Job("uv", "UV layout analysis", job_uv),
 ]
 
 
@@ -204,11 +315,12 @@ def _reports(ctx, sections):
                 md += [f"![{job.title}]({rel})", ""]
                 body.append(f'<p><img src="{html.escape(rel)}" alt="{html.escape(job.title)}" '
                             f'style="max-width:100%"></p>')
-        meshes = [rel for name, kind, rel in ctx._entries if name == job.name and kind == "mesh"]
-        if meshes:
-            md += ["Meshes: " + ", ".join(f"[{m}]({m})" for m in meshes), ""]
-            body.append("<p>Meshes: " + ", ".join(
-                f'<a href="{html.escape(m)}">{html.escape(m)}</a>' for m in meshes) + "</p>")
+        for kind, label in (("mesh", "Meshes"), ("data", "Data")):
+            links = [rel for name, k, rel in ctx._entries if name == job.name and k == kind]
+            if links:
+                md += [f"{label}: " + ", ".join(f"[{m}]({m})" for m in links), ""]
+                body.append(f"<p>{label}: " + ", ".join(
+                    f'<a href="{html.escape(m)}">{html.escape(m)}</a>' for m in links) + "</p>")
     page = ("<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>meshkit demo</title>"
             "<style>body{font-family:sans-serif;max-width:1000px;margin:2em auto}</style>"
             "</head><body>\n" + "\n".join(body) + "\n</body></html>\n")
@@ -230,6 +342,7 @@ def run(args):
         from meshkit._optional import require
 
         require("pyvista", "meshkit demo (screenshots; --no-images skips them)")
+        require("matplotlib", "meshkit demo (plots; --no-images skips them)")
     outdir = Path(args.outdir)
     if outdir.exists() and not outdir.is_dir():
         raise UsageError(f"{outdir} exists and is not a folder")
