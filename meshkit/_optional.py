@@ -10,6 +10,8 @@ pyvista, matplotlib    same                   ``meshkit[viz]``
 pymeshlab, trimesh     same                   ``meshkit[compare]``
 fast_simplification    fast-simplification    ``meshkit[compare]``
 igl                    libigl                 base install (also in ``meshkit[compare]``)
+dask, distributed      dask[distributed]      ``meshkit[dask]``
+fsspec                 fsspec                 ``meshkit[dask]``
 =====================  =====================  ==========================================
 
 Use :func:`require` instead of a bare ``import`` for any of them::
@@ -32,6 +34,9 @@ EXTRAS = {
     "fast_simplification": ("fast-simplification", "compare"),
     "trimesh": ("trimesh", "compare"),
     "igl": ("libigl", None),
+    "dask": ("dask[distributed]", "dask"),
+    "distributed": ("dask[distributed]", "dask"),
+    "fsspec": ("fsspec", "dask"),
 }
 
 

@@ -115,10 +115,9 @@ def _is_url(path):
 
 
 def _fs(url):
-    try:
-        import fsspec
-    except ImportError:
-        raise MeshkitError(f"{url}: URLs need fsspec: pip install 'meshkit[dask]'") from None
+    from ._optional import require
+
+    fsspec = require("fsspec", f"reading and writing URLs ({url})")
     return fsspec.core.url_to_fs(url)
 
 
@@ -688,12 +687,10 @@ def _dask_task(task, timeout, threads):
 
 
 def _dask():
-    try:
-        import distributed
-    except ImportError:
-        raise MeshkitError("the Dask scheduler needs dask and distributed: pip install "
-                           "'meshkit[dask]'") from None
-    return distributed
+    from ._optional import require
+
+    # distributed imports dask: a missing dask fails here too, with the same hint
+    return require("distributed", "the Dask scheduler (meshkit.batch)")
 
 
 def _run_dask(tasks, scheduler, workers, timeout, emit):
@@ -804,8 +801,9 @@ def run(inputs, operation, *, out_dir, options=None, workers=None, scheduler=Non
     InvalidInputError
         Unknown operation or option, an input glob or folder with no mesh file, two inputs
         that map to the same output, ``timeout`` with ``workers=0``, a missing manifest path.
-    MeshkitError
-        A Dask scheduler without dask installed.
+    MissingDependencyError
+        A Dask scheduler without dask and distributed installed (the ``meshkit[dask]``
+        extra), or a URL without fsspec; raised before anything is written.
 
     Notes
     -----
@@ -823,6 +821,8 @@ def run(inputs, operation, *, out_dir, options=None, workers=None, scheduler=Non
         raise InvalidInputError("workers must be >= 0")
     if workers == 0 and timeout is not None:
         raise InvalidInputError("a timeout needs worker processes (workers >= 1)")
+    if scheduler is not None:
+        _dask()                     # a missing extra fails before any folder or manifest exists
     out_dir = os.fspath(out_dir)
     if not _is_url(out_dir):
         out_dir = os.path.abspath(out_dir)

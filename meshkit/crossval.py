@@ -418,8 +418,15 @@ class _QuietStdout:
         os.close(self.null)
 
 
+def _require(module):
+    """An adapter's library, or MissingDependencyError naming the extra that provides it."""
+    from ._optional import require
+
+    return require(module, "meshkit compare")
+
+
 def _pymeshlab_set(v, f):
-    import pymeshlab
+    pymeshlab = _require("pymeshlab")
 
     ms = pymeshlab.MeshSet()
     if isinstance(f, np.ndarray) and f.ndim == 2:
@@ -434,7 +441,7 @@ def _pymeshlab_set(v, f):
 
 @adapter("loop", "pymeshlab")
 def _loop_pymeshlab(job):
-    import pymeshlab
+    pymeshlab = _require("pymeshlab")
 
     ms = _pymeshlab_set(job.vertices, job.faces)
     # threshold 0: every edge is split (the default splits only edges over 1% of the diagonal)
@@ -446,7 +453,7 @@ def _loop_pymeshlab(job):
 
 @adapter("loop", "trimesh")
 def _loop_trimesh(job):
-    import trimesh
+    trimesh = _require("trimesh")
 
     (v, f), dt = _timed(trimesh.remesh.subdivide_loop, job.vertices, job.faces,
                         job.params["levels"])
@@ -553,7 +560,7 @@ adapter("simplify", "pymeshlab preservetopology")(_pymeshlab_simplify(preserveto
 
 @adapter("simplify", "fast-simplification")
 def _simplify_fast(job):
-    import fast_simplification
+    fast_simplification = _require("fast_simplification")
 
     reduction = min(max(1.0 - _target(job) / len(job.faces), 0.0), 1.0)
     (v, f), dt = _timed(fast_simplification.simplify, job.vertices, job.faces,
@@ -581,7 +588,7 @@ def _remesh_meshkit(job):
 
 @adapter("remesh", "pymeshlab")
 def _remesh_pymeshlab(job):
-    import pymeshlab
+    pymeshlab = _require("pymeshlab")
 
     ms = _pymeshlab_set(job.vertices, job.faces)
     fa = job.params.get("feature_angle")

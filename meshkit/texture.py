@@ -277,14 +277,11 @@ class UVReport:
         by pixels, written to a PNG file (atomically). Needs matplotlib (``meshkit[viz]``)."""
         import os
 
-        try:
-            import matplotlib
+        from ._optional import require
 
-            matplotlib.use("Agg")
-            import matplotlib.pyplot as plt
-        except ImportError:
-            raise InvalidInputError('plotting needs matplotlib: pip install "meshkit[viz]"') \
-                from None
+        matplotlib = require("matplotlib", "meshkit.texture.UVReport.plot")
+        matplotlib.use("Agg")
+        plt = require("matplotlib.pyplot", "meshkit.texture.UVReport.plot")
         path = os.fspath(path)
         directory = os.path.dirname(os.path.abspath(path))
         if not os.path.isdir(directory):

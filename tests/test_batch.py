@@ -298,6 +298,6 @@ def test_dask_missing_is_a_clear_error(tmp_path, monkeypatch):
     import sys
 
     monkeypatch.setitem(sys.modules, "distributed", None)       # import fails
-    with pytest.raises(mk.MeshkitError, match=r"pip install 'meshkit\[dask\]'"):
+    with pytest.raises(mk.MeshkitError, match=r'pip install "meshkit\[dask\]"'):
         batch.run([BUNDLED / "grid_open.obj"], "info", out_dir=tmp_path, scheduler="local",
                   progress=False)
