@@ -16,7 +16,6 @@ import numpy as np
 
 from . import geometry
 from ._options import OptionChecker
-from .errors import InvalidInputError
 
 __all__ = ["simplify", "check_options", "SimplifyReport", "face_quadrics"]
 
