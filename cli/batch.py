@@ -122,21 +122,9 @@ def _check(args):
         raise UsageError("--timeout-per-file must be > 0")
     if args.timeout_per_file is not None and args.workers == 0:
         raise UsageError("--timeout-per-file needs worker processes (--workers >= 1)")
-    if args.operation == "simplify":
-        if args.ratio is not None and args.faces is not None:
-            raise UsageError("give --ratio or --faces, not both")
-        if args.ratio is None and args.faces is None and args.max_error is None:
-            raise UsageError("give --ratio, --faces or --max-error")
-        if args.samples < 0:
-            raise UsageError("--samples must be >= 0")
-    elif args.operation == "remesh" and args.iterations < 0:
-        raise UsageError("--iterations must be >= 0")
-    elif args.operation == "subdivide":
-        if args.levels < 0:
-            raise UsageError("--levels must be >= 0")
-        if args.scheme == "catmull-clark" and args.weights != "loop":
-            raise UsageError("--weights applies to --scheme loop only")
-
+    check_args = getattr(OPERATIONS[args.operation][0], "check_args", None)
+    if check_args is not None:
+        check_args(args)     # the single-file command's checks and messages
 
 def run(args):
     from meshkit import batch

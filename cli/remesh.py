@@ -41,15 +41,23 @@ def add_arguments(p):
     add_repair(p)
 
 
-def run(args):
-    import meshkit as mk
-
+def check_args(args):
+    """Refuse bad option values before any work (UsageError, exit 2, naming the flag); also
+    used by ``meshkit batch remesh``."""
     from meshkit.remesh import check_options
 
-    from ._common import check_library_options, check_output
+    from ._common import check_library_options
 
     check_library_options(check_options, FLAGS, edge_length=args.edge_length,
                           iterations=args.iterations, feature_angle=args.feature_angle)
+
+
+def run(args):
+    import meshkit as mk
+
+    from ._common import check_output
+
+    check_args(args)
     check_output(args.output)
     mesh = read_mesh(args.input, repair=args.repair,
                      kernels=(("remesh", "split_long"), ("remesh", "collapse_valence")))

@@ -51,15 +51,12 @@ def add_arguments(p):
     add_repair(p)
 
 
-def run(args):
-    import numpy as np
-
-    import meshkit as mk
-    from meshkit.crossval import hausdorff
-
+def check_args(args):
+    """Refuse bad option values before any work (UsageError, exit 2, naming the flag); also
+    used by ``meshkit batch simplify``."""
     from meshkit.simplify import check_options
 
-    from ._common import UsageError, check_library_options, check_output
+    from ._common import UsageError, check_library_options
 
     check_library_options(check_options, FLAGS, target_faces=args.faces, ratio=args.ratio,
                           max_error=args.max_error, placement=args.placement,
@@ -67,6 +64,17 @@ def run(args):
                           min_quality=args.min_quality)
     if args.samples < 0:
         raise UsageError("--samples must be >= 0")
+
+
+def run(args):
+    import numpy as np
+
+    import meshkit as mk
+    from meshkit.crossval import hausdorff
+
+    from ._common import check_output
+
+    check_args(args)
     check_output(args.output)
     mesh = read_mesh(args.input, repair=args.repair, kernels=(("qem", "collapse_loop"),))
     start_faces = mesh.n_faces

@@ -42,10 +42,12 @@ def add_arguments(p):
     add_repair(p)
 
 
-def run(args):
+def check_args(args):
+    """Refuse bad option values before any work (UsageError, exit 2, naming the flag); also
+    used by ``meshkit batch subdivide``."""
     import meshkit as mk
 
-    from ._common import UsageError, check_output
+    from ._common import UsageError
 
     if args.levels < 0:
         raise UsageError("--levels must be >= 0")
@@ -54,7 +56,15 @@ def run(args):
     try:
         mk.subdivision.check_feature_angle(args.feature_angle)
     except mk.InvalidInputError as exc:
-        raise UsageError(str(exc)) from None
+        raise UsageError(str(exc).replace("feature_angle", "--feature-angle", 1)) from None
+
+
+def run(args):
+    import meshkit as mk
+
+    from ._common import UsageError, check_output
+
+    check_args(args)
     check_output(args.output)
     mesh = read_mesh(args.input, repair=args.repair)
     if args.triangulate:

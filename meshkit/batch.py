@@ -258,10 +258,30 @@ def _check_options(operation, options):
         if "." + fmt not in _MESH_EXTENSIONS:
             raise InvalidInputError(f"format {fmt!r}: one of obj, off, ply, stl")
         options["format"] = fmt
-    if operation == "simplify" and all(options.get(k) is None
-                                       for k in ("target_faces", "ratio", "max_error")):
-        raise InvalidInputError("simplify: give target_faces, ratio or max_error")
+    _check_values(operation, options)
     return options
+
+
+def _check_values(operation, options):
+    """Run the operation's own validator (the one its single-file command and
+    :func:`meshkit.crossval.compare` use) on the options it knows, so a bad value is refused
+    before any file runs, with the same message."""
+    import inspect
+
+    if operation == "info":
+        return
+    if operation == "simplify":
+        from .simplify import check_options
+        samples = options.get("samples")
+        if samples is not None and not (isinstance(samples, (int, float))
+                                        and not isinstance(samples, bool) and samples >= 0):
+            raise InvalidInputError(f"samples must be >= 0, got {samples!r}")
+    elif operation == "remesh":
+        from .remesh import check_options
+    else:
+        from .subdivision import check_options
+    params = inspect.signature(check_options).parameters
+    check_options(**{k: v for k, v in options.items() if k in params and k != "names"})
 
 
 def _job_id(operation, options):

@@ -184,6 +184,18 @@ def test_discover_and_bad_arguments(mixed, tmp_path):
         batch.run(mixed, "simplify", out_dir=tmp_path / "x")
     with pytest.raises(InvalidInputError, match="unknown operation"):
         batch.run(mixed, "smooth", out_dir=tmp_path / "x")
+    # option values: the operation's own validator, before any file runs
+    for op, opts, msg in [("simplify", {"ratio": 5}, r"ratio must lie in \(0, 1\]"),
+                          ("simplify", {"ratio": 0.5, "min_quality": 2}, "min_quality"),
+                          ("simplify", {"ratio": 0.5, "samples": -1}, "samples"),
+                          ("remesh", {"iterations": -1}, "iterations"),
+                          ("remesh", {"edge_length": 0}, "edge_length"),
+                          ("subdivide", {"levels": -1}, "levels"),
+                          ("subdivide", {"scheme": "catmull-clark", "weights": "warren"},
+                           "weights")]:
+        with pytest.raises(InvalidInputError, match=msg):
+            batch.run(mixed, op, out_dir=tmp_path / "x", options=opts, workers=0)
+        assert not (tmp_path / "x").exists()
     a, b = tmp_path / "a", tmp_path / "b"
     a.mkdir(), b.mkdir()
     shutil.copy(BUNDLED / "grid_open.obj", a / "g.obj")

@@ -48,7 +48,7 @@ def test_batch_cli_all_ok_and_usage_errors(tmp_path):
     assert "2 files: 2 ok, 0 skipped (done before), 0 failed" in r.stdout
     assert mk.read(out / "cube_creases.obj").n_faces == 6 * 16
     assert "crease" in mk.read(out / "cube_creases.obj").edge_data
-    for args, msg in [(("simplify", BUNDLED, "--out", out), "give --ratio, --faces"),
+    for args, msg in [(("simplify", BUNDLED, "--out", out), "give --faces, --ratio"),
                       (("simplify", BUNDLED, "--out", out, "--ratio", "0.5", "--faces", "9"),
                        "not both"),
                       (("remesh", BUNDLED, "--out", out, "--timeout-per-file", "0"), "> 0"),
@@ -60,3 +60,21 @@ def test_batch_cli_all_ok_and_usage_errors(tmp_path):
         assert r.returncode == 2 and msg in r.stderr, (args, r.stderr)
     r = run_cli("batch", "info", tmp_path / "nothing*.obj", "--out", out)
     assert r.returncode == 1 and r.stderr.startswith("error: ") and "no file matches" in r.stderr
+
+
+def test_batch_cli_checks_values_like_the_single_file_command(tmp_path):
+    """A bad option value is bad usage before any file runs, with the single-file command's
+    message (its flag name)."""
+    out = tmp_path / "o"
+    for op, flags in [("simplify", ("--ratio", "5")), ("simplify", ("--faces", "-3")),
+                      ("simplify", ("--ratio", "0.5", "--min-quality", "2")),
+                      ("remesh", ("--iterations", "-1")),
+                      ("remesh", ("--feature-angle", "200")),
+                      ("subdivide", ("--feature-angle", "0"))]:
+        single = run_cli(op, BUNDLED / "grid_open.obj", tmp_path / "single.obj", *flags)
+        r = run_cli("batch", op, BUNDLED, "--out", out, "--workers", "0", *flags)
+        assert single.returncode == 2 and r.returncode == 2, (flags, r.stdout, r.stderr)
+        err = single.stderr.strip().splitlines()[-1].split(": error: ", 1)[1]
+        assert r.stderr.strip().splitlines()[-1].endswith(": error: " + err), r.stderr
+        assert flags[-2] in err, err
+        assert not out.exists()
