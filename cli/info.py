@@ -4,7 +4,7 @@ import os
 
 import numpy as np
 
-from ._common import add_repair, emit_json, read_mesh, timed
+from ._common import add_repair, read_mesh, timed
 
 HELP = "summarize a mesh: counts, topology, quality, attributes"
 DESCRIPTION = ("Load a mesh and report its element counts, face sizes, boundary loops, "
@@ -24,69 +24,11 @@ def add_arguments(p):
     add_repair(p)
 
 
-def _stats(x):
-    x = x[np.isfinite(x)]
-    if len(x) == 0:
-        return None
-    m = float(np.abs(x).max()) or 1.0   # std of x / m: no overflow at 1e200
-    return {"min": float(x.min()), "mean": float(m * (x / m).mean()), "max": float(x.max()),
-            "std": float(m * (x / m).std())}
-
-
 def report(mesh):
-    """The info report of a mesh as a JSON-friendly dict."""
-    from meshkit import geometry
+    """The info report of a mesh as a JSON-friendly dict (:func:`meshkit.report.info_report`)."""
+    from meshkit.report import info_report
 
-    topo = mesh.topology()
-    val = mesh.valence()[~mesh.v_dead]
-    vals, counts = np.unique(val, return_counts=True)
-    loops = mesh.boundary_loops()
-    # extreme coordinates: measure an exactly rescaled copy (squares would overflow/underflow)
-    scale = geometry.power_of_two_scale(mesh)
-    geo = mesh
-    if scale != 1.0:
-        geo = mesh.copy()
-        geo.positions = geo.positions * scale
-    lengths = geometry.edge_lengths(geo) / scale
-    min_angle, aspect = geometry.triangle_quality(geo)
-    corner = geometry.corner_angles(geo)
-    lo, hi = geometry.bounding_box(mesh)
-    rep = {
-        "vertices": topo.n_vertices,
-        "edges": topo.n_edges,
-        "faces": topo.n_faces,
-        "isolated_vertices": topo.n_isolated_vertices,
-        "face_sizes": {str(k): v for k, v in topo.face_degrees.items()},
-        "boundary_loops": topo.n_boundary_loops,
-        "boundary_loop_sizes": sorted((len(lp) for lp in loops), reverse=True),
-        "boundary_edges": topo.n_boundary_edges,
-        "components": topo.n_components,
-        "euler_characteristic": topo.euler_characteristic,
-        "genus": topo.genus,
-        "closed": topo.is_closed,
-        "manifold": True,
-        "repairs": None,
-        "valence_histogram": {str(int(k)): int(c) for k, c in zip(vals, counts)},
-        "bounding_box": {"min": lo.tolist(), "max": hi.tolist(),
-                         "diagonal": geometry.diagonal_length(lo, hi)},
-        "edge_length": _stats(lengths),
-        "corner_angle_deg": _stats(np.degrees(corner)),
-        "triangle_min_angle_deg": _stats(min_angle),
-        "triangles_below_10_deg": int(np.count_nonzero(min_angle < 10)),
-        "triangle_aspect_ratio": _stats(aspect[np.isfinite(aspect)]),
-        "attributes": {kind: sorted(getattr(mesh, f"{kind}_data"))
-                       for kind in ("vertex", "edge", "face", "corner")},
-    }
-    if mesh.build_info is not None and mesh.build_info.changed:
-        rep["manifold"] = False
-        rep["repairs"] = list(mesh.build_info.messages)
-    if "crease" in mesh.edge_data:
-        s = mesh.edge_data["crease"][~mesh.e_dead]
-        rep["crease_edges"] = {"semi_sharp": int(np.count_nonzero((s > 0) & (s < 10))),
-                               "infinitely_sharp": int(np.count_nonzero(s >= 10))}
-    if "corner" in mesh.vertex_data:
-        rep["corner_vertices"] = int(np.count_nonzero(mesh.vertex_data["corner"] > 0))
-    return rep
+    return info_report(mesh)
 
 
 def _fmt_stats(s, unit=""):
@@ -110,7 +52,9 @@ def run(args):
     rep["file_bytes"] = os.path.getsize(args.input)
     rep["load_seconds"] = round(t["seconds"], 4)
     if args.json:
-        emit_json(rep)
+        from meshkit.report import dumps
+
+        print(dumps(rep))
         return 0
     lines = [
         f"{args.input}  ({rep['file_bytes']:,} bytes, loaded in {rep['load_seconds']:.3f} s)",

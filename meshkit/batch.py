@@ -295,26 +295,9 @@ def _job_id(operation, options):
 
 
 def _info_report(mesh):
-    import numpy as np
+    from .report import info_report
 
-    from . import geometry
-
-    topo = mesh.topology()
-    lengths = geometry.edge_lengths(mesh)
-    rep = {"vertices": topo.n_vertices, "edges": topo.n_edges, "faces": topo.n_faces,
-           "boundary_loops": topo.n_boundary_loops, "components": topo.n_components,
-           "genus": topo.genus, "closed": topo.is_closed,
-           "bounding_box_diagonal": geometry.bounding_box_diagonal(mesh),
-           "edge_length": {"min": float(lengths.min()), "mean": float(lengths.mean()),
-                           "max": float(lengths.max())} if len(lengths) else None,
-           "repairs": (list(mesh.build_info.messages)
-                       if mesh.build_info is not None and mesh.build_info.changed else [])}
-    if mesh.n_faces and topo.face_degrees.keys() == {3}:
-        min_angle, _ = geometry.triangle_quality(mesh)
-        rep["triangle_min_angle_deg"] = float(np.min(min_angle))
-        rep["triangles_below_10_deg"] = int(np.count_nonzero(min_angle < 10))
-    return {k: (float(v) if isinstance(v, np.floating) else
-                int(v) if isinstance(v, np.integer) else v) for k, v in rep.items()}
+    return info_report(mesh)
 
 
 def _atomic_write_bytes(data, path):
@@ -349,7 +332,9 @@ def _compute(task, local_in, local_out):
     if op == "info":
         rep = _info_report(mesh)
         rep["input"] = task["input"]
-        _atomic_write_bytes((json.dumps(rep, indent=2) + "\n").encode(), local_out)
+        from .report import dumps
+
+        _atomic_write_bytes((dumps(rep) + "\n").encode(), local_out)
         rec["faces_out"] = None
         return rec
     if op == "simplify":

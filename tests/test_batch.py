@@ -313,3 +313,39 @@ def test_dask_missing_is_a_clear_error(tmp_path, monkeypatch):
     with pytest.raises(mk.MeshkitError, match=r'pip install "meshkit\[dask\]"'):
         batch.run([BUNDLED / "grid_open.obj"], "info", out_dir=tmp_path, scheduler="local",
                   progress=False)
+
+
+def _strict_json(text):
+    def refuse(name):
+        raise AssertionError(f"invalid JSON constant {name}")
+    return json.loads(text, parse_constant=refuse)
+
+
+@pytest.mark.parametrize("scale", [1e200, 1e-200])
+def test_info_report_extreme_scale_same_schema_as_meshkit_info(tmp_path, scale):
+    """batch info writes the `meshkit info --json` report (same schema), strict JSON, with
+    lengths rescaled exactly at 1e200 and 1e-200 (no Infinity/NaN, no zeros)."""
+    from .cli.test_info_convert import run_cli
+
+    src = tmp_path / "in"
+    src.mkdir()
+    m = mk.read(BUNDLED / "grid_open.obj")
+    ref = mk.read(BUNDLED / "grid_open.obj")
+    m.positions = m.positions * scale
+    mk.write(m, src / "g.ply")
+    rep = batch.run([src / "g.ply"], "info", out_dir=tmp_path / "r", workers=0, progress=False)
+    assert rep.all_ok, rep.failed
+    got = _strict_json((tmp_path / "r" / "g.json").read_text())
+    cli = run_cli("info", src / "g.ply", "--json")
+    assert cli.returncode == 0, cli.stderr
+    single = _strict_json(cli.stdout)
+    assert set(got) - {"input"} == set(single) - {"file", "file_bytes", "load_seconds"}
+    lo, hi = ref.positions.min(axis=0), ref.positions.max(axis=0)
+    diag = float(np.linalg.norm(hi - lo)) * scale
+    assert got["bounding_box"]["diagonal"] == pytest.approx(diag, rel=1e-9)
+    assert single["bounding_box"]["diagonal"] == pytest.approx(diag, rel=1e-9)
+    e = np.linalg.norm(ref.positions[ref.edge_vertices()[:, 1]]
+                       - ref.positions[ref.edge_vertices()[:, 0]], axis=1) * scale
+    assert got["edge_length"]["max"] == pytest.approx(e.max(), rel=1e-9)
+    assert got["edge_length"]["min"] == pytest.approx(e.min(), rel=1e-9) and e.min() > 0
+    assert got["triangle_min_angle_deg"] == single["triangle_min_angle_deg"]
