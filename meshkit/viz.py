@@ -133,13 +133,14 @@ def _save(plotter, path, camera):
         raise InvalidInputError(f"{path}: directory {directory} does not exist")
     if camera is not None:
         plotter.camera_position = camera
-    tmp = path + ".tmp.png"
+    from .io import atomic_output
+
     try:
-        plotter.screenshot(tmp)
-        os.replace(tmp, path)
+        with atomic_output(path, suffix=".tmp.png", error=InvalidInputError) as tmp:
+            plotter.screenshot(tmp)
+            if not os.path.getsize(tmp):
+                raise InvalidInputError(f"{path}: cannot write (the renderer wrote nothing)")
     finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
         plotter.close()
     return path
 

@@ -349,3 +349,39 @@ def test_info_report_extreme_scale_same_schema_as_meshkit_info(tmp_path, scale):
     assert got["edge_length"]["max"] == pytest.approx(e.max(), rel=1e-9)
     assert got["edge_length"]["min"] == pytest.approx(e.min(), rel=1e-9) and e.min() > 0
     assert got["triangle_min_angle_deg"] == single["triangle_min_angle_deg"]
+
+
+def test_info_json_permissions_follow_the_umask(tmp_path):
+    """batch info's JSON reports get the permissions of a new file (umask), as mk.write's
+    meshes do, not mkstemp's 0600; no temporary file is left."""
+    old = os.umask(0o022)
+    try:
+        rep = batch.run([BUNDLED / "grid_open.obj"], "info", out_dir=tmp_path / "r", workers=0,
+                        progress=False)
+    finally:
+        os.umask(old)
+    assert rep.all_ok, rep.failed
+    assert sorted(os.listdir(tmp_path / "r")) == ["grid_open.json", "manifest.jsonl"]
+    assert (tmp_path / "r" / "grid_open.json").stat().st_mode & 0o777 == 0o644
+
+
+def test_atomic_output_unique_temp_names_and_cleanup(tmp_path):
+    from meshkit.errors import MeshIOError
+    from meshkit.io import atomic_output
+
+    target = tmp_path / "a.png"
+    with atomic_output(target, suffix=".tmp.png") as t1, \
+            atomic_output(target, suffix=".tmp.png") as t2:
+        assert t1 != t2 and t1.endswith(".tmp.png")       # two renders do not collide
+        assert os.path.dirname(t1) == str(tmp_path)
+        open(t1, "wb").write(b"one")
+        open(t2, "wb").write(b"two")
+    assert target.read_bytes() == b"one" and os.listdir(tmp_path) == ["a.png"]
+    with pytest.raises(RuntimeError):
+        with atomic_output(target) as t:
+            open(t, "wb").write(b"half")
+            raise RuntimeError
+    assert target.read_bytes() == b"one" and os.listdir(tmp_path) == ["a.png"]
+    with pytest.raises(MeshIOError, match=r"^/nonexistent/dir/x.obj: cannot write"):
+        with atomic_output("/nonexistent/dir/x.obj"):
+            pass

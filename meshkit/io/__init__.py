@@ -19,11 +19,12 @@ STL   triangles, ASCII and binary; identical positions are welded into shared ve
 
 import os
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
 
 from ..errors import InvalidInputError, MeshIOError, NonManifoldError, TopologyError
 
-__all__ = ["read", "write", "check_writable", "FORMATS"]
+__all__ = ["read", "write", "check_writable", "atomic_output", "FORMATS"]
 
 FORMATS = ("obj", "off", "ply", "stl")
 
@@ -52,6 +53,69 @@ def _umask():
     mask = os.umask(0)
     os.umask(mask)
     return mask
+
+
+@contextmanager
+def atomic_output(path, *, suffix=".tmp", error=MeshIOError):
+    """Write a file atomically: yields a temporary path in the folder of ``path`` to write
+    to; on a normal exit it is renamed onto ``path`` (``os.replace``).
+
+    Parameters
+    ----------
+    path : str or Path
+        The file to produce.
+    suffix : str
+        End of the temporary file's name (``.NAME.XXXXXXXX`` + suffix, next to ``path``);
+        e.g. ``".tmp.png"`` for a writer that picks the format from the extension.
+    error : type
+        Exception raised for an OS error (creating, writing or renaming).
+
+    Yields
+    ------
+    str
+        The temporary path (the file exists, empty, with the permissions the umask gives a
+        new file).
+
+    Raises
+    ------
+    error
+        ``"{path}: cannot write (reason)"``, naming ``path`` as given, never the temporary
+        file.
+
+    Notes
+    -----
+    The temporary file is removed on any exception, KeyboardInterrupt and SystemExit
+    included, so a failure leaves any previous file at ``path`` untouched.
+    """
+    path = os.fspath(path)
+    directory = os.path.dirname(os.path.abspath(path))
+    tmp = None
+    try:
+        fd, tmp = tempfile.mkstemp(dir=directory, prefix="." + os.path.basename(path) + ".",
+                                   suffix=suffix)
+        os.close(fd)
+        os.chmod(tmp, 0o666 & ~_umask())
+        yield tmp
+        os.replace(tmp, path)
+        tmp = None
+    except OSError as exc:
+        if isinstance(exc, error):
+            raise
+        raise error(f"{path}: cannot write ({exc.strerror or exc})") from None
+    finally:
+        if tmp is not None and os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def write_bytes(data, path, *, error=MeshIOError):
+    """Write ``data`` (bytes) to ``path`` atomically and durably (:func:`atomic_output`,
+    fsync before the rename)."""
+    with atomic_output(path, error=error) as tmp:
+        with open(tmp, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+    return os.fspath(path)
 
 
 def read(path, *, format=None, repair=False):
@@ -165,21 +229,5 @@ def write(mesh, path, *, format=None, **options):
     except InvalidInputError as exc:
         raise MeshIOError(f"{path}: not written: {exc}") from None
     data = _module(fmt).dumps(mesh, **options)
-    directory = os.path.dirname(os.path.abspath(path))
-    tmp = None
-    try:
-        fd, tmp = tempfile.mkstemp(dir=directory, prefix="." + os.path.basename(path) + ".",
-                                   suffix=".tmp")
-        os.chmod(tmp, 0o666 & ~_umask())
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-        tmp = None
-    except OSError as exc:
-        raise MeshIOError(f"{path}: cannot write ({exc.strerror or exc})") from None
-    finally:
-        if tmp is not None and os.path.exists(tmp):
-            os.unlink(tmp)
+    write_bytes(data, path)
     return path

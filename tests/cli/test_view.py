@@ -106,3 +106,22 @@ def test_python_dash_m_meshkit_is_the_meshkit_command():
         assert name in r.stdout
     r = run("info", BUNDLED / "nope.obj", module="meshkit")
     assert r.returncode == 1 and r.stderr.startswith("error: ")
+
+
+def test_view_screenshot_unwritable_names_the_users_path(tmp_path):
+    """The error names the path given, never the temporary file; nothing is left behind."""
+    pytest.importorskip("pyvista")
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o555)
+    try:
+        for out in (ro / "x.png", "/proc/x.png"):
+            if os.access(os.path.dirname(str(out)), os.W_OK):
+                continue                                 # root: the folder is writable
+            r = run("view", BUNDLED / "grid_open.obj", "--screenshot", out,
+                    "--window-size", "64x48", env=_no_display_env())
+            assert r.returncode == 1, r.stderr
+            assert r.stderr.startswith(f"error: {out}: cannot write") and ".tmp" not in r.stderr
+        assert os.listdir(ro) == []
+    finally:
+        ro.chmod(0o755)
