@@ -159,18 +159,22 @@ def discover(inputs, exclude=None):
     Raises
     ------
     InvalidInputError
-        A glob or folder that matches no mesh file.
+        A glob or folder that matches no mesh file, or inputs that all lie under
+        ``exclude``.
     """
     if isinstance(inputs, (str, os.PathLike)):
         inputs = [inputs]
     excl = None
     if exclude is not None and not _is_url(exclude):
         excl = os.path.abspath(exclude) + os.sep
-    found, seen = [], set()
+    found, seen, excluded = [], set(), []
 
     def add(path, rel):
         key = path if _is_url(path) else os.path.abspath(path)
-        if key in seen or (excl and key.startswith(excl)):
+        if excl and key.startswith(excl):
+            excluded.append(key)
+            return
+        if key in seen:
             return
         seen.add(key)
         found.append((key, rel))
@@ -207,12 +211,15 @@ def discover(inputs, exclude=None):
                 dirs.sort()
                 matches.extend(os.path.join(root, f) for f in sorted(files)
                                if f.lower().endswith(_MESH_EXTENSIONS))
-            if not matches and not excl:
+            if not matches:
                 raise InvalidInputError(f"{s}: no mesh files ({', '.join(_MESH_EXTENSIONS)})")
             for q in matches:
                 add(q, os.path.relpath(q, s))
         else:
             add(s, os.path.basename(s))   # a missing file is reported by its task
+    if not found and excluded:
+        raise InvalidInputError(f"every input file lies under the output folder {exclude} "
+                                f"(files there are never inputs); give another output folder")
     return found
 
 

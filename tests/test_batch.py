@@ -385,3 +385,22 @@ def test_atomic_output_unique_temp_names_and_cleanup(tmp_path):
     with pytest.raises(MeshIOError, match=r"^/nonexistent/dir/x.obj: cannot write"):
         with atomic_output("/nonexistent/dir/x.obj"):
             pass
+
+
+def test_output_folder_equal_to_the_input_folder_is_refused(tmp_path):
+    """--out = the input folder: every input is under the output folder, so nothing would
+    run; that is an error, not '0 files'."""
+    same = tmp_path / "same"
+    same.mkdir()
+    shutil.copy(BUNDLED / "grid_open.obj", same / "g.obj")
+    with pytest.raises(InvalidInputError, match="lies under the output folder"):
+        batch.run([same], "simplify", out_dir=same, options={"ratio": 0.5, "samples": 0},
+                  workers=0, progress=False)
+    with pytest.raises(InvalidInputError, match="lies under the output folder"):
+        batch.run([same / "g.obj"], "info", out_dir=same, workers=0, progress=False)
+    assert os.listdir(same) == ["g.obj"]
+    # a folder with no mesh file at all is still "no mesh files" when --out is inside it
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    with pytest.raises(InvalidInputError, match="no mesh files"):
+        batch.run([empty], "info", out_dir=empty / "o", workers=0, progress=False)
