@@ -122,6 +122,14 @@ def _check(args):
         raise UsageError("--timeout-per-file must be > 0")
     if args.timeout_per_file is not None and args.workers == 0:
         raise UsageError("--timeout-per-file needs worker processes (--workers >= 1)")
+    from meshkit.batch import check_scheduler
+    from meshkit.errors import InvalidInputError
+
+    try:
+        check_scheduler(args.scheduler)
+    except InvalidInputError:
+        raise UsageError(f"--scheduler {args.scheduler}: must be 'local' or "
+                         f"tcp://host:port") from None
     check_args = getattr(OPERATIONS[args.operation][0], "check_args", None)
     if check_args is not None:
         check_args(args)     # the single-file command's checks and messages

@@ -107,7 +107,9 @@ def _run(args):
             msg = " ".join(str(exc).split())
             print(f"error: {msg}", file=sys.stderr)
         elif isinstance(exc, OSError):
-            print(f"error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
+            msg = exc.strerror or " ".join(str(exc).split()) or type(exc).__name__
+            print(f"error: {exc.filename}: {msg}" if exc.filename else f"error: {msg}",
+                  file=sys.stderr)
         else:
             print(f"error: internal error ({type(exc).__name__}: {exc}); rerun with "
                   f"MESHKIT_DEBUG=1 for the traceback and please report it", file=sys.stderr)

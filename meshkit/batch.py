@@ -34,7 +34,8 @@ from pathlib import Path
 
 from .errors import InvalidInputError, MeshkitError
 
-__all__ = ["run", "BatchReport", "discover", "process_file", "OPERATIONS", "MANIFEST_FIELDS"]
+__all__ = ["run", "BatchReport", "discover", "process_file", "check_scheduler", "OPERATIONS",
+           "MANIFEST_FIELDS"]
 
 OPERATIONS = ("simplify", "remesh", "subdivide", "info")
 
@@ -401,6 +402,10 @@ def process_file(task):
     tmpdir = None
     try:
         local_in, local_out = task["input"], task["output"]
+        if not _is_url(local_in) and not os.path.exists(local_in):
+            from .errors import MeshIOError
+
+            raise MeshIOError(f"{local_in}: no such file or directory")
         if _is_url(local_in) or _is_url(local_out):
             tmpdir = tempfile.mkdtemp(prefix="meshkit-batch-")
         if _is_url(local_in):
@@ -695,6 +700,19 @@ def _dask():
     return require("distributed", "the Dask scheduler (meshkit.batch)")
 
 
+def check_scheduler(scheduler):
+    """Raise InvalidInputError unless ``scheduler`` is None, ``"local"`` or a Dask address
+    ``tcp://host:port`` (also ``tls://``, ``ucx://``, ``inproc://``)."""
+    import re
+
+    if scheduler is None or scheduler == "local":
+        return
+    if not (isinstance(scheduler, str)
+            and re.fullmatch(r"(tcp|tls|ucx)://[^\s:/]+:\d+/?|inproc://\S+", scheduler)):
+        raise InvalidInputError(f"scheduler {scheduler!r}: must be 'local' or a Dask "
+                                f"scheduler address tcp://host:port")
+
+
 def _run_dask(tasks, scheduler, workers, timeout, emit):
     distributed = _dask()
     cluster = None
@@ -705,7 +723,11 @@ def _run_dask(tasks, scheduler, workers, timeout, emit):
             env={v: str(threads) for v in _THREAD_VARIABLES}, silence_logs=40)
         client = distributed.Client(cluster)
     else:
-        client = distributed.Client(scheduler, timeout="30s")
+        try:
+            client = distributed.Client(scheduler, timeout="30s")
+        except OSError as exc:     # TimeoutError, connection refused
+            raise MeshkitError(f"cannot connect to the Dask scheduler {scheduler}: "
+                               f"{' '.join(str(exc).split()) or type(exc).__name__}") from None
         threads = 1
     try:
         futures = {}
@@ -823,6 +845,7 @@ def run(inputs, operation, *, out_dir, options=None, workers=None, scheduler=Non
         raise InvalidInputError("workers must be >= 0")
     if workers == 0 and timeout is not None:
         raise InvalidInputError("a timeout needs worker processes (workers >= 1)")
+    check_scheduler(scheduler)
     if scheduler is not None:
         _dask()                     # a missing extra fails before any folder or manifest exists
     out_dir = os.fspath(out_dir)

@@ -78,3 +78,34 @@ def test_batch_cli_checks_values_like_the_single_file_command(tmp_path):
         assert r.stderr.strip().splitlines()[-1].endswith(": error: " + err), r.stderr
         assert flags[-2] in err, err
         assert not out.exists()
+
+
+def test_batch_cli_scheduler_and_missing_input_messages(tmp_path):
+    import subprocess
+    import sys
+
+    out = tmp_path / "o"
+    for bad in ("foo", "tcp://host", "localhost:8786"):
+        r = run_cli("batch", "info", BUNDLED / "grid_open.obj", "--out", out, "--scheduler", bad)
+        assert r.returncode == 2, r.stderr
+        assert "--scheduler" in r.stderr and "must be 'local' or tcp://host:port" in r.stderr
+        assert "internal error" not in r.stderr
+    # an unreachable scheduler (connecting times out): one clean line naming it
+    code = ("import sys, distributed\n"
+            "def refuse(*a, **k):\n"
+            "    raise TimeoutError('Timed out trying to connect to tcp://10.9.9.9:8786 after "
+            "30 s')\n"
+            "distributed.Client = refuse\n"
+            "from meshkit_cli.main import main\n"
+            f"sys.exit(main(['batch', 'info', {str(BUNDLED / 'grid_open.obj')!r}, '--out', "
+            f"{str(out)!r}, '--scheduler', 'tcp://10.9.9.9:8786']))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 1, r.stderr
+    assert r.stderr.startswith("error: cannot connect to the Dask scheduler tcp://10.9.9.9:8786: "
+                               "Timed out"), r.stderr
+    assert ": :" not in r.stderr and r.stderr.count("\n") == 1
+    # a missing input path: "no such file or directory", not "unknown mesh format ''"
+    r = run_cli("batch", "info", tmp_path / "nosuchdir", "--out", out, "--workers", "0")
+    assert r.returncode == 1
+    assert "nosuchdir: no such file or directory" in r.stderr, r.stderr
+    assert "unknown mesh format" not in r.stderr
