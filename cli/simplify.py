@@ -67,10 +67,8 @@ def check_args(args):
 
 
 def run(args):
-    import numpy as np
-
     import meshkit as mk
-    from meshkit.crossval import hausdorff
+    from meshkit.crossval import simplification_error
 
     from ._common import check_output
 
@@ -98,15 +96,10 @@ def run(args):
     tri = (f" (triangulated first: {start_faces:,} polygons -> {rep.faces_in:,} triangles)"
            if rep.triangulated else "")
     hd = ""
-    if args.samples and (mesh.n_faces == 0 or out.n_faces == 0):
-        hd = ", Hausdorff n/a (no faces)"
-    elif args.samples:
-        src = mesh.triangulate() if rep.triangulated else mesh
-        v0, f0 = src.to_faces()
-        v1, f1 = out.to_faces()
-        hmax, hmean = hausdorff((v0, np.asarray(f0)), (v1, np.asarray(f1)),
-                                samples=args.samples)
-        hd = f", Hausdorff max {hmax:.2e} mean {hmean:.2e} of the diagonal"
+    if args.samples:
+        err = simplification_error(mesh, out, rep, args.samples)
+        hd = (", Hausdorff n/a (no faces)" if err is None else
+              f", Hausdorff max {err[0]:.2e} mean {err[1]:.2e} of the diagonal")
     # written only once everything it reports is known: a failure leaves no output
     mk.write(out, args.output)
     print(f"simplify: {rep.faces_in:,} -> {rep.faces_out:,} faces{tri} in {t['seconds']:.2f} s"

@@ -316,8 +316,6 @@ def _atomic_write_bytes(data, path):
 
 def _compute(task, local_in, local_out):
     """Read, run the operation, write; fills the record's numbers."""
-    import numpy as np
-
     import meshkit as mk
 
     op, opts = task["operation"], dict(task["options"])
@@ -338,15 +336,11 @@ def _compute(task, local_in, local_out):
     if op == "simplify":
         samples = int(opts.pop("samples", _DEFAULT_SAMPLES))
         out, rep = mk.simplify(mesh, return_report=True, **opts)
-        if samples > 0 and out.n_faces > 0:
-            from .crossval import hausdorff
+        from .crossval import simplification_error
 
-            src = mesh.triangulate() if rep.triangulated else mesh
-            v0, f0 = src.to_faces()
-            v1, f1 = out.to_faces()
-            hmax, hmean = hausdorff((v0, np.asarray(f0)), (v1, np.asarray(f1)),
-                                    samples=samples)
-            rec["hausdorff_max"], rec["hausdorff_mean"] = float(hmax), float(hmean)
+        err = simplification_error(mesh, out, rep, samples)
+        if err is not None:
+            rec["hausdorff_max"], rec["hausdorff_mean"] = err
     elif op == "remesh":
         out = mk.remesh(mesh, **opts)
     else:

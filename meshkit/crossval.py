@@ -231,6 +231,37 @@ def _distances(points, vertices, faces):
     return np.sqrt(np.maximum(d2, 0.0))
 
 
+def simplification_error(mesh, simplified, report, samples=100_000):
+    """Symmetric Hausdorff distance between a mesh and its simplification (what
+    ``meshkit simplify`` prints and ``meshkit batch simplify`` records).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The input of :func:`meshkit.simplify`.
+    simplified : Mesh
+        Its output.
+    report : SimplifyReport
+        Its report (``report.triangulated``: the input was triangulated first, and the
+        distance is measured to those triangles).
+    samples : int
+        Area-uniform samples per side, as for :func:`hausdorff`.
+
+    Returns
+    -------
+    (float, float) or None
+        (max, mean), fractions of the input's bounding-box diagonal; None when ``samples``
+        is 0 or either mesh has no face (nothing to measure).
+    """
+    if not samples or mesh.n_faces == 0 or simplified.n_faces == 0:
+        return None
+    src = mesh.triangulate() if report.triangulated else mesh
+    v0, f0 = src.to_faces()
+    v1, f1 = simplified.to_faces()
+    hmax, hmean = hausdorff((v0, np.asarray(f0)), (v1, np.asarray(f1)), samples=samples)
+    return float(hmax), float(hmean)
+
+
 def hausdorff(a, b, samples=100_000, seed=0):
     """Symmetric Hausdorff distance between two triangle soups ``a`` and ``b`` (each a
     (vertices, faces) pair): (max, mean) over both directions, relative to a's bounding-box

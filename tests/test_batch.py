@@ -404,3 +404,30 @@ def test_output_folder_equal_to_the_input_folder_is_refused(tmp_path):
     empty.mkdir()
     with pytest.raises(InvalidInputError, match="no mesh files"):
         batch.run([empty], "info", out_dir=empty / "o", workers=0, progress=False)
+
+
+def test_simplify_hausdorff_is_the_one_of_meshkit_simplify(tmp_path):
+    """batch simplify records, and meshkit simplify prints, crossval.simplification_error:
+    the Hausdorff distance to the (triangulated) input, checked here against hausdorff()."""
+    import re
+
+    from meshkit.crossval import hausdorff, simplification_error
+
+    from .cli.test_info_convert import run_cli
+
+    src = BUNDLED / "cube_creases.obj"                       # quads: triangulated first
+    mesh = mk.read(src)
+    out, rep = mk.simplify(mk.read(src), ratio=0.5, return_report=True)
+    v0, f0 = mesh.triangulate().to_faces()
+    v1, f1 = out.to_faces()
+    want = hausdorff((v0, np.asarray(f0)), (v1, np.asarray(f1)), samples=2000)
+    assert simplification_error(mesh, out, rep, 2000) == pytest.approx(want, rel=0, abs=0)
+    assert simplification_error(mesh, out, rep, 0) is None
+    r = batch.run([src], "simplify", out_dir=tmp_path / "b", workers=0, progress=False,
+                  options={"ratio": 0.5, "samples": 2000})
+    (record,) = r.records
+    assert (record["hausdorff_max"], record["hausdorff_mean"]) == pytest.approx(want)
+    cli = run_cli("simplify", src, tmp_path / "c.obj", "--ratio", "0.5", "--samples", "2000")
+    assert cli.returncode == 0, cli.stderr
+    hm = re.search(r"Hausdorff max (\S+) mean (\S+) of", cli.stdout)
+    assert hm and float(hm[1]) == pytest.approx(want[0], rel=1e-2), cli.stdout
