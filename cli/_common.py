@@ -69,7 +69,7 @@ _READ_KERNELS = (("build", "assemble"), ("build", "pair_halfedges"))
 
 def compile_notice(*kernels):
     """On a terminal, say so before numba compiles kernels (the first run after installing:
-    numba's on-disk cache is empty and compiling takes up to a minute or two); silent when
+    numba's on-disk cache is empty; docs/guide.md, "First run", says how long); silent when
     they are cached or stderr is not a terminal. ``kernels``: (module, function) pairs of
     meshkit._kernels."""
     if not sys.stderr.isatty():
@@ -79,8 +79,8 @@ def compile_notice(*kernels):
     except Exception:   # noqa: BLE001 - numba internals moved: just say nothing
         return
     if cold:
-        print("meshkit: compiling numba kernels (first run only, cached afterwards; this can "
-              "take a minute or two) ...", file=sys.stderr, flush=True)
+        print("meshkit: compiling numba kernels (first run only, cached afterwards; see "
+              "docs/guide.md, 'First run') ...", file=sys.stderr, flush=True)
 
 
 def _needs_compiling(module, function):

@@ -26,7 +26,8 @@ DESCRIPTION = (
     "(off-screen, needs PyVista and matplotlib: pip install \"meshkit[viz]\"; --no-images "
     "skips them) and a report in Markdown (report.md) and HTML "
     "(report.html) that shows them, plus files.json listing every file written. The first "
-    "run on a machine also compiles meshkit's numba kernels (a few minutes in all).")
+    "run after installing also compiles meshkit's numba kernels, once (docs/guide.md, "
+    "'First run', says how long).")
 EXAMPLES = """examples:
   meshkit demo
   meshkit demo out/demo --only simplify subdivide
