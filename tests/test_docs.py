@@ -65,24 +65,40 @@ def extract_blocks(text):
     return blocks
 
 
+def _skippable(part):
+    """A setup step of an ``&&`` chain that the test does not run: ``pip install ...`` (the
+    package is installed already) and ``mkdir -p ...`` (the test creates out/ itself)."""
+    return part[:2] == ["pip", "install"] or part[:2] == ["mkdir", "-p"]
+
+
 def meshkit_commands(code):
-    """The meshkit commands of a bash block: a list of argument lists (without "meshkit")."""
+    """The meshkit commands of a bash block: a list of argument lists (without "meshkit").
+
+    A line that starts with ``meshkit `` runs; so do the meshkit parts of an ``&&`` chain whose
+    other parts are ``pip install ...`` or ``mkdir -p ...`` (skipped). Other lines (a chain
+    without meshkit, ``pip install ...``, ``python -m pytest``) do not run.
+    """
     joined = re.sub(r"\\\n", " ", code)
     commands = []
     for line in joined.splitlines():
-        if not line.startswith("meshkit "):
+        if not line.startswith("meshkit ") and "&&" not in line:
             continue
         tokens = shlex.split(line, comments=True)
-        part = []
+        parts, part = [], []
         for tok in tokens + ["&&"]:
             if tok != "&&":
                 part.append(tok)
+            elif part:
+                parts.append(part)
+                part = []
+        if not any(p[0] == "meshkit" for p in parts):
+            continue
+        for part in parts:
+            if _skippable(part):
                 continue
-            if part:
-                if part[0] != "meshkit" or any(t in ("|", ";", ">", "<", "||") for t in part):
-                    raise ValueError(f"only plain meshkit commands run in docs: {line!r}")
-                commands.append(part[1:])
-            part = []
+            if part[0] != "meshkit" or any(t in ("|", ";", ">", "<", "||") for t in part):
+                raise ValueError(f"only plain meshkit commands run in docs: {line!r}")
+            commands.append(part[1:])
     return commands
 
 
@@ -124,6 +140,23 @@ def test_extractor_and_command_parser():
     assert meshkit_commands(blocks[1][2]) == [["nope"]]     # text blocks are never passed in
     with pytest.raises(ValueError):
         meshkit_commands("meshkit info a.obj | head\n")
+    # chains: setup parts (pip install, mkdir -p) are skipped, their meshkit parts run
+    assert meshkit_commands("pip install . && mkdir -p out && meshkit info a.obj "
+                            "&& meshkit info b.obj\npip install \".[test]\" && "
+                            "python -m pytest\n") == [["info", "a.obj"], ["info", "b.obj"]]
+    with pytest.raises(ValueError):
+        meshkit_commands("cd data && meshkit info a.obj\n")
+
+
+def test_readme_quick_start_chain_runs():
+    """README's first command (pip install . && mkdir -p out && meshkit ... && meshkit ...)
+    is run for its meshkit parts."""
+    readme = (ROOT / "README.md").read_text()
+    chain = [code for lang, _, code in extract_blocks(readme) if lang == "bash"][0]
+    assert chain.startswith("pip install . && ")
+    cmds = meshkit_commands(chain)
+    assert [c[0] for c in cmds] == ["simplify", "subdivide"], cmds
+    assert cmds[0][:3] == ["simplify", "data/bumpy_torus.obj", "out/torus_low.obj"]
 
 
 def test_docs_have_blocks_to_run():
