@@ -16,34 +16,23 @@ __all__ = ["to_pyvista", "plot", "screenshot", "compare"]
 
 
 def to_pyvista(mesh, *, point_data=True, cell_data=True):
-    """A ``pyvista.PolyData`` of the live elements (compact numbering).
+    """A ``pyvista.PolyData`` of the live elements: :func:`meshkit.interop.to_pyvista`
+    (polygons kept, points split at UV seams, ``point_data["meshkit_vertex"]`` mapping points
+    to compact vertex numbers when they are)."""
+    from .interop import to_pyvista as convert
 
-    Vertex attributes with one value or one vector per vertex become point data and face
-    attributes cell data (``position`` excluded).
-    """
-    pv = require("pyvista", "meshkit.viz")
+    return convert(mesh, point_data=point_data, cell_data=cell_data)
 
-    verts, faces = mesh.to_faces()
-    if isinstance(faces, np.ndarray):
-        sizes = np.full(len(faces), faces.shape[1] if len(faces) else 3)
-        flat = faces.ravel()
-    else:
-        sizes = np.array([len(f) for f in faces])
-        flat = np.concatenate(faces) if faces else np.zeros(0, int)
-    offsets = np.concatenate([[0], np.cumsum(sizes)])
-    cells = np.insert(flat, offsets[:-1], sizes) if len(sizes) else np.zeros(0, int)
-    poly = pv.PolyData(verts, cells.astype(np.int64))
-    if point_data:
-        live = ~mesh.v_dead
-        for name, arr in mesh.vertex_data.items():
-            if name != "position" and arr.ndim <= 2:
-                poly.point_data[name] = arr[live]
-    if cell_data:
-        face_ids, _, _ = mesh.face_loops()
-        for name, arr in mesh.face_data.items():
-            if arr.ndim <= 2:
-                poly.cell_data[name] = arr[face_ids]
-    return poly
+
+def _point_values(poly, mesh, s):
+    """Per-point values of a per-vertex-slot array ``s`` (points split at seams repeat their
+    vertex's value)."""
+    from .interop import SOURCE_VERTEX
+
+    values = s[~mesh.v_dead[:len(s)]]
+    if SOURCE_VERTEX in poly.point_data:
+        values = values[np.asarray(poly.point_data[SOURCE_VERTEX])]
+    return values
 
 
 def _edge_lines(mesh, edges):
@@ -71,7 +60,7 @@ def _add(plotter, mesh, *, scalars=None, show_edges=True, color="lightsteelblue"
             face_ids, _, _ = mesh.face_loops()
             poly.cell_data[scalar_name] = s[face_ids]
         elif scalars_on == "vertex" and len(s) == mesh.n_vertex_slots:
-            poly.point_data[scalar_name] = s[~mesh.v_dead]
+            poly.point_data[scalar_name] = _point_values(poly, mesh, s)
         else:
             raise InvalidInputError("scalars must have one value per face or per vertex slot")
         if clim is None:

@@ -117,3 +117,23 @@ def test_view_highlighting_changes_the_image(tmp_path):
     two = viz.view([grid, grid.triangulate()], tmp_path / "two.png", scalars="area",
                    window_size=(400, 200))
     assert _png(two).shape == (200, 400, 3)
+
+
+def test_to_pyvista_is_interops_seams_split_and_vertex_scalars_follow(tmp_path):
+    """viz draws interop.to_pyvista's PolyData (points split at UV seams); per-vertex scalars
+    reach every split point with their vertex's value."""
+    import meshkit as mk
+    from meshkit import interop
+
+    from .conftest import BUNDLED
+
+    m = mk.read(BUNDLED / "sphere_uv.obj")
+    poly, ref = viz.to_pyvista(m), interop.to_pyvista(m)
+    assert poly.n_points == ref.n_points > m.n_vertices            # seams split
+    assert poly.active_texture_coordinates is not None
+    src = np.asarray(poly.point_data[interop.SOURCE_VERTEX])
+    assert np.allclose(poly.points, m.positions[~m.v_dead][src])
+    s = viz.scalar_field(m, "valence")
+    assert np.array_equal(viz._point_values(poly, m, s), s[~m.v_dead][src])
+    p = viz.screenshot(m, tmp_path / "v.png", window_size=(160, 120), scalars=s)
+    assert open(p, "rb").read()[:4] == b"\x89PNG"
