@@ -65,6 +65,8 @@ def _add(plotter, mesh, *, scalars=None, show_edges=True, color="lightsteelblue"
             raise InvalidInputError("scalars must have one value per face or per vertex slot")
         if clim is None:
             clim = _robust_range([s])
+        if clim is None and not np.isfinite(s).any():
+            clim = [0.0, 1.0]    # nothing defined (min-angle of quads): all in nan_color
         plotter.add_mesh(poly, scalars=scalar_name, cmap=cmap, nan_color="gray", clim=clim,
                          **kwargs)
     else:

@@ -125,3 +125,16 @@ def test_view_screenshot_unwritable_names_the_users_path(tmp_path):
         assert os.listdir(ro) == []
     finally:
         ro.chmod(0o755)
+
+
+def test_view_min_angle_on_quads_no_numpy_warning(tmp_path):
+    """min-angle is undefined on quads (all NaN): drawn in the NaN colour, no RuntimeWarning."""
+    pytest.importorskip("pyvista")
+    out = tmp_path / "q.png"
+    env = _no_display_env()
+    env["PYTHONWARNINGS"] = "default"
+    r = run("view", BUNDLED / "cube_creases.obj", "--scalars", "min-angle", "--screenshot", out,
+            "--window-size", "160x120", env=env)
+    assert r.returncode == 0, r.stderr
+    assert "RuntimeWarning" not in r.stderr and r.stderr == "", r.stderr
+    assert out.read_bytes()[:4] == b"\x89PNG"
