@@ -817,8 +817,11 @@ def run(inputs, operation, *, out_dir, options=None, workers=None, scheduler=Non
     Raises
     ------
     InvalidInputError
-        Unknown operation or option, an input glob or folder with no mesh file, two inputs
-        that map to the same output, ``timeout`` with ``workers=0``, a missing manifest path.
+        Unknown operation or option, a bad option value (the operation's own
+        ``check_options``), a scheduler other than None, ``"local"`` or ``tcp://host:port``,
+        an input glob or folder with no mesh file, inputs that all lie under ``out_dir``, two
+        inputs that map to the same output, ``timeout`` with ``workers=0``, a missing
+        manifest path.
     MissingDependencyError
         A Dask scheduler without dask and distributed installed (the ``meshkit[dask]``
         extra), or a URL without fsspec; raised before anything is written.
