@@ -34,7 +34,8 @@ from pathlib import Path
 
 from .errors import InvalidInputError, MeshkitError
 
-__all__ = ["run", "BatchReport", "discover", "process_file", "OPERATIONS", "MANIFEST_FIELDS"]
+__all__ = ["run", "BatchReport", "discover", "process_file", "check_scheduler", "OPERATIONS",
+           "MANIFEST_FIELDS"]
 
 OPERATIONS = ("simplify", "remesh", "subdivide", "info")
 
@@ -159,18 +160,22 @@ def discover(inputs, exclude=None):
     Raises
     ------
     InvalidInputError
-        A glob or folder that matches no mesh file.
+        A glob or folder that matches no mesh file, or inputs that all lie under
+        ``exclude``.
     """
     if isinstance(inputs, (str, os.PathLike)):
         inputs = [inputs]
     excl = None
     if exclude is not None and not _is_url(exclude):
         excl = os.path.abspath(exclude) + os.sep
-    found, seen = [], set()
+    found, seen, excluded = [], set(), []
 
     def add(path, rel):
         key = path if _is_url(path) else os.path.abspath(path)
-        if key in seen or (excl and key.startswith(excl)):
+        if excl and key.startswith(excl):
+            excluded.append(key)
+            return
+        if key in seen:
             return
         seen.add(key)
         found.append((key, rel))
@@ -207,12 +212,15 @@ def discover(inputs, exclude=None):
                 dirs.sort()
                 matches.extend(os.path.join(root, f) for f in sorted(files)
                                if f.lower().endswith(_MESH_EXTENSIONS))
-            if not matches and not excl:
+            if not matches:
                 raise InvalidInputError(f"{s}: no mesh files ({', '.join(_MESH_EXTENSIONS)})")
             for q in matches:
                 add(q, os.path.relpath(q, s))
         else:
             add(s, os.path.basename(s))   # a missing file is reported by its task
+    if not found and excluded:
+        raise InvalidInputError(f"every input file lies under the output folder {exclude} "
+                                f"(files there are never inputs); give another output folder")
     return found
 
 
@@ -258,10 +266,30 @@ def _check_options(operation, options):
         if "." + fmt not in _MESH_EXTENSIONS:
             raise InvalidInputError(f"format {fmt!r}: one of obj, off, ply, stl")
         options["format"] = fmt
-    if operation == "simplify" and all(options.get(k) is None
-                                       for k in ("target_faces", "ratio", "max_error")):
-        raise InvalidInputError("simplify: give target_faces, ratio or max_error")
+    _check_values(operation, options)
     return options
+
+
+def _check_values(operation, options):
+    """Run the operation's own validator (the one its single-file command and
+    :func:`meshkit.crossval.compare` use) on the options it knows, so a bad value is refused
+    before any file runs, with the same message."""
+    import inspect
+
+    if operation == "info":
+        return
+    if operation == "simplify":
+        from .simplify import check_options
+        samples = options.get("samples")
+        if samples is not None and not (isinstance(samples, (int, float))
+                                        and not isinstance(samples, bool) and samples >= 0):
+            raise InvalidInputError(f"samples must be >= 0, got {samples!r}")
+    elif operation == "remesh":
+        from .remesh import check_options
+    else:
+        from .subdivision import check_options
+    params = inspect.signature(check_options).parameters
+    check_options(**{k: v for k, v in options.items() if k in params and k != "names"})
 
 
 def _job_id(operation, options):
@@ -275,48 +303,19 @@ def _job_id(operation, options):
 
 
 def _info_report(mesh):
-    import numpy as np
+    from .report import info_report
 
-    from . import geometry
-
-    topo = mesh.topology()
-    lengths = geometry.edge_lengths(mesh)
-    rep = {"vertices": topo.n_vertices, "edges": topo.n_edges, "faces": topo.n_faces,
-           "boundary_loops": topo.n_boundary_loops, "components": topo.n_components,
-           "genus": topo.genus, "closed": topo.is_closed,
-           "bounding_box_diagonal": geometry.bounding_box_diagonal(mesh),
-           "edge_length": {"min": float(lengths.min()), "mean": float(lengths.mean()),
-                           "max": float(lengths.max())} if len(lengths) else None,
-           "repairs": (list(mesh.build_info.messages)
-                       if mesh.build_info is not None and mesh.build_info.changed else [])}
-    if mesh.n_faces and topo.face_degrees.keys() == {3}:
-        min_angle, _ = geometry.triangle_quality(mesh)
-        rep["triangle_min_angle_deg"] = float(np.min(min_angle))
-        rep["triangles_below_10_deg"] = int(np.count_nonzero(min_angle < 10))
-    return {k: (float(v) if isinstance(v, np.floating) else
-                int(v) if isinstance(v, np.integer) else v) for k, v in rep.items()}
+    return info_report(mesh)
 
 
 def _atomic_write_bytes(data, path):
-    directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(dir=directory, prefix="." + os.path.basename(path) + ".",
-                               suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    from .io import write_bytes
+
+    write_bytes(data, path)
 
 
 def _compute(task, local_in, local_out):
     """Read, run the operation, write; fills the record's numbers."""
-    import numpy as np
-
     import meshkit as mk
 
     op, opts = task["operation"], dict(task["options"])
@@ -329,21 +328,19 @@ def _compute(task, local_in, local_out):
     if op == "info":
         rep = _info_report(mesh)
         rep["input"] = task["input"]
-        _atomic_write_bytes((json.dumps(rep, indent=2) + "\n").encode(), local_out)
+        from .report import dumps
+
+        _atomic_write_bytes((dumps(rep) + "\n").encode(), local_out)
         rec["faces_out"] = None
         return rec
     if op == "simplify":
         samples = int(opts.pop("samples", _DEFAULT_SAMPLES))
         out, rep = mk.simplify(mesh, return_report=True, **opts)
-        if samples > 0 and out.n_faces > 0:
-            from .crossval import hausdorff
+        from .crossval import simplification_error
 
-            src = mesh.triangulate() if rep.triangulated else mesh
-            v0, f0 = src.to_faces()
-            v1, f1 = out.to_faces()
-            hmax, hmean = hausdorff((v0, np.asarray(f0)), (v1, np.asarray(f1)),
-                                    samples=samples)
-            rec["hausdorff_max"], rec["hausdorff_mean"] = float(hmax), float(hmean)
+        err = simplification_error(mesh, out, rep, samples)
+        if err is not None:
+            rec["hausdorff_max"], rec["hausdorff_mean"] = err
     elif op == "remesh":
         out = mk.remesh(mesh, **opts)
     else:
@@ -399,6 +396,10 @@ def process_file(task):
     tmpdir = None
     try:
         local_in, local_out = task["input"], task["output"]
+        if not _is_url(local_in) and not os.path.exists(local_in):
+            from .errors import MeshIOError
+
+            raise MeshIOError(f"{local_in}: no such file or directory")
         if _is_url(local_in) or _is_url(local_out):
             tmpdir = tempfile.mkdtemp(prefix="meshkit-batch-")
         if _is_url(local_in):
@@ -693,6 +694,19 @@ def _dask():
     return require("distributed", "the Dask scheduler (meshkit.batch)")
 
 
+def check_scheduler(scheduler):
+    """Raise InvalidInputError unless ``scheduler`` is None, ``"local"`` or a Dask address
+    ``tcp://host:port`` (also ``tls://``, ``ucx://``, ``inproc://``)."""
+    import re
+
+    if scheduler is None or scheduler == "local":
+        return
+    if not (isinstance(scheduler, str)
+            and re.fullmatch(r"(tcp|tls|ucx)://[^\s:/]+:\d+/?|inproc://\S+", scheduler)):
+        raise InvalidInputError(f"scheduler {scheduler!r}: must be 'local' or a Dask "
+                                f"scheduler address tcp://host:port")
+
+
 def _run_dask(tasks, scheduler, workers, timeout, emit):
     distributed = _dask()
     cluster = None
@@ -703,7 +717,11 @@ def _run_dask(tasks, scheduler, workers, timeout, emit):
             env={v: str(threads) for v in _THREAD_VARIABLES}, silence_logs=40)
         client = distributed.Client(cluster)
     else:
-        client = distributed.Client(scheduler, timeout="30s")
+        try:
+            client = distributed.Client(scheduler, timeout="30s")
+        except OSError as exc:     # TimeoutError, connection refused
+            raise MeshkitError(f"cannot connect to the Dask scheduler {scheduler}: "
+                               f"{' '.join(str(exc).split()) or type(exc).__name__}") from None
         threads = 1
     try:
         futures = {}
@@ -799,8 +817,11 @@ def run(inputs, operation, *, out_dir, options=None, workers=None, scheduler=Non
     Raises
     ------
     InvalidInputError
-        Unknown operation or option, an input glob or folder with no mesh file, two inputs
-        that map to the same output, ``timeout`` with ``workers=0``, a missing manifest path.
+        Unknown operation or option, a bad option value (the operation's own
+        ``check_options``), a scheduler other than None, ``"local"`` or ``tcp://host:port``,
+        an input glob or folder with no mesh file, inputs that all lie under ``out_dir``, two
+        inputs that map to the same output, ``timeout`` with ``workers=0``, a missing
+        manifest path.
     MissingDependencyError
         A Dask scheduler without dask and distributed installed (the ``meshkit[dask]``
         extra), or a URL without fsspec; raised before anything is written.
@@ -821,6 +842,7 @@ def run(inputs, operation, *, out_dir, options=None, workers=None, scheduler=Non
         raise InvalidInputError("workers must be >= 0")
     if workers == 0 and timeout is not None:
         raise InvalidInputError("a timeout needs worker processes (workers >= 1)")
+    check_scheduler(scheduler)
     if scheduler is not None:
         _dask()                     # a missing extra fails before any folder or manifest exists
     out_dir = os.fspath(out_dir)

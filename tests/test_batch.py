@@ -184,6 +184,18 @@ def test_discover_and_bad_arguments(mixed, tmp_path):
         batch.run(mixed, "simplify", out_dir=tmp_path / "x")
     with pytest.raises(InvalidInputError, match="unknown operation"):
         batch.run(mixed, "smooth", out_dir=tmp_path / "x")
+    # option values: the operation's own validator, before any file runs
+    for op, opts, msg in [("simplify", {"ratio": 5}, r"ratio must lie in \(0, 1\]"),
+                          ("simplify", {"ratio": 0.5, "min_quality": 2}, "min_quality"),
+                          ("simplify", {"ratio": 0.5, "samples": -1}, "samples"),
+                          ("remesh", {"iterations": -1}, "iterations"),
+                          ("remesh", {"edge_length": 0}, "edge_length"),
+                          ("subdivide", {"levels": -1}, "levels"),
+                          ("subdivide", {"scheme": "catmull-clark", "weights": "warren"},
+                           "weights")]:
+        with pytest.raises(InvalidInputError, match=msg):
+            batch.run(mixed, op, out_dir=tmp_path / "x", options=opts, workers=0)
+        assert not (tmp_path / "x").exists()
     a, b = tmp_path / "a", tmp_path / "b"
     a.mkdir(), b.mkdir()
     shutil.copy(BUNDLED / "grid_open.obj", a / "g.obj")
@@ -301,3 +313,121 @@ def test_dask_missing_is_a_clear_error(tmp_path, monkeypatch):
     with pytest.raises(mk.MeshkitError, match=r'pip install "meshkit\[dask\]"'):
         batch.run([BUNDLED / "grid_open.obj"], "info", out_dir=tmp_path, scheduler="local",
                   progress=False)
+
+
+def _strict_json(text):
+    def refuse(name):
+        raise AssertionError(f"invalid JSON constant {name}")
+    return json.loads(text, parse_constant=refuse)
+
+
+@pytest.mark.parametrize("scale", [1e200, 1e-200])
+def test_info_report_extreme_scale_same_schema_as_meshkit_info(tmp_path, scale):
+    """batch info writes the `meshkit info --json` report (same schema), strict JSON, with
+    lengths rescaled exactly at 1e200 and 1e-200 (no Infinity/NaN, no zeros)."""
+    from .cli.test_info_convert import run_cli
+
+    src = tmp_path / "in"
+    src.mkdir()
+    m = mk.read(BUNDLED / "grid_open.obj")
+    ref = mk.read(BUNDLED / "grid_open.obj")
+    m.positions = m.positions * scale
+    mk.write(m, src / "g.ply")
+    rep = batch.run([src / "g.ply"], "info", out_dir=tmp_path / "r", workers=0, progress=False)
+    assert rep.all_ok, rep.failed
+    got = _strict_json((tmp_path / "r" / "g.json").read_text())
+    cli = run_cli("info", src / "g.ply", "--json")
+    assert cli.returncode == 0, cli.stderr
+    single = _strict_json(cli.stdout)
+    assert set(got) - {"input"} == set(single) - {"file", "file_bytes", "load_seconds"}
+    lo, hi = ref.positions.min(axis=0), ref.positions.max(axis=0)
+    diag = float(np.linalg.norm(hi - lo)) * scale
+    assert got["bounding_box"]["diagonal"] == pytest.approx(diag, rel=1e-9)
+    assert single["bounding_box"]["diagonal"] == pytest.approx(diag, rel=1e-9)
+    e = np.linalg.norm(ref.positions[ref.edge_vertices()[:, 1]]
+                       - ref.positions[ref.edge_vertices()[:, 0]], axis=1) * scale
+    assert got["edge_length"]["max"] == pytest.approx(e.max(), rel=1e-9)
+    assert got["edge_length"]["min"] == pytest.approx(e.min(), rel=1e-9) and e.min() > 0
+    assert got["triangle_min_angle_deg"] == single["triangle_min_angle_deg"]
+
+
+def test_info_json_permissions_follow_the_umask(tmp_path):
+    """batch info's JSON reports get the permissions of a new file (umask), as mk.write's
+    meshes do, not mkstemp's 0600; no temporary file is left."""
+    old = os.umask(0o022)
+    try:
+        rep = batch.run([BUNDLED / "grid_open.obj"], "info", out_dir=tmp_path / "r", workers=0,
+                        progress=False)
+    finally:
+        os.umask(old)
+    assert rep.all_ok, rep.failed
+    assert sorted(os.listdir(tmp_path / "r")) == ["grid_open.json", "manifest.jsonl"]
+    assert (tmp_path / "r" / "grid_open.json").stat().st_mode & 0o777 == 0o644
+
+
+def test_atomic_output_unique_temp_names_and_cleanup(tmp_path):
+    from meshkit.errors import MeshIOError
+    from meshkit.io import atomic_output
+
+    target = tmp_path / "a.png"
+    with atomic_output(target, suffix=".tmp.png") as t1, \
+            atomic_output(target, suffix=".tmp.png") as t2:
+        assert t1 != t2 and t1.endswith(".tmp.png")       # two renders do not collide
+        assert os.path.dirname(t1) == str(tmp_path)
+        open(t1, "wb").write(b"one")
+        open(t2, "wb").write(b"two")
+    assert target.read_bytes() == b"one" and os.listdir(tmp_path) == ["a.png"]
+    with pytest.raises(RuntimeError):
+        with atomic_output(target) as t:
+            open(t, "wb").write(b"half")
+            raise RuntimeError
+    assert target.read_bytes() == b"one" and os.listdir(tmp_path) == ["a.png"]
+    with pytest.raises(MeshIOError, match=r"^/nonexistent/dir/x.obj: cannot write"):
+        with atomic_output("/nonexistent/dir/x.obj"):
+            pass
+
+
+def test_output_folder_equal_to_the_input_folder_is_refused(tmp_path):
+    """--out = the input folder: every input is under the output folder, so nothing would
+    run; that is an error, not '0 files'."""
+    same = tmp_path / "same"
+    same.mkdir()
+    shutil.copy(BUNDLED / "grid_open.obj", same / "g.obj")
+    with pytest.raises(InvalidInputError, match="lies under the output folder"):
+        batch.run([same], "simplify", out_dir=same, options={"ratio": 0.5, "samples": 0},
+                  workers=0, progress=False)
+    with pytest.raises(InvalidInputError, match="lies under the output folder"):
+        batch.run([same / "g.obj"], "info", out_dir=same, workers=0, progress=False)
+    assert os.listdir(same) == ["g.obj"]
+    # a folder with no mesh file at all is still "no mesh files" when --out is inside it
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    with pytest.raises(InvalidInputError, match="no mesh files"):
+        batch.run([empty], "info", out_dir=empty / "o", workers=0, progress=False)
+
+
+def test_simplify_hausdorff_is_the_one_of_meshkit_simplify(tmp_path):
+    """batch simplify records, and meshkit simplify prints, crossval.simplification_error:
+    the Hausdorff distance to the (triangulated) input, checked here against hausdorff()."""
+    import re
+
+    from meshkit.crossval import hausdorff, simplification_error
+
+    from .cli.test_info_convert import run_cli
+
+    src = BUNDLED / "cube_creases.obj"                       # quads: triangulated first
+    mesh = mk.read(src)
+    out, rep = mk.simplify(mk.read(src), ratio=0.5, return_report=True)
+    v0, f0 = mesh.triangulate().to_faces()
+    v1, f1 = out.to_faces()
+    want = hausdorff((v0, np.asarray(f0)), (v1, np.asarray(f1)), samples=2000)
+    assert simplification_error(mesh, out, rep, 2000) == pytest.approx(want, rel=0, abs=0)
+    assert simplification_error(mesh, out, rep, 0) is None
+    r = batch.run([src], "simplify", out_dir=tmp_path / "b", workers=0, progress=False,
+                  options={"ratio": 0.5, "samples": 2000})
+    (record,) = r.records
+    assert (record["hausdorff_max"], record["hausdorff_mean"]) == pytest.approx(want)
+    cli = run_cli("simplify", src, tmp_path / "c.obj", "--ratio", "0.5", "--samples", "2000")
+    assert cli.returncode == 0, cli.stderr
+    hm = re.search(r"Hausdorff max (\S+) mean (\S+) of", cli.stdout)
+    assert hm and float(hm[1]) == pytest.approx(want[0], rel=1e-2), cli.stdout
