@@ -695,8 +695,9 @@ def tessellate(patches, *, resolution=16, tolerance=None, quads=False, reverse=F
     ------
     InvalidInputError
         Not patches, non-finite coordinates, resolution < 1 or so large that the mesh would
-        exceed 50 million vertices, tolerance <= 0 or so small that a patch needs more than
-        4 million cells.
+        exceed 50 million vertices, tolerance <= 0, not finite or so small that the adaptive
+        split makes more than 2 million cells over all patches together (refused as soon as
+        the limit is reached, before any mesh is built).
     NonManifoldError
         More than two patches share one edge, or the welded patches are not consistently
         oriented.
@@ -728,7 +729,7 @@ def tessellate(patches, *, resolution=16, tolerance=None, quads=False, reverse=F
         if not (tolerance > 0 and math.isfinite(tolerance)):
             raise InvalidInputError(f"tolerance must be a positive number, got {tolerance}")
         return _tessellate_adaptive(patches, tolerance * control_diagonal(patches),
-                                    bool(reverse))
+                                    bool(reverse), rel_tol=tolerance)
     try:
         ok = not isinstance(resolution, bool) and int(resolution) == resolution >= 1
     except (TypeError, ValueError):
@@ -1065,7 +1066,7 @@ def _build(Mesh, positions, faces, fpatch, corner_uv, vnormal, reverse=False):
 
 
 _MAX_DEPTH = 20            # cells down to 2^-20 of a patch side
-_MAX_CELLS = 4_000_000
+_MAX_CELLS = 2_000_000    # cells made (leaves and split cells) over all patches together
 _ERROR_SAMPLES = np.linspace(0.0, 1.0, 9)               # 9 x 9 samples per cell, sides included
 
 
@@ -1088,10 +1089,16 @@ def _cell_error(nets):
     return np.sqrt((d * d).sum(axis=-1)).reshape(len(nets), -1).max(axis=1)
 
 
-def _adaptive_leaves(patch, tol):
+def _adaptive_leaves(patch, tol, budget=None):
     """Leaves (i0, j0, size_u, size_v) of one patch's adaptive split (a k-d tree of halvings),
-    in integer units of 2^-_MAX_DEPTH of the parameter square."""
+    in integer units of 2^-_MAX_DEPTH of the parameter square, and the number of cells made
+    (leaves and split cells).
+
+    ``budget`` is the number of cells the patch may make (default ``_MAX_CELLS``); the split
+    stops with ``_CellLimit`` as soon as it is exceeded."""
     N = 1 << _MAX_DEPTH
+    if budget is None:
+        budget = _MAX_CELLS
     nets = patch.control_net[None]
     cells = np.array([[0, 0, N, N]], np.int64)
     leaves = []
@@ -1100,7 +1107,7 @@ def _adaptive_leaves(patch, tol):
     while len(cells):
         done = (err <= tol) | ((cells[:, 2] == 1) & (cells[:, 3] == 1))
         leaves.append(cells[done])
-        nets, cells = nets[~done], cells[~done]
+        nets, cells, err = nets[~done], cells[~done], err[~done]
         if not len(cells):
             break
         # binary split along u or v, whichever leaves the smaller largest child error
@@ -1110,10 +1117,14 @@ def _adaptive_leaves(patch, tol):
         eu = np.maximum(e_ua, e_ub)
         ev = np.maximum(e_va, e_vb)
         split_u = ((eu <= ev) & (cells[:, 2] > 1)) | (cells[:, 3] == 1)
-        n_total += len(cells)
-        if n_total > _MAX_CELLS:
-            raise InvalidInputError(f"tolerance {tol:g} needs more than {_MAX_CELLS:,} cells "
-                                    f"per patch; use a larger tolerance")
+        n_total += 2 * len(cells)
+        if n_total > budget:
+            raise _CellLimit
+        # early refusal: a split divides a cell's error by rho (2 when it is curved in both
+        # directions, 4 in one), so a cell of error e needs about (e / tol)^(ln 2 / ln rho)
+        # leaves, about twice as many cells (an underestimate); refuse above the budget
+        if n_total + _predicted_cells(err, eu, ev, tol) > budget:
+            raise _CellLimit
         cu, cv = cells[split_u], cells[~split_u]
         hu = cu[:, 2] // 2
         hv = cv[:, 3] // 2
@@ -1129,10 +1140,47 @@ def _adaptive_leaves(patch, tol):
         nets = np.concatenate(new_nets)
         cells = np.concatenate(new_cells)
         err = np.concatenate([e_ua[split_u], e_ub[split_u], e_va[~split_u], e_vb[~split_u]])
-    return np.concatenate(leaves)
+    return np.concatenate(leaves), n_total
 
 
-def _tessellate_adaptive(patches, tol, reverse):
+def _predicted_cells(err, eu, ev, tol):
+    """Rough number of cells the split of cells of errors ``err`` (children's errors eu, ev
+    when split in u or v) still makes."""
+    rho = np.clip(err / np.maximum(np.minimum(eu, ev), 1e-300), 2.0, 4.0)
+    need = np.power(np.maximum(err / tol, 1.0), np.log(2.0) / np.log(rho))
+    return 2.0 * float(need.sum())
+
+
+class _CellLimit(Exception):
+    """The adaptive split made more than its cell budget."""
+
+
+def _all_leaves(patches, tol, rel_tol):
+    """_adaptive_leaves of every patch under one budget of ``_MAX_CELLS`` cells in total."""
+    leaves = []
+    used = 0
+    try:
+        predicted = 0.0           # all patches' root cells at once: refuse before any work
+        for p in patches:
+            e = _cell_error(p.control_net[None])
+            if e[0] > tol:
+                eu = max(_cell_error(x)[0] for x in _split(p.control_net[None], 0.5, axis=1))
+                ev = max(_cell_error(x)[0] for x in _split(p.control_net[None], 0.5, axis=2))
+                predicted += _predicted_cells(e, np.array([eu]), np.array([ev]), tol)
+        if predicted > _MAX_CELLS:        # the estimate is low (teapot: 2.5 times)
+            raise _CellLimit
+        for p in patches:
+            lv, n = _adaptive_leaves(p, tol, _MAX_CELLS - used)
+            leaves.append(lv)
+            used += n
+    except _CellLimit:
+        raise InvalidInputError(f"tolerance {rel_tol:g} needs more than {_MAX_CELLS:,} cells "
+                                f"on {len(patches)} patches in total; use a larger tolerance"
+                                ) from None
+    return leaves
+
+
+def _tessellate_adaptive(patches, tol, reverse, rel_tol=None):
     """Adaptive quadtree tessellation (see tessellate's Notes)."""
     from bisect import bisect_right
 
@@ -1140,7 +1188,7 @@ def _tessellate_adaptive(patches, tol, reverse):
 
     N = 1 << _MAX_DEPTH
     P = len(patches)
-    leaves = [_adaptive_leaves(p, tol) for p in patches]
+    leaves = _all_leaves(patches, tol, tol if rel_tol is None else rel_tol)
     collapsed, pairs = _patch_edges(patches)
     # corner points on every horizontal (v = const: key j) and vertical (u = const: key i) line
     rows = [dict() for _ in range(P)]       # j -> set of i

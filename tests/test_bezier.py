@@ -745,3 +745,33 @@ def test_adaptive_t_junctions_are_closed_across_patches():
     on_side = (np.abs(p[:, 1]) < 1e-12) | (np.abs(p[:, 1] - 1) < 1e-12) | \
         (np.abs(p[:, 0]) < 1e-12) | (np.abs(p[:, 0] - 2) < 1e-12)
     assert on_side.all()
+
+
+def test_adaptive_cell_limit_counts_all_patches(monkeypatch):
+    """The adaptive cell limit is a total over the patches, not a per-patch limit: with a
+    budget each patch fits in but the sum does not, tessellate refuses, naming the tolerance
+    and the limit."""
+    from meshkit import bezier
+
+    patches = mk.read_bpt(BUNDLED / "teapot.bpt")
+    per_patch = [bezier._adaptive_leaves(p, 1e-3 * bezier.control_diagonal(patches))[1]
+                 for p in patches]
+    limit = max(per_patch) + 1
+    assert sum(per_patch) > limit
+    monkeypatch.setattr(bezier, "_MAX_CELLS", limit)
+    with pytest.raises(mk.InvalidInputError, match=rf"tolerance 0\.001 .*{limit:,} cells"):
+        mk.tessellate(patches, tolerance=1e-3)
+
+
+def test_adaptive_tiny_tolerance_refused_before_splitting(monkeypatch):
+    """teapot --tolerance 1e-7 would need ~60 million cells: refused from the root cells'
+    error estimate, before any patch is split."""
+    from meshkit import bezier
+
+    def no_split(*a, **k):
+        raise AssertionError("split before the refusal")
+
+    patches = mk.read_bpt(BUNDLED / "teapot.bpt")
+    monkeypatch.setattr(bezier, "_adaptive_leaves", no_split)
+    with pytest.raises(mk.InvalidInputError, match=r"tolerance 1e-07 needs more than"):
+        mk.tessellate(patches, tolerance=1e-7)
