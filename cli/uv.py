@@ -1,5 +1,6 @@
 """meshkit uv: texture-coordinate footprint of a mesh's UV layout, optionally for a camera."""
 
+import math
 import os
 
 from ._common import UsageError, add_repair, emit_json, read_mesh
@@ -34,9 +35,13 @@ def _size(text):
         vals = [float(p) for p in parts]
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected N or WxH, got {text!r}") from None
-    if len(vals) not in (1, 2) or not all(v > 0 for v in vals):
+    if len(vals) not in (1, 2) or not all(v > 0 and math.isfinite(v) for v in vals):
         raise argparse.ArgumentTypeError(f"expected positive N or WxH, got {text!r}")
-    return (vals[0], vals[0]) if len(vals) == 1 else tuple(vals)
+    w, h = (vals[0], vals[0]) if len(vals) == 1 else vals
+    if not (w * h > 0 and math.isfinite(w * h)):
+        raise argparse.ArgumentTypeError(f"{text!r}: width x height must be a finite "
+                                         f"positive number of texels")
+    return w, h
 
 
 def add_arguments(p):

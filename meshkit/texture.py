@@ -450,6 +450,9 @@ def _texture_size(texture_size):
     if not ok or not (w > 0 and h > 0 and math.isfinite(w) and math.isfinite(h)):
         raise InvalidInputError(f"texture_size must be a positive number or a pair "
                                 f"(width, height), got {texture_size!r}")
+    if not (w * h > 0 and math.isfinite(w * h)):       # texel areas divide by w * h
+        raise InvalidInputError(f"texture_size {texture_size!r}: width x height must be a "
+                                f"finite positive number of texels")
     return w, h
 
 

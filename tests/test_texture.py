@@ -461,3 +461,12 @@ def test_texture_read(tmp_path):
         Texture(img).bilinear([np.nan, 0.5])
     with pytest.raises(InvalidInputError, match="NaN"):
         MipPyramid(img[..., 0]).trilinear([0.5, 0.5], np.nan)
+
+
+def test_texture_size_product_must_be_finite_positive():
+    """1e-300 x 1e-300 texels underflows to 0 (texel areas divide by width x height) and
+    1e200 x 1e200 overflows: both are refused, not a ZeroDivisionError later."""
+    m = mk.read(SPHERE)
+    for size in (1e-300, (1e-200, 1e-200), 1e200, (1e300, 1e10), float("inf")):
+        with pytest.raises(InvalidInputError, match="texture_size"):
+            mk.uv_footprint(m, texture_size=size)

@@ -82,3 +82,10 @@ def test_mesh_without_uvs(tmp_path):
     assert r.returncode == 1
     assert r.stderr.startswith("error: mesh has no corner attribute 'uv'")
     assert len(r.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("size", ["1e400", "1e-300", "1e200x1e200", "inf"])
+def test_texture_size_not_finite_is_bad_usage(size):
+    r = run_cli("uv", SPHERE, "--texture-size", size)
+    assert r.returncode == 2, (r.returncode, r.stderr)
+    assert "--texture-size" in r.stderr and "Traceback" not in r.stderr
