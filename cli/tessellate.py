@@ -1,5 +1,7 @@
 """meshkit tessellate: Bézier patches (.bpt) to a welded, watertight mesh."""
 
+import math
+
 from ._common import compile_notice, emit_json, timed
 
 HELP = "tessellate Bézier patches (.bpt, e.g. the Utah teapot) into a welded mesh"
@@ -46,13 +48,18 @@ def run(args):
 
     if args.resolution is not None and args.resolution < 1:
         raise UsageError("--resolution must be >= 1")
-    if args.tolerance is not None and not args.tolerance > 0:
-        raise UsageError("--tolerance must be > 0")
+    if args.tolerance is not None and not (args.tolerance > 0 and math.isfinite(args.tolerance)):
+        raise UsageError("--tolerance must be a finite number > 0")
     if args.quads and args.tolerance is not None:
         raise UsageError("--quads applies to the uniform mode (--resolution) only")
     if args.samples < 0:
         raise UsageError("--samples must be >= 0")
     patches = mk.read_bpt(args.input)
+    if args.samples:
+        try:
+            mk.bezier.check_deviation_samples(len(patches), args.samples)
+        except mk.InvalidInputError as exc:
+            raise UsageError(f"--samples: {exc}") from None
     compile_notice()
     with timed() as t:
         if args.tolerance is not None:

@@ -1322,6 +1322,24 @@ def _tessellate_adaptive(patches, tol, reverse, rel_tol=None):
     return _build(Mesh, S[first], lt[ok], tpatch[ok], uv[flat], vnormal, reverse)
 
 
+_MAX_DEVIATION_POINTS = 20_000_000
+
+
+def check_deviation_samples(n_patches, samples):
+    """Raise InvalidInputError unless ``samples`` is an integer >= 1 for which
+    :func:`max_deviation` on ``n_patches`` patches queries at most 20 million points."""
+    try:
+        ok = not isinstance(samples, bool) and int(samples) == samples >= 1
+    except (TypeError, ValueError, OverflowError):
+        ok = False
+    if not ok:
+        raise InvalidInputError(f"samples must be an integer >= 1, got {samples!r}")
+    s = int(samples)
+    if n_patches * (s * s + (s + 1) ** 2) > _MAX_DEVIATION_POINTS:
+        raise InvalidInputError(f"samples {s} on {n_patches} patches makes more than "
+                                f"{_MAX_DEVIATION_POINTS:,} surface samples")
+
+
 def max_deviation(mesh, patches, *, samples=64):
     """Largest distance from surface samples to the mesh (absolute units).
 
@@ -1338,6 +1356,11 @@ def max_deviation(mesh, patches, *, samples=64):
     -------
     float
 
+    Raises
+    ------
+    InvalidInputError
+        samples < 1, or more than 20 million surface samples in all.
+
     Notes
     -----
     Point-to-triangle distances come from libigl's AABB tree (``igl.point_mesh_squared_distance``).
@@ -1345,6 +1368,7 @@ def max_deviation(mesh, patches, *, samples=64):
     import igl
 
     patches = _as_patches(patches)
+    check_deviation_samples(len(patches), samples)
     tri = mesh if mesh.is_triangle_mesh() else mesh.triangulate()
     v, f = tri.to_faces()
     t1 = (np.arange(samples) + 0.5) / samples

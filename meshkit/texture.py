@@ -59,7 +59,13 @@ def _size2(size, name):
     if not ok or w < 1 or h < 1:
         raise InvalidInputError(f"{name} must be a positive integer or a pair (width, height), "
                                 f"got {size!r}")
+    if w * h > _MAX_PIXELS:
+        raise InvalidInputError(f"{name} {w}x{h} has more than {_MAX_PIXELS:,} pixels "
+                                f"(8192 x 8192)")
     return w, h
+
+
+_MAX_PIXELS = 8192 * 8192          # camera images: the z-buffer holds a few arrays per pixel
 
 
 class Camera:

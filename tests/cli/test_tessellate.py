@@ -64,3 +64,31 @@ def test_tessellate_errors(tmp_path):
     assert r.returncode == 1 and "unknown mesh format" in r.stderr
     r = run_cli("tessellate", "--help")
     assert r.returncode == 0 and "examples:" in r.stdout
+
+
+def test_unbounded_options_are_bad_usage(tmp_path):
+    """--samples 100000 (3e11 surface samples) and non-finite tolerances are exit 2 naming
+    the flag, before any work and without output; so is a camera image of 1e10 pixels."""
+    out = tmp_path / "x.obj"
+    for args, flag in ((["--resolution", "2", "--samples", "100000"], "--samples"),
+                       (["--tolerance", "inf"], "--tolerance"),
+                       (["--tolerance", "nan"], "--tolerance")):
+        r = run_cli("tessellate", TEAPOT, out, *args)
+        assert r.returncode == 2, (args, r.stderr)
+        assert "error: " + flag in r.stderr and "Traceback" not in r.stderr
+    assert not out.exists()
+    r = run_cli("uv", BUNDLED / "sphere_uv.obj", "--camera",
+                "eye=0,-4,1,target=0,0,0,size=100000x100000")
+    assert r.returncode == 2 and "--camera" in r.stderr and "pixels" in r.stderr, r.stderr
+
+
+def test_library_bounds():
+    patches = mk.read_bpt(TEAPOT)
+    mesh = mk.tessellate(patches, resolution=2)
+    import pytest
+
+    for s in (0, 100_000, 2.5):
+        with pytest.raises(mk.InvalidInputError, match="samples"):
+            mk.bezier.max_deviation(mesh, patches, samples=s)
+    with pytest.raises(mk.InvalidInputError, match="pixels"):
+        mk.texture.Camera(eye=(0, 0, 5), target=(0, 0, 0), size=(100_000, 100_000))
