@@ -678,7 +678,8 @@ def tessellate(patches, *, resolution=16, tolerance=None, quads=False, reverse=F
         Notes).
     quads : bool
         Uniform mode: emit the grid cells as quads (cells next to a collapsed patch edge become
-        triangles) instead of two triangles each. Adaptive mode always emits triangles.
+        triangles) instead of two triangles each. Adaptive mode emits triangles: quads with
+        a tolerance is refused.
     reverse : bool
         Flip the orientation: faces and normals follow dS/dv x dS/du instead of
         dS/du x dS/dv. The Newell teapot's patches are written with dS/du x dS/dv pointing
@@ -694,7 +695,7 @@ def tessellate(patches, *, resolution=16, tolerance=None, quads=False, reverse=F
     Raises
     ------
     InvalidInputError
-        Not patches, non-finite coordinates, resolution < 1 or so large that the mesh would
+        Not patches, non-finite coordinates, quads with a tolerance, resolution < 1 or so large that the mesh would
         exceed 50 million vertices, tolerance <= 0, not finite or so small that the adaptive
         split makes more than 2 million cells over all patches together (refused as soon as
         the limit is reached, before any mesh is built).
@@ -725,6 +726,9 @@ def tessellate(patches, *, resolution=16, tolerance=None, quads=False, reverse=F
     """
     patches = _as_patches(patches)
     if tolerance is not None:
+        if quads:
+            raise InvalidInputError("quads applies to the uniform mode (resolution) only; the "
+                                    "adaptive mode (tolerance) emits triangles")
         tolerance = float(tolerance)
         if not (tolerance > 0 and math.isfinite(tolerance)):
             raise InvalidInputError(f"tolerance must be a positive number, got {tolerance}")

@@ -775,3 +775,9 @@ def test_adaptive_tiny_tolerance_refused_before_splitting(monkeypatch):
     monkeypatch.setattr(bezier, "_adaptive_leaves", no_split)
     with pytest.raises(mk.InvalidInputError, match=r"tolerance 1e-07 needs more than"):
         mk.tessellate(patches, tolerance=1e-7)
+
+
+def test_adaptive_refuses_quads():
+    """quads applies to the uniform mode only: with a tolerance it is refused, not ignored."""
+    with pytest.raises(InvalidInputError, match="quads"):
+        mk.tessellate(mk.read_bpt(BUNDLED / "teapot.bpt"), tolerance=1e-2, quads=True)
