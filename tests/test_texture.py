@@ -470,3 +470,17 @@ def test_texture_size_product_must_be_finite_positive():
     for size in (1e-300, (1e-200, 1e-200), 1e200, (1e300, 1e10), float("inf")):
         with pytest.raises(InvalidInputError, match="texture_size"):
             mk.uv_footprint(m, texture_size=size)
+
+
+def test_docs_spot_density_numbers():
+    """docs/uv.md quotes spot's density spread at 1024² as percentiles p5 and p95 (not min and
+    max, which are 7 and 1763): the quoted numbers are the measured ones."""
+    import re
+
+    text = (BUNDLED.parent / "docs" / "uv.md").read_text(encoding="utf-8")
+    m = re.search(r"spot: ([\d.]+) at 1024², from p5 (\d+) to p95 (\d+) texels per unit", text)
+    assert m, "docs/uv.md: spot's density sentence"
+    r = mk.uv_footprint(mk.read(shared_file("keenan/spot_triangulated.obj")), texture_size=1024)
+    d = r.as_dict()["density"]
+    assert float(m[1]) == round(d["spread"], 1)
+    assert int(m[2]) == round(d["p5"]) and int(m[3]) == round(d["p95"])
