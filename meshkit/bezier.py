@@ -654,6 +654,19 @@ def _patch_edges(patches):
     return collapsed, pairs
 
 
+def _area_less(patch):
+    """True when all control points of the patch lie on one line (or are one point), so the
+    surface, inside their convex hull, has no area. Collinear within 1e-12 of the net's
+    extent."""
+    pts = patch.control_net.reshape(-1, 3)
+    d = pts - pts[0]
+    ext = np.abs(d).max()
+    if ext == 0:
+        return True
+    sv = np.linalg.svd(d / ext, compute_uv=False)
+    return bool(sv[1] <= 1e-12 * sv[0])
+
+
 def control_diagonal(patches):
     """Length of the diagonal of the bounding box of all control points (the unit of
     ``tessellate``'s relative ``tolerance``)."""
@@ -713,6 +726,11 @@ def tessellate(patches, *, resolution=16, tolerance=None, quads=False, reverse=F
     faces and the vertex stays manifold. Edges that touch without sharing control points stay
     open (boundary loops).
 
+    Degenerate patches are dropped: a patch whose control points all lie on one line (or are
+    one point, within 1e-12 of its extent) has no area and gives no faces (its neighbours'
+    edges it would glue to stay open); ``face_data["patch"]`` keeps the input indices. When
+    every patch is degenerate, InvalidInputError.
+
     Adaptive mode splits a (sub-)patch in halves, in u or in v (whichever leaves the smaller
     error in the two halves), while its two triangles are farther than the absolute tolerance
     from it, measured on a 9 x 9 grid of the cell's parameters (sides included; the sub-patch's
@@ -725,6 +743,15 @@ def tessellate(patches, *, resolution=16, tolerance=None, quads=False, reverse=F
     tolerance (docs/bezier.md).
     """
     patches = _as_patches(patches)
+    keep = np.flatnonzero([not _area_less(p) for p in patches])
+    if len(keep) == 0:
+        raise InvalidInputError(f"tessellate: all {len(patches)} patches are degenerate (their "
+                                f"control points are collinear: the surface has no area)")
+    if len(keep) < len(patches):
+        mesh = tessellate([patches[k] for k in keep], resolution=resolution,
+                          tolerance=tolerance, quads=quads, reverse=reverse)
+        mesh.face_data["patch"] = keep.astype(np.int32)[mesh.face_data["patch"]]
+        return mesh
     if tolerance is not None:
         if quads:
             raise InvalidInputError("quads applies to the uniform mode (resolution) only; the "

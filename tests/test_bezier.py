@@ -781,3 +781,23 @@ def test_adaptive_refuses_quads():
     """quads applies to the uniform mode only: with a tolerance it is refused, not ignored."""
     with pytest.raises(InvalidInputError, match="quads"):
         mk.tessellate(mk.read_bpt(BUNDLED / "teapot.bpt"), tolerance=1e-2, quads=True)
+
+
+@pytest.mark.parametrize("mode", [{"resolution": 4}, {"tolerance": 1e-3}])
+def test_degenerate_patches_dropped_in_both_modes(mode):
+    """A collapsed patch (one point) or a line-shaped patch has no area: both modes drop it
+    (no zero-area faces), keep the input patch indices, and refuse when nothing is left."""
+    point = np.zeros((4, 4, 3))
+    t = np.linspace(0.0, 1.0, 4)
+    line = np.zeros((4, 4, 3))
+    line[..., 0] = t[:, None] + 2 * t[None, :]          # collinear control points
+    for only in ([point], [line], [point, line]):
+        with pytest.raises(InvalidInputError, match="degenerate"):
+            mk.tessellate(only, **mode)
+    flat = np.zeros((4, 4, 3))
+    flat[..., 0], flat[..., 1] = np.meshgrid(t, t, indexing="ij")
+    mesh = mk.tessellate([point, flat, line], **mode)
+    assert set(mesh.face_data["patch"].tolist()) == {1}
+    v, f = mesh.to_faces()
+    a = np.linalg.norm(np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]]), axis=1)
+    assert a.min() > 0 and np.isclose(a.sum() / 2, 1.0)
