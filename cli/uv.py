@@ -117,13 +117,16 @@ def run(args):
     if args.screenshot:
         name = COLORS[args.color or "stretch"]
         scalars = report.face_values(name)
-        view = None
+        view = angle = None
         size = (1000, 800)
         if camera is not None:
-            view = [tuple(camera.eye), tuple(camera.target), tuple(camera.up)]
             size = (camera.width, camera.height)
-        mk.viz.screenshot(mesh, args.screenshot, window_size=size, camera=view, scalars=scalars,
-                          show_edges=False, cmap="viridis", title=f"{args.color or 'stretch'}")
+            if camera.eye is not None:
+                view = [tuple(camera.eye), tuple(camera.target), tuple(camera.up)]
+                angle = camera.fov          # the picture shows what D was measured for
+        mk.viz.screenshot(mesh, args.screenshot, window_size=size, camera=view,
+                          view_angle=angle, scalars=scalars, show_edges=False, cmap="viridis",
+                          title=f"{args.color or 'stretch'}")
     if args.json:
         emit_json(report.as_dict(per_face=args.per_face))
     else:

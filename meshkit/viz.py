@@ -126,13 +126,15 @@ def _quiet_vtk():
         pass
 
 
-def _save(plotter, path, camera):
+def _save(plotter, path, camera, view_angle=None):
     path = os.fspath(path)
     directory = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(directory):
         raise InvalidInputError(f"{path}: directory {directory} does not exist")
     if camera is not None:
         plotter.camera_position = camera
+    if view_angle is not None:
+        plotter.camera.view_angle = float(view_angle)
     tmp = path + ".tmp.png"
     try:
         plotter.screenshot(tmp)
@@ -144,15 +146,31 @@ def _save(plotter, path, camera):
     return path
 
 
-def screenshot(mesh, path, *, window_size=(800, 600), camera=None, **options):
+def screenshot(mesh, path, *, window_size=(800, 600), camera=None, view_angle=None,
+               **options):
     """Render a mesh off-screen to a PNG file (written atomically). Options as :func:`plot`;
-    ``camera`` is anything ``Plotter.camera_position`` accepts ("xy", "iso", or a triple)."""
+    ``camera`` is anything ``Plotter.camera_position`` accepts ("xy", "iso", or a triple);
+    ``view_angle`` is the vertical field of view in degrees, in (0, 180) (default: VTK's 30),
+    e.g. a :class:`meshkit.texture.Camera`'s ``fov``.
+
+    Raises
+    ------
+    InvalidInputError
+        view_angle not in (0, 180), or the output directory does not exist."""
     pv = require("pyvista", "meshkit.viz")
 
+    if view_angle is not None:
+        try:
+            ok = 0.0 < float(view_angle) < 180.0
+        except (TypeError, ValueError):
+            ok = False
+        if not ok:
+            raise InvalidInputError(f"view_angle must be in (0, 180) degrees, got "
+                                    f"{view_angle!r}")
     _quiet_vtk()
     p = pv.Plotter(off_screen=True, window_size=list(window_size))
     _add(p, mesh, **options)
-    return _save(p, path, camera)
+    return _save(p, path, camera, view_angle)
 
 
 def compare(a, b, path=None, *, titles=("before", "after"), window_size=(1200, 550),

@@ -117,3 +117,21 @@ def test_view_highlighting_changes_the_image(tmp_path):
     two = viz.view([grid, grid.triangulate()], tmp_path / "two.png", scalars="area",
                    window_size=(400, 200))
     assert _png(two).shape == (200, 400, 3)
+
+
+def test_screenshot_view_angle(tmp_path):
+    """view_angle sets the vertical field of view: a unit sphere seen from distance 8 at 20
+    degrees fills about (tan 15 / tan 10)^2 = 2.3 times the pixels it fills at the default 30."""
+    pytest.importorskip("pyvista")
+    m = shapes.icosphere(3)
+    cam = [(0, 0, 8), (0, 0, 0), (0, 1, 0)]
+    fg = {}
+    for angle in (None, 20):
+        p = viz.screenshot(m, tmp_path / f"{angle}.png", window_size=(200, 200), camera=cam,
+                           view_angle=angle, show_edges=False)
+        img = _png(p)
+        fg[angle] = (np.abs(img - img[0, 0]).sum(axis=-1) > 0.05).mean()
+    ratio = (np.tan(np.radians(15)) / np.tan(np.radians(10))) ** 2
+    assert fg[20] / fg[None] == pytest.approx(ratio, rel=0.1)
+    with pytest.raises(InvalidInputError, match="view_angle"):
+        viz.screenshot(m, tmp_path / "x.png", view_angle=180)

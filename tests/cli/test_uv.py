@@ -89,3 +89,24 @@ def test_texture_size_not_finite_is_bad_usage(size):
     r = run_cli("uv", SPHERE, "--texture-size", size)
     assert r.returncode == 2, (r.returncode, r.stderr)
     assert "--texture-size" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_screenshot_uses_the_camera_fov(tmp_path):
+    """The --screenshot picture is taken with the camera's fov (what D was measured for): a
+    narrower fov shows the sphere larger, as in the camera's z-buffer."""
+    pytest.importorskip("pyvista")
+    mi = pytest.importorskip("matplotlib.image")
+    share, covered = {}, {}
+    for fov in (35, 70):
+        cam = f"eye=0,-4,1,target=0,0,0,up=0,0,1,fov={fov},size=320x240"
+        shot = tmp_path / f"s{fov}.png"
+        r = run_cli("uv", SPHERE, "--camera", cam, "--screenshot", shot, "--json")
+        assert r.returncode == 0, r.stderr
+        covered[fov] = json.loads(r.stdout)["camera"]["covered_pixels"] / (320 * 240)
+        img = np.asarray(mi.imread(str(shot)))[..., :3]
+        img = img[img.shape[0] // 8:]                     # below the title
+        share[fov] = (np.abs(img - img[-1, 0]).sum(axis=-1) > 0.05).mean()
+    # the sphere's image shrinks with the camera's fov (before: VTK's 30 degrees for both);
+    # the colour bar adds fixed pixels, so the ratio is below the z-buffer's
+    assert covered[35] > 4 * covered[70]
+    assert share[35] > 2.5 * share[70]
