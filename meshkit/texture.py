@@ -623,8 +623,7 @@ def _camera_footprint(camera, positions, tails, uu, vv, texture_size, degenerate
         d = _screen_derivatives(x[tvis], y[tvis], q, uu[:, vis] * texture_size[0],
                                 vv[:, vis] * texture_size[1], px[vis], py[vis])
         dudx[vis], dvdx[vis], dudy[vis], dvdy[vis] = d
-        L[vis] = np.maximum(np.hypot(d[0], d[1]), np.hypot(d[2], d[3]))
-        D[vis] = np.log2(L[vis])
+        L[vis], D[vis] = _footprint_lod(*d)
     arrays = {"front_facing": front, "visible": visible, "pixels": pix,
               "screen_point": block[6:8].T, "dudx": dudx, "dvdx": dvdx,
               "dudy": dudy, "dvdy": dvdy, "L": L, "D": D}
@@ -1050,9 +1049,15 @@ def lod(jacobian):
     j = np.asarray(jacobian, dtype=np.float64)
     if j.shape[-2:] != (2, 2):
         raise InvalidInputError(f"jacobian must have shape (..., 2, 2), got {j.shape}")
-    L = np.maximum(np.hypot(j[..., 0, 0], j[..., 1, 0]), np.hypot(j[..., 0, 1], j[..., 1, 1]))
+    return _footprint_lod(j[..., 0, 0], j[..., 1, 0], j[..., 0, 1], j[..., 1, 1])[1]
+
+
+def _footprint_lod(dudx, dvdx, dudy, dvdy):
+    """The footprint length L = max(|(du/dx, dv/dx)|, |(du/dy, dv/dy)|) and D = log2 L (-inf
+    for a zero footprint): the one place :func:`lod` and the camera analysis compute them."""
+    L = np.maximum(np.hypot(dudx, dvdx), np.hypot(dudy, dvdy))
     with np.errstate(divide="ignore"):
-        return np.log2(L)
+        return L, np.log2(L)
 
 
 def sample_at_footprint(pyramid, uv, jacobian):
