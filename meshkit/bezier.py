@@ -826,9 +826,6 @@ def _weld(n_patches, r, collapsed, pairs):
 
     Only samples on glued or collapsed patch sides take part: their connected components come
     from scipy on that small graph; every other sample is its own vertex."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
-
     g = (r + 1) ** 2
     n = n_patches * g
     rows, cols = [], []
@@ -844,6 +841,17 @@ def _weld(n_patches, r, collapsed, pairs):
         b = q * g + i * (r + 1) + j
         rows.append(a)
         cols.append(b[::-1] if rev else b)
+    return _weld_pairs(n, rows, cols)
+
+
+def _weld_pairs(n, rows, cols):
+    """Labels ((n,) int32) of the connected classes of n samples glued by the pairs
+    (rows[k], cols[k]) (lists of int arrays), numbered in order of their lowest sample, and
+    that first sample of each label ((n_labels,) int64). Components come from scipy on the
+    graph of the glued samples only."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
     rep = np.arange(n, dtype=np.int64)
     if rows:
         rows = np.concatenate(rows)
@@ -891,10 +899,10 @@ def _all_normals(patches, U, V, Su, Sv):
     return nrm
 
 
-def _welded_normals(labels, first, nrm, out=None):
+def _welded_normals(labels, first, nrm, out=None, normalize_all=False):
     """Per-label unit mean direction ((n_labels, 3)) of the unit sample normals nrm ((3, n)):
-    a sample that is its own vertex keeps its normal; welded samples are summed, then
-    normalized."""
+    a sample that is its own vertex keeps its normal (renormalized with ``normalize_all``);
+    welded samples are summed, then normalized."""
     if out is None:
         out = np.empty((len(first), 3))
     dup = np.ones(len(labels), np.bool_)
@@ -905,18 +913,13 @@ def _welded_normals(labels, first, nrm, out=None):
         col = np.take(nrm[c], first)
         np.add.at(col, to, nrm[c][dup])
         out[:, c] = col
-    if len(dup):
+    if normalize_all:
+        ln = np.sqrt((out * out).sum(axis=1))
+        out /= np.where(ln > 0, ln, 1.0)[:, None]
+    elif len(dup):
         w = np.unique(to)
         ln = np.sqrt((out[w] * out[w]).sum(axis=1))
         out[w] /= np.where(ln > 0, ln, 1.0)[:, None]
-    return out
-
-
-def _scatter_mean_direction(labels, values, n):
-    out = np.stack([np.bincount(labels, weights=values[:, c], minlength=n) for c in range(3)],
-                   axis=1)
-    ln = np.sqrt((out * out).sum(axis=1))
-    out /= np.where(ln > 0, ln, 1.0)[:, None]
     return out
 
 
@@ -1326,29 +1329,14 @@ def _tessellate_adaptive(patches, tol, reverse, rel_tol=None):
         ok = (a >= 0) & (b >= 0)
         ra.append(a[ok])
         ca.append(b[ok])
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
-
-    n = int(offsets[-1])
-    ra = np.concatenate(ra) if ra else np.zeros(0, np.int64)
-    ca = np.concatenate(ca) if ca else np.zeros(0, np.int64)
-    _, labels = connected_components(coo_matrix((np.ones(len(ra), np.int8), (ra, ca)),
-                                                shape=(n, n)), directed=False)
-    first = np.full(labels.max() + 1, n, np.int64)
-    np.minimum.at(first, labels, np.arange(n))
-    order = np.argsort(first, kind="stable")
-    rank = np.empty_like(order)
-    rank[order] = np.arange(len(order))
-    labels = rank[labels]
-    first = first[order]
-    nv = len(order)
+    labels, first = _weld_pairs(int(offsets[-1]), ra, ca)
 
     tri = np.concatenate([t + offsets[p] for p, t in enumerate(tri_keys)])
     tpatch = np.concatenate(tri_patch)
     lt = labels[tri]
     ok = (lt[:, 0] != lt[:, 1]) & (lt[:, 1] != lt[:, 2]) & (lt[:, 2] != lt[:, 0])
     corners = tri[ok]
-    vnormal = _scatter_mean_direction(labels, nrm, nv)
+    vnormal = _welded_normals(labels, first, np.ascontiguousarray(nrm.T), normalize_all=True)
     flat = corners.ravel()
     return _build(Mesh, S[first], lt[ok], tpatch[ok], uv[flat], vnormal, reverse)
 
