@@ -708,10 +708,11 @@ def tessellate(patches, *, resolution=16, tolerance=None, quads=False, reverse=F
     Raises
     ------
     InvalidInputError
-        Not patches, non-finite coordinates, quads with a tolerance, resolution < 1 or so large that the mesh would
-        exceed 50 million vertices, tolerance <= 0, not finite or so small that the adaptive
-        split makes more than 2 million cells over all patches together (refused as soon as
-        the limit is reached, before any mesh is built).
+        Not patches, non-finite coordinates, every patch degenerate, quads with a tolerance,
+        resolution < 1 or so large that the mesh would exceed 50 million vertices, tolerance
+        <= 0, not finite or so small that the adaptive split makes more than 2 million cells
+        over all patches together (refused from an estimate on the patches' root cells, or as
+        soon as the limit is reached, before any mesh is built).
     NonManifoldError
         More than two patches share one edge, or the welded patches are not consistently
         oriented.
