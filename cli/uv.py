@@ -1,5 +1,6 @@
 """meshkit uv: texture-coordinate footprint of a mesh's UV layout, optionally for a camera."""
 
+import math
 import os
 
 from ._common import UsageError, add_repair, emit_json, read_mesh
@@ -34,9 +35,13 @@ def _size(text):
         vals = [float(p) for p in parts]
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected N or WxH, got {text!r}") from None
-    if len(vals) not in (1, 2) or not all(v > 0 for v in vals):
+    if len(vals) not in (1, 2) or not all(v > 0 and math.isfinite(v) for v in vals):
         raise argparse.ArgumentTypeError(f"expected positive N or WxH, got {text!r}")
-    return (vals[0], vals[0]) if len(vals) == 1 else tuple(vals)
+    w, h = (vals[0], vals[0]) if len(vals) == 1 else vals
+    if not (w * h > 0 and math.isfinite(w * h)):
+        raise argparse.ArgumentTypeError(f"{text!r}: width x height must be a finite "
+                                         f"positive number of texels")
+    return w, h
 
 
 def add_arguments(p):
@@ -112,13 +117,16 @@ def run(args):
     if args.screenshot:
         name = COLORS[args.color or "stretch"]
         scalars = report.face_values(name)
-        view = None
+        view = angle = None
         size = (1000, 800)
         if camera is not None:
-            view = [tuple(camera.eye), tuple(camera.target), tuple(camera.up)]
             size = (camera.width, camera.height)
-        mk.viz.screenshot(mesh, args.screenshot, window_size=size, camera=view, scalars=scalars,
-                          show_edges=False, cmap="viridis", title=f"{args.color or 'stretch'}")
+            if camera.eye is not None:
+                view = [tuple(camera.eye), tuple(camera.target), tuple(camera.up)]
+                angle = camera.fov          # the picture shows what D was measured for
+        mk.viz.screenshot(mesh, args.screenshot, window_size=size, camera=view,
+                          view_angle=angle, scalars=scalars, show_edges=False, cmap="viridis",
+                          title=f"{args.color or 'stretch'}")
     if args.json:
         emit_json(report.as_dict(per_face=args.per_face))
     else:

@@ -654,6 +654,19 @@ def _patch_edges(patches):
     return collapsed, pairs
 
 
+def _area_less(patch):
+    """True when all control points of the patch lie on one line (or are one point), so the
+    surface, inside their convex hull, has no area. Collinear within 1e-12 of the net's
+    extent."""
+    pts = patch.control_net.reshape(-1, 3)
+    d = pts - pts[0]
+    ext = np.abs(d).max()
+    if ext == 0:
+        return True
+    sv = np.linalg.svd(d / ext, compute_uv=False)
+    return bool(sv[1] <= 1e-12 * sv[0])
+
+
 def control_diagonal(patches):
     """Length of the diagonal of the bounding box of all control points (the unit of
     ``tessellate``'s relative ``tolerance``)."""
@@ -678,7 +691,8 @@ def tessellate(patches, *, resolution=16, tolerance=None, quads=False, reverse=F
         Notes).
     quads : bool
         Uniform mode: emit the grid cells as quads (cells next to a collapsed patch edge become
-        triangles) instead of two triangles each. Adaptive mode always emits triangles.
+        triangles) instead of two triangles each. Adaptive mode emits triangles: quads with
+        a tolerance is refused.
     reverse : bool
         Flip the orientation: faces and normals follow dS/dv x dS/du instead of
         dS/du x dS/dv. The Newell teapot's patches are written with dS/du x dS/dv pointing
@@ -694,9 +708,11 @@ def tessellate(patches, *, resolution=16, tolerance=None, quads=False, reverse=F
     Raises
     ------
     InvalidInputError
-        Not patches, non-finite coordinates, resolution < 1 or so large that the mesh would
-        exceed 50 million vertices, tolerance <= 0 or so small that a patch needs more than
-        4 million cells.
+        Not patches, non-finite coordinates, every patch degenerate, quads with a tolerance,
+        resolution < 1 or so large that the mesh would exceed 50 million vertices, tolerance
+        <= 0, not finite or so small that the adaptive split makes more than 2 million cells
+        over all patches together (refused from an estimate on the patches' root cells, or as
+        soon as the limit is reached, before any mesh is built).
     NonManifoldError
         More than two patches share one edge, or the welded patches are not consistently
         oriented.
@@ -711,6 +727,11 @@ def tessellate(patches, *, resolution=16, tolerance=None, quads=False, reverse=F
     faces and the vertex stays manifold. Edges that touch without sharing control points stay
     open (boundary loops).
 
+    Degenerate patches are dropped: a patch whose control points all lie on one line (or are
+    one point, within 1e-12 of its extent) has no area and gives no faces (its neighbours'
+    edges it would glue to stay open); ``face_data["patch"]`` keeps the input indices. When
+    every patch is degenerate, InvalidInputError.
+
     Adaptive mode splits a (sub-)patch in halves, in u or in v (whichever leaves the smaller
     error in the two halves), while its two triangles are farther than the absolute tolerance
     from it, measured on a 9 x 9 grid of the cell's parameters (sides included; the sub-patch's
@@ -723,12 +744,24 @@ def tessellate(patches, *, resolution=16, tolerance=None, quads=False, reverse=F
     tolerance (docs/bezier.md).
     """
     patches = _as_patches(patches)
+    keep = np.flatnonzero([not _area_less(p) for p in patches])
+    if len(keep) == 0:
+        raise InvalidInputError(f"tessellate: all {len(patches)} patches are degenerate (their "
+                                f"control points are collinear: the surface has no area)")
+    if len(keep) < len(patches):
+        mesh = tessellate([patches[k] for k in keep], resolution=resolution,
+                          tolerance=tolerance, quads=quads, reverse=reverse)
+        mesh.face_data["patch"] = keep.astype(np.int32)[mesh.face_data["patch"]]
+        return mesh
     if tolerance is not None:
+        if quads:
+            raise InvalidInputError("quads applies to the uniform mode (resolution) only; the "
+                                    "adaptive mode (tolerance) emits triangles")
         tolerance = float(tolerance)
         if not (tolerance > 0 and math.isfinite(tolerance)):
             raise InvalidInputError(f"tolerance must be a positive number, got {tolerance}")
         return _tessellate_adaptive(patches, tolerance * control_diagonal(patches),
-                                    bool(reverse))
+                                    bool(reverse), rel_tol=tolerance)
     try:
         ok = not isinstance(resolution, bool) and int(resolution) == resolution >= 1
     except (TypeError, ValueError):
@@ -794,9 +827,6 @@ def _weld(n_patches, r, collapsed, pairs):
 
     Only samples on glued or collapsed patch sides take part: their connected components come
     from scipy on that small graph; every other sample is its own vertex."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
-
     g = (r + 1) ** 2
     n = n_patches * g
     rows, cols = [], []
@@ -812,6 +842,17 @@ def _weld(n_patches, r, collapsed, pairs):
         b = q * g + i * (r + 1) + j
         rows.append(a)
         cols.append(b[::-1] if rev else b)
+    return _weld_pairs(n, rows, cols)
+
+
+def _weld_pairs(n, rows, cols):
+    """Labels ((n,) int32) of the connected classes of n samples glued by the pairs
+    (rows[k], cols[k]) (lists of int arrays), numbered in order of their lowest sample, and
+    that first sample of each label ((n_labels,) int64). Components come from scipy on the
+    graph of the glued samples only."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
     rep = np.arange(n, dtype=np.int64)
     if rows:
         rows = np.concatenate(rows)
@@ -859,10 +900,10 @@ def _all_normals(patches, U, V, Su, Sv):
     return nrm
 
 
-def _welded_normals(labels, first, nrm, out=None):
+def _welded_normals(labels, first, nrm, out=None, normalize_all=False):
     """Per-label unit mean direction ((n_labels, 3)) of the unit sample normals nrm ((3, n)):
-    a sample that is its own vertex keeps its normal; welded samples are summed, then
-    normalized."""
+    a sample that is its own vertex keeps its normal (renormalized with ``normalize_all``);
+    welded samples are summed, then normalized."""
     if out is None:
         out = np.empty((len(first), 3))
     dup = np.ones(len(labels), np.bool_)
@@ -873,18 +914,13 @@ def _welded_normals(labels, first, nrm, out=None):
         col = np.take(nrm[c], first)
         np.add.at(col, to, nrm[c][dup])
         out[:, c] = col
-    if len(dup):
+    if normalize_all:
+        ln = np.sqrt((out * out).sum(axis=1))
+        out /= np.where(ln > 0, ln, 1.0)[:, None]
+    elif len(dup):
         w = np.unique(to)
         ln = np.sqrt((out[w] * out[w]).sum(axis=1))
         out[w] /= np.where(ln > 0, ln, 1.0)[:, None]
-    return out
-
-
-def _scatter_mean_direction(labels, values, n):
-    out = np.stack([np.bincount(labels, weights=values[:, c], minlength=n) for c in range(3)],
-                   axis=1)
-    ln = np.sqrt((out * out).sum(axis=1))
-    out /= np.where(ln > 0, ln, 1.0)[:, None]
     return out
 
 
@@ -1065,7 +1101,7 @@ def _build(Mesh, positions, faces, fpatch, corner_uv, vnormal, reverse=False):
 
 
 _MAX_DEPTH = 20            # cells down to 2^-20 of a patch side
-_MAX_CELLS = 4_000_000
+_MAX_CELLS = 2_000_000    # cells made (leaves and split cells) over all patches together
 _ERROR_SAMPLES = np.linspace(0.0, 1.0, 9)               # 9 x 9 samples per cell, sides included
 
 
@@ -1088,10 +1124,16 @@ def _cell_error(nets):
     return np.sqrt((d * d).sum(axis=-1)).reshape(len(nets), -1).max(axis=1)
 
 
-def _adaptive_leaves(patch, tol):
+def _adaptive_leaves(patch, tol, budget=None):
     """Leaves (i0, j0, size_u, size_v) of one patch's adaptive split (a k-d tree of halvings),
-    in integer units of 2^-_MAX_DEPTH of the parameter square."""
+    in integer units of 2^-_MAX_DEPTH of the parameter square, and the number of cells made
+    (leaves and split cells).
+
+    ``budget`` is the number of cells the patch may make (default ``_MAX_CELLS``); the split
+    stops with ``_CellLimit`` as soon as it is exceeded."""
     N = 1 << _MAX_DEPTH
+    if budget is None:
+        budget = _MAX_CELLS
     nets = patch.control_net[None]
     cells = np.array([[0, 0, N, N]], np.int64)
     leaves = []
@@ -1100,7 +1142,7 @@ def _adaptive_leaves(patch, tol):
     while len(cells):
         done = (err <= tol) | ((cells[:, 2] == 1) & (cells[:, 3] == 1))
         leaves.append(cells[done])
-        nets, cells = nets[~done], cells[~done]
+        nets, cells, err = nets[~done], cells[~done], err[~done]
         if not len(cells):
             break
         # binary split along u or v, whichever leaves the smaller largest child error
@@ -1110,10 +1152,14 @@ def _adaptive_leaves(patch, tol):
         eu = np.maximum(e_ua, e_ub)
         ev = np.maximum(e_va, e_vb)
         split_u = ((eu <= ev) & (cells[:, 2] > 1)) | (cells[:, 3] == 1)
-        n_total += len(cells)
-        if n_total > _MAX_CELLS:
-            raise InvalidInputError(f"tolerance {tol:g} needs more than {_MAX_CELLS:,} cells "
-                                    f"per patch; use a larger tolerance")
+        n_total += 2 * len(cells)
+        if n_total > budget:
+            raise _CellLimit
+        # early refusal: a split divides a cell's error by rho (2 when it is curved in both
+        # directions, 4 in one), so a cell of error e needs about (e / tol)^(ln 2 / ln rho)
+        # leaves, about twice as many cells (an underestimate); refuse above the budget
+        if n_total + _predicted_cells(err, eu, ev, tol) > budget:
+            raise _CellLimit
         cu, cv = cells[split_u], cells[~split_u]
         hu = cu[:, 2] // 2
         hv = cv[:, 3] // 2
@@ -1129,10 +1175,47 @@ def _adaptive_leaves(patch, tol):
         nets = np.concatenate(new_nets)
         cells = np.concatenate(new_cells)
         err = np.concatenate([e_ua[split_u], e_ub[split_u], e_va[~split_u], e_vb[~split_u]])
-    return np.concatenate(leaves)
+    return np.concatenate(leaves), n_total
 
 
-def _tessellate_adaptive(patches, tol, reverse):
+def _predicted_cells(err, eu, ev, tol):
+    """Rough number of cells the split of cells of errors ``err`` (children's errors eu, ev
+    when split in u or v) still makes."""
+    rho = np.clip(err / np.maximum(np.minimum(eu, ev), 1e-300), 2.0, 4.0)
+    need = np.power(np.maximum(err / tol, 1.0), np.log(2.0) / np.log(rho))
+    return 2.0 * float(need.sum())
+
+
+class _CellLimit(Exception):
+    """The adaptive split made more than its cell budget."""
+
+
+def _all_leaves(patches, tol, rel_tol):
+    """_adaptive_leaves of every patch under one budget of ``_MAX_CELLS`` cells in total."""
+    leaves = []
+    used = 0
+    try:
+        predicted = 0.0           # all patches' root cells at once: refuse before any work
+        for p in patches:
+            e = _cell_error(p.control_net[None])
+            if e[0] > tol:
+                eu = max(_cell_error(x)[0] for x in _split(p.control_net[None], 0.5, axis=1))
+                ev = max(_cell_error(x)[0] for x in _split(p.control_net[None], 0.5, axis=2))
+                predicted += _predicted_cells(e, np.array([eu]), np.array([ev]), tol)
+        if predicted > _MAX_CELLS:        # the estimate is low (teapot: 2.5 times)
+            raise _CellLimit
+        for p in patches:
+            lv, n = _adaptive_leaves(p, tol, _MAX_CELLS - used)
+            leaves.append(lv)
+            used += n
+    except _CellLimit:
+        raise InvalidInputError(f"tolerance {rel_tol:g} needs more than {_MAX_CELLS:,} cells "
+                                f"on {len(patches)} patches in total; use a larger tolerance"
+                                ) from None
+    return leaves
+
+
+def _tessellate_adaptive(patches, tol, reverse, rel_tol=None):
     """Adaptive quadtree tessellation (see tessellate's Notes)."""
     from bisect import bisect_right
 
@@ -1140,7 +1223,7 @@ def _tessellate_adaptive(patches, tol, reverse):
 
     N = 1 << _MAX_DEPTH
     P = len(patches)
-    leaves = [_adaptive_leaves(p, tol) for p in patches]
+    leaves = _all_leaves(patches, tol, tol if rel_tol is None else rel_tol)
     collapsed, pairs = _patch_edges(patches)
     # corner points on every horizontal (v = const: key j) and vertical (u = const: key i) line
     rows = [dict() for _ in range(P)]       # j -> set of i
@@ -1247,31 +1330,34 @@ def _tessellate_adaptive(patches, tol, reverse):
         ok = (a >= 0) & (b >= 0)
         ra.append(a[ok])
         ca.append(b[ok])
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
-
-    n = int(offsets[-1])
-    ra = np.concatenate(ra) if ra else np.zeros(0, np.int64)
-    ca = np.concatenate(ca) if ca else np.zeros(0, np.int64)
-    _, labels = connected_components(coo_matrix((np.ones(len(ra), np.int8), (ra, ca)),
-                                                shape=(n, n)), directed=False)
-    first = np.full(labels.max() + 1, n, np.int64)
-    np.minimum.at(first, labels, np.arange(n))
-    order = np.argsort(first, kind="stable")
-    rank = np.empty_like(order)
-    rank[order] = np.arange(len(order))
-    labels = rank[labels]
-    first = first[order]
-    nv = len(order)
+    labels, first = _weld_pairs(int(offsets[-1]), ra, ca)
 
     tri = np.concatenate([t + offsets[p] for p, t in enumerate(tri_keys)])
     tpatch = np.concatenate(tri_patch)
     lt = labels[tri]
     ok = (lt[:, 0] != lt[:, 1]) & (lt[:, 1] != lt[:, 2]) & (lt[:, 2] != lt[:, 0])
     corners = tri[ok]
-    vnormal = _scatter_mean_direction(labels, nrm, nv)
+    vnormal = _welded_normals(labels, first, np.ascontiguousarray(nrm.T), normalize_all=True)
     flat = corners.ravel()
     return _build(Mesh, S[first], lt[ok], tpatch[ok], uv[flat], vnormal, reverse)
+
+
+_MAX_DEVIATION_POINTS = 20_000_000
+
+
+def check_deviation_samples(n_patches, samples):
+    """Raise InvalidInputError unless ``samples`` is an integer >= 1 for which
+    :func:`max_deviation` on ``n_patches`` patches queries at most 20 million points."""
+    try:
+        ok = not isinstance(samples, bool) and int(samples) == samples >= 1
+    except (TypeError, ValueError, OverflowError):
+        ok = False
+    if not ok:
+        raise InvalidInputError(f"samples must be an integer >= 1, got {samples!r}")
+    s = int(samples)
+    if n_patches * (s * s + (s + 1) ** 2) > _MAX_DEVIATION_POINTS:
+        raise InvalidInputError(f"samples {s} on {n_patches} patches makes more than "
+                                f"{_MAX_DEVIATION_POINTS:,} surface samples")
 
 
 def max_deviation(mesh, patches, *, samples=64):
@@ -1290,6 +1376,11 @@ def max_deviation(mesh, patches, *, samples=64):
     -------
     float
 
+    Raises
+    ------
+    InvalidInputError
+        samples < 1, or more than 20 million surface samples in all.
+
     Notes
     -----
     Point-to-triangle distances come from libigl's AABB tree (``igl.point_mesh_squared_distance``).
@@ -1297,6 +1388,7 @@ def max_deviation(mesh, patches, *, samples=64):
     import igl
 
     patches = _as_patches(patches)
+    check_deviation_samples(len(patches), samples)
     tri = mesh if mesh.is_triangle_mesh() else mesh.triangulate()
     v, f = tri.to_faces()
     t1 = (np.arange(samples) + 0.5) / samples

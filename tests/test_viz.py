@@ -137,3 +137,21 @@ def test_to_pyvista_is_interops_seams_split_and_vertex_scalars_follow(tmp_path):
     assert np.array_equal(viz._point_values(poly, m, s), s[~m.v_dead][src])
     p = viz.screenshot(m, tmp_path / "v.png", window_size=(160, 120), scalars=s)
     assert open(p, "rb").read()[:4] == b"\x89PNG"
+
+
+def test_screenshot_view_angle(tmp_path):
+    """view_angle sets the vertical field of view: a unit sphere seen from distance 8 at 20
+    degrees fills about (tan 15 / tan 10)^2 = 2.3 times the pixels it fills at the default 30."""
+    pytest.importorskip("pyvista")
+    m = shapes.icosphere(3)
+    cam = [(0, 0, 8), (0, 0, 0), (0, 1, 0)]
+    fg = {}
+    for angle in (None, 20):
+        p = viz.screenshot(m, tmp_path / f"{angle}.png", window_size=(200, 200), camera=cam,
+                           view_angle=angle, show_edges=False)
+        img = _png(p)
+        fg[angle] = (np.abs(img - img[0, 0]).sum(axis=-1) > 0.05).mean()
+    ratio = (np.tan(np.radians(15)) / np.tan(np.radians(10))) ** 2
+    assert fg[20] / fg[None] == pytest.approx(ratio, rel=0.1)
+    with pytest.raises(InvalidInputError, match="view_angle"):
+        viz.screenshot(m, tmp_path / "x.png", view_angle=180)
