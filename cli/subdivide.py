@@ -17,10 +17,6 @@ EXAMPLES = """examples:
 """
 
 
-# more output faces than this would need tens of GB: refused before any work
-MAX_FACES = 2e8
-
-
 def add_arguments(p):
     p.add_argument("input", metavar="IN", help="input mesh")
     p.add_argument("output", metavar="OUT", help="output mesh (OBJ keeps UVs and crease tags)")
@@ -60,12 +56,10 @@ def run(args):
     if args.triangulate:
         mesh = mesh.triangulate()
     # every level multiplies the faces by about 4: refuse what cannot fit before working
-    corners = int(mesh.face_degrees().sum())
-    predicted = (corners if args.scheme == "catmull-clark" else mesh.n_faces) * 4 ** max(
-        args.levels - (1 if args.scheme == "catmull-clark" else 0), 0)
-    if args.levels and predicted > MAX_FACES:
-        raise UsageError(f"--levels {args.levels} would make about {predicted:.3g} faces from "
-                         f"{mesh.n_faces:,} (the limit is {MAX_FACES:.0e}); use fewer levels")
+    try:
+        mk.subdivision.check_size(mesh, args.scheme, args.levels, name="--levels")
+    except mk.InvalidInputError as exc:
+        raise UsageError(str(exc)) from None
     with timed() as t, progress(args.levels, f"{args.scheme} levels") as bar:
         out = mk.subdivide(mesh, args.scheme, args.levels, weights=args.weights,
                            boundary=args.boundary, crease_rule=args.crease_rule,

@@ -630,13 +630,15 @@ def check_params(operation, params, mesh=None):
                                 f"(allowed: {', '.join(_PARAMS[operation])})")
     params = {k: v for k, v in params.items() if v is not None or k == "feature_angle"}
     if operation in ("loop", "catmull-clark"):
-        from .subdivision import check_mesh, check_options
+        from .subdivision import check_mesh, check_options, check_size
 
         params.setdefault("levels", 1)
         check_options(operation, **params)
         params["levels"] = int(params["levels"])
         if mesh is not None:
-            check_mesh(mesh if mesh.is_compact else mesh.compacted(), operation)
+            compact = mesh if mesh.is_compact else mesh.compacted()
+            check_mesh(compact, operation)
+            check_size(compact, operation, params["levels"])
     elif operation == "simplify":
         from .simplify import check_options
 

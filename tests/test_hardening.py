@@ -405,3 +405,24 @@ def test_class9_reader_errors_from_from_faces_name_the_file(tmp_path):
                                      b"vertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid\n")
     with pytest.raises(mk.MeshIOError, match=f"^{src}: vertex"):
         mk.read(src)
+
+
+# -- review fixes ---------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("scheme", ["loop", "catmull-clark"])
+def test_subdivision_size_refused_by_the_library(tmp_path, scheme):
+    from meshkit.batch import _compute
+
+    m = shapes.icosphere(1)
+    with pytest.raises(mk.InvalidInputError, match="levels 40 would make about"):
+        mk.subdivide(m, scheme, 40)
+    with pytest.raises(mk.InvalidInputError, match="levels 40 would make about"):
+        mk.crossval.compare(m, scheme, against=[], levels=40)
+    src = mk.write(m, tmp_path / "in.obj")
+    task = {"operation": "subdivide", "options": {"scheme": scheme, "levels": 40}}
+    with pytest.raises(mk.InvalidInputError, match="levels 40"):
+        _compute(task, str(src), str(tmp_path / "out.obj"))
+    assert not (tmp_path / "out.obj").exists()
+    # Catmull-Clark's first level counts corners: 80 triangles -> 240 quads, then x4
+    assert mk.subdivision.predicted_faces(m, "catmull-clark", 2) == 240 * 4
+    assert mk.subdivision.predicted_faces(m, "loop", 2) == 80 * 16

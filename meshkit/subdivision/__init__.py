@@ -8,8 +8,11 @@ import numpy as np
 
 from ..errors import InvalidInputError
 
-__all__ = ["subdivide", "SCHEMES", "check_options", "check_mesh", "tag_features",
-           "check_feature_angle"]
+__all__ = ["subdivide", "SCHEMES", "check_options", "check_mesh", "check_size",
+           "predicted_faces", "MAX_FACES", "tag_features", "check_feature_angle"]
+
+# more output faces than this would need tens of GB: refused before any work
+MAX_FACES = 2e8
 
 SCHEMES = ("loop", "catmull-clark")
 _ALIASES = {"loop": "loop", "catmull-clark": "catmull-clark", "catmull_clark": "catmull-clark",
@@ -90,6 +93,7 @@ def subdivide(mesh, scheme="loop", levels=1, *, weights="loop", boundary="edge_o
     mesh.check_positions()
     current = mesh if mesh.is_compact else mesh.compacted()
     check_mesh(current, key)
+    check_size(current, key, levels)
     if key == "loop" and levels > 0:
         _refuse_pillows(current)
     if feature_angle is not None:
@@ -157,6 +161,30 @@ def check_mesh(mesh, scheme):
             f"Loop subdivision needs triangles, but face {f} has {int(deg[f])} sides; "
             f"triangulate first (mesh.triangulate(), CLI: --triangulate) or use "
             f"scheme='catmull-clark'")
+
+
+def predicted_faces(mesh, scheme, levels):
+    """Number of faces (float) that ``levels`` levels of ``scheme`` (canonical name) make from
+    ``mesh``: every level splits a triangle or quad in 4; Catmull-Clark's first level splits
+    each face into as many quads as it has corners."""
+    levels = min(int(levels), 200)          # 4.0**200 is already far beyond any limit
+    if levels == 0:
+        return float(mesh.n_faces)
+    if scheme == "catmull-clark":
+        return float(mesh.face_degrees().sum()) * 4.0 ** (levels - 1)
+    return float(mesh.n_faces) * 4.0 ** levels
+
+
+def check_size(mesh, scheme, levels, *, name="levels", limit=None):
+    """Raise InvalidInputError if ``levels`` levels of ``scheme`` would make more than
+    ``limit`` (default :data:`MAX_FACES`) faces from ``mesh``; refused before any work.
+    ``name`` is the option named in the message (the CLI passes ``--levels``)."""
+    limit = MAX_FACES if limit is None else limit
+    predicted = predicted_faces(mesh, scheme, levels)
+    if int(levels) > 0 and predicted > limit:
+        raise InvalidInputError(
+            f"{name} {int(levels)} would make about {predicted:.3g} faces from "
+            f"{mesh.n_faces:,} (the limit is {limit:.0e}); use fewer levels")
 
 
 def check_feature_angle(feature_angle):
