@@ -619,7 +619,7 @@ def check_params(operation, params, mesh=None):
     InvalidInputError
         Unknown operation or parameter; whatever the operation itself refuses (same message);
         simplify without a face budget (the libraries need one: ``max_error`` is meshkit's
-        alone).
+        alone); a ``mesh`` without faces.
     """
     if operation not in OPERATIONS:
         raise InvalidInputError(f"operation must be one of {', '.join(map(repr, OPERATIONS))}, "
@@ -629,6 +629,9 @@ def check_params(operation, params, mesh=None):
         raise InvalidInputError(f"{operation} takes no parameter {unknown[0]!r} in compare "
                                 f"(allowed: {', '.join(_PARAMS[operation])})")
     params = {k: v for k, v in params.items() if v is not None or k == "feature_angle"}
+    if mesh is not None and mesh.n_faces == 0:
+        raise InvalidInputError(f"{operation} compares surfaces, but the mesh has no faces "
+                                f"({mesh.n_vertices} isolated vertices)")
     if operation in ("loop", "catmull-clark"):
         from .subdivision import check_mesh, check_options, check_size
 

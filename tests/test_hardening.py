@@ -426,3 +426,16 @@ def test_subdivision_size_refused_by_the_library(tmp_path, scheme):
     # Catmull-Clark's first level counts corners: 80 triangles -> 240 quads, then x4
     assert mk.subdivision.predicted_faces(m, "catmull-clark", 2) == 240 * 4
     assert mk.subdivision.predicted_faces(m, "loop", 2) == 80 * 16
+
+
+@pytest.mark.parametrize("extra", [["--ratio", "0.5"],
+                                   ["--ratio", "0.5", "--against", "fast-simplification"],
+                                   ["--operation", "loop"], ["--operation", "catmull-clark"],
+                                   ["--operation", "remesh"]])
+def test_compare_refuses_a_mesh_without_faces(tmp_path, capsys, extra):
+    src = write(tmp_path, "pts.obj", PTS)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        code, out, err = run(["compare", src] + extra, capsys)
+    assert code == 1, err
+    assert err.count("\n") == 1 and "no faces" in err and "internal error" not in err
