@@ -590,16 +590,20 @@ def _remesh_meshkit(job):
 def _remesh_pymeshlab(job):
     pymeshlab = _require("pymeshlab")
 
-    ms = _pymeshlab_set(job.vertices, job.faces)
+    from .geometry import power_of_two_scale
+
+    # pymeshlab crashes on extreme coordinates (1e200): give it an exactly rescaled copy
+    scale = power_of_two_scale(job.mesh)
+    ms = _pymeshlab_set(job.vertices * scale, job.faces)
     fa = job.params.get("feature_angle")
     # pymeshlab's featuredeg defaults to 30; without a feature angle meshkit detects none, so
     # 180 (no dihedral angle exceeds it) is the like-for-like setting
     _, dt = _timed(ms.meshing_isotropic_explicit_remeshing,
-                   targetlen=pymeshlab.PureValue(job.params["edge_length"]),
+                   targetlen=pymeshlab.PureValue(job.params["edge_length"] * scale),
                    iterations=int(job.params["iterations"]),
                    featuredeg=180.0 if fa is None else float(fa))
     c = ms.current_mesh()
-    return c.vertex_matrix(), c.face_matrix(), dt
+    return c.vertex_matrix() / scale, c.face_matrix(), dt
 
 
 REFUSES[("catmull-clark", "pymeshlab")] = _cc_pymeshlab_refuses
@@ -654,14 +658,14 @@ def check_params(operation, params, mesh=None):
 
         params.setdefault("iterations", 10)
         if mesh is not None and params.get("edge_length") is None:
-            work = mesh.triangulate() if not mesh.is_triangle_mesh() else mesh
-            v = work.positions
-            ev = work.edge_vertices()
-            params["edge_length"] = float(np.linalg.norm(v[ev[:, 0]] - v[ev[:, 1]],
-                                                         axis=1).mean())
+            from .remesh import default_edge_length
+
+            params["edge_length"] = default_edge_length(mesh)
         diag = None
         if mesh is not None:
-            diag = float(np.linalg.norm(np.ptp(mesh.positions, axis=0))) or 1.0
+            from .geometry import bounding_box_diagonal
+
+            diag = bounding_box_diagonal(mesh) or 1.0
         check_options(edge_length=params.get("edge_length"),
                       iterations=params["iterations"],
                       feature_angle=params.get("feature_angle"), diagonal=diag)
@@ -749,7 +753,12 @@ def compare(mesh, operation="simplify", against=None, *, samples=100_000, **para
     v, f = work.to_faces()
     ref_tris = triangles(np.asarray(f) if isinstance(f, np.ndarray) else f)
     reference = (np.asarray(v, np.float64), ref_tris)
-    diag = float(np.linalg.norm(np.ptp(v, axis=0))) or 1.0
+    # metrics on copies rescaled by an exact power of two: squared lengths of extreme
+    # coordinates neither overflow nor underflow (all reported measures are relative)
+    from .geometry import diagonal_length, power_of_two_scale
+
+    scale = power_of_two_scale(work)
+    diag = diagonal_length(np.min(v, axis=0) * scale, np.max(v, axis=0) * scale) or 1.0
     job = Job(work, np.asarray(v, np.float64), f, params)
     for name in list(names):
         reason = REFUSES.get((operation, name), lambda job: None)(job)
@@ -764,9 +773,10 @@ def compare(mesh, operation="simplify", against=None, *, samples=100_000, **para
         if isinstance(of, np.ndarray) or (len(of) and len({len(x) for x in of}) == 1):
             of = np.asarray(of, np.int64).reshape(len(of), -1) if len(of) else \
                 np.zeros((0, 3), np.int64)
-        outputs[name] = (ov, of)
         tris = triangles(of)
         hmax, hmean = hausdorff(reference, (ov, tris), samples=samples)
+        ov = ov * scale
+        outputs[name] = (ov, of)
         min_ang, sliv, nm, fold = face_list_quality(ov, of)
         row = Row(name, dt, len(of), hmax, hmean, min_ang, sliv, nm, fold)
         base = SAME_RULES.get((operation, name))
@@ -776,7 +786,7 @@ def compare(mesh, operation="simplify", against=None, *, samples=100_000, **para
         if operation == "remesh":
             mean, cv, v6 = edge_statistics(ov, of)
             row.extra.update({"valence 6": v6, "edge CV": cv,
-                              "edge/target": mean / params["edge_length"]})
+                              "edge/target": mean / (params["edge_length"] * scale)})
         rows.append(row)
     shown = {k: (round(v, 6) if isinstance(v, float) else v) for k, v in params.items()}
     return Comparison(operation, int(work.n_faces), rows, shown)

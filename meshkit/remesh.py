@@ -89,6 +89,29 @@ def _mean_edge_length(mesh):
     return float(np.linalg.norm(p[ends[:, 0]] - p[ends[:, 1]], axis=1).mean())
 
 
+def _mean_length(v, ev):
+    """Mean length of the edges ``ev`` ((m, 2) indices into the (n, 3) positions ``v``),
+    computed on differences rescaled by an exact power of two, so lengths of any magnitude
+    neither overflow nor underflow when squared."""
+    d = v[ev[:, 0]] - v[ev[:, 1]]
+    if len(d) == 0:
+        return float("nan")
+    m = float(np.abs(d).max())
+    scale = 1.0
+    if m > 1e50 or 0 < m < 1e-50:
+        scale = float(2.0 ** -int(np.round(np.log2(m))))
+    return float(np.linalg.norm(d * scale, axis=1).mean() / scale)
+
+
+def default_edge_length(mesh):
+    """The edge length :func:`remesh` targets by default: the mean edge length of ``mesh``
+    (compacted and triangulated first if needed), exact for coordinates of any magnitude
+    (float, units of the positions; NaN without edges)."""
+    work = mesh if mesh.is_compact else mesh.compacted()
+    work = work.triangulate() if not work.is_triangle_mesh() else work
+    return _mean_length(np.asarray(work.positions, np.float64), work.edge_vertices())
+
+
 def _sizing(mesh, L, adaptive):
     """Per-vertex target edge length. Adaptive: from the largest absolute principal curvature
     k (libigl's quadric fitting), the length whose chord deviates from a circle of radius 1/k
@@ -281,7 +304,7 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
     f0 = np.ascontiguousarray(np.asarray(f0), np.int64)
     ev0 = work.edge_vertices()
     if edge_length is None:
-        edge_length = float(np.linalg.norm(v0[ev0[:, 0]] - v0[ev0[:, 1]], axis=1).mean())
+        edge_length = _mean_length(v0, ev0)
     L = float(edge_length)
     diag = geometry.diagonal_length(v0.min(axis=0), v0.max(axis=0))
     if diag == 0:

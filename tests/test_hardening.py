@@ -439,3 +439,19 @@ def test_compare_refuses_a_mesh_without_faces(tmp_path, capsys, extra):
         code, out, err = run(["compare", src] + extra, capsys)
     assert code == 1, err
     assert err.count("\n") == 1 and "no faces" in err and "internal error" not in err
+
+
+def test_compare_at_extreme_scale():
+    pytest.importorskip("pymeshlab")
+    m = shapes.icosphere(2)
+    ref = mk.crossval.compare(m, "remesh", against="pymeshlab", samples=2000)
+    big = m.copy()
+    big.positions = m.positions * 1e200
+    c = mk.crossval.compare(big, "remesh", against="pymeshlab", samples=2000)
+    assert c.params["edge_length"] == pytest.approx(ref.params["edge_length"] * 1e200,
+                                                    rel=1e-6)
+    for r, r0 in zip(c.rows, ref.rows):
+        assert np.isfinite(r.min_angle) and r.min_angle == pytest.approx(r0.min_angle, abs=1)
+        assert r.extra["edge/target"] == pytest.approx(r0.extra["edge/target"], abs=0.02)
+    loop = mk.crossval.compare(big, "loop", against="pymeshlab", samples=2000)
+    assert np.isfinite(loop.rows[1].extra["max dev"]) and loop.rows[1].extra["max dev"] < 1e-12
