@@ -54,6 +54,7 @@ class _Export:
     def __init__(self, mesh, triangles=False):
         if not isinstance(mesh, Mesh):
             raise InvalidInputError(f"expected a meshkit.Mesh, got {type(mesh).__name__}")
+        mesh.check_positions()       # NaN written in place never leaves meshkit
         if triangles and not mesh.is_triangle_mesh():
             mesh = mesh.triangulate()
         self.mesh = mesh
@@ -180,7 +181,7 @@ def to_arrays(mesh, *, triangulate=False):
     Raises
     ------
     InvalidInputError
-        ``mesh`` has polygons and ``triangulate`` is False.
+        ``mesh`` has polygons and ``triangulate`` is False; a non-finite position.
     """
     if not isinstance(mesh, Mesh):
         raise InvalidInputError(f"expected a meshkit.Mesh, got {type(mesh).__name__}")
@@ -207,6 +208,8 @@ def to_trimesh(mesh):
     ------
     MissingDependencyError
         trimesh is not installed.
+    InvalidInputError
+        A vertex has a non-finite position (written into ``mesh.positions`` in place).
     """
     trimesh = require("trimesh", "meshkit.interop.to_trimesh")
     ex = _Export(mesh, triangles=True)
@@ -281,6 +284,8 @@ def to_pyvista(mesh, *, uv=True, point_data=True, cell_data=True):
     ------
     MissingDependencyError
         PyVista is not installed.
+    InvalidInputError
+        A vertex has a non-finite position (written into ``mesh.positions`` in place).
     """
     pv = require("pyvista", "meshkit.interop.to_pyvista")
     ex = _Export(mesh)
@@ -373,6 +378,8 @@ def to_pymeshlab(mesh):
     ------
     MissingDependencyError
         pymeshlab is not installed.
+    InvalidInputError
+        A vertex has a non-finite position (written into ``mesh.positions`` in place).
     """
     pymeshlab = require("pymeshlab", "meshkit.interop.to_pymeshlab")
     ex = _Export(mesh, triangles=True)

@@ -1078,7 +1078,13 @@ class Mesh:
         -------
         vertices : (n_vertices, 3) float64
         faces : (n_faces, k) int32 array when all faces have k sides, else a list of (k_i,) arrays
+
+        Raises
+        ------
+        InvalidInputError
+            A live vertex has a non-finite position (written into :attr:`positions` in place).
         """
+        self.check_positions()
         nv = self.n_vertex_slots
         v_live = ~self._v_dead[:nv]
         vmap = np.cumsum(v_live) - 1

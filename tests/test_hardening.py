@@ -455,3 +455,20 @@ def test_compare_at_extreme_scale():
         assert r.extra["edge/target"] == pytest.approx(r0.extra["edge/target"], abs=0.02)
     loop = mk.crossval.compare(big, "loop", against="pymeshlab", samples=2000)
     assert np.isfinite(loop.rows[1].extra["max dev"]) and loop.rows[1].extra["max dev"] < 1e-12
+
+
+def test_nan_written_in_place_never_leaves_a_mesh():
+    m = shapes.tetrahedron()
+    m.positions[0] = np.nan
+    exporters = [m.to_faces, lambda: mk.interop.to_arrays(m)]
+    for module, fn in (("trimesh", "to_trimesh"), ("pyvista", "to_pyvista"),
+                       ("pymeshlab", "to_pymeshlab")):
+        try:
+            __import__(module)
+        except ImportError:
+            continue
+        exporters.append(lambda fn=fn: getattr(mk.interop, fn)(m))
+    assert len(exporters) >= 3
+    for export in exporters:
+        with pytest.raises(mk.InvalidInputError, match="vertex 0 has a non-finite position"):
+            export()
