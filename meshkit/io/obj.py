@@ -220,7 +220,7 @@ def parse(raw, path="<string>"):
 def _parse_careful(text, path):
     if "\\\n" in text:
         text = text.replace("\\\n", " ")
-    v_rows, v_ln = [], []
+    v_rows, v_ln, v_extra = [], [], []
     vt_rows, vt_ln = [], []
     vn_rows, vn_ln = [], []
     f_tok, f_size, f_ln, f_nv, f_nvt, f_nvn = [], [], [], [], [], []
@@ -237,8 +237,11 @@ def _parse_careful(text, path):
         if c == "v":
             c1 = line[1:2]
             if c1 == " " or c1 == "\t":
-                v_rows.append(line.split()[1:4])
+                parts = line.split()
+                v_rows.append(parts[1:4])
                 v_ln.append(ln)
+                if len(parts) > 4:      # 'v x y z w' or 'v x y z r g b': numbers only
+                    v_extra.append((ln, line, parts[4:]))
             elif c1 == "t":
                 vt_rows.append(line.split()[1:3])
                 vt_ln.append(ln)
@@ -262,6 +265,13 @@ def _parse_careful(text, path):
             tags.append((ln, line.split()[1:]))
     if not v_rows and f_tok:
         raise MeshIOError(f"{path}: faces but no vertices")
+    for ln, line, extra in v_extra:
+        for t in extra:
+            try:
+                float(t)
+            except ValueError:
+                raise MeshIOError(f"{path}:{ln}: vertex line has a token that is not a number: "
+                                  f"{t!r} in {line.strip()[:80]!r}") from None
     positions = _floats(v_rows, "vertex", path, v_ln, 3) if v_rows else np.zeros((0, 3))
     if len(vt_rows):
         vt_rows = [r if len(r) >= 2 else r + ["0"] for r in vt_rows]

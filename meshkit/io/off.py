@@ -114,10 +114,16 @@ def _read_ascii(text, path):
         raise MeshIOError(f"{path}: header announces {nv} vertices, the file has {len(vlines)}")
     if len(flines) < nf:
         raise MeshIOError(f"{path}: header announces {nf} faces, the file has only {len(flines)}")
+    if len(lines) > k + nv + nf:
+        ln, line = lines[k + nv + nf]
+        raise MeshIOError(f"{path}:{ln}: content after the {nv} vertices and {nf} faces the "
+                          f"header announces: {line[:80]!r}")
     for ln, line in vlines + flines:
         if "_" in line:
             raise MeshIOError(f"{path}:{ln}: not a plain number in {line!r}")
-    rows = [ln.split()[:3] for _, ln in vlines]
+    vsplit = [ln.split() for _, ln in vlines]
+    _check_extra_numbers(vsplit, [s[3:] for s in vsplit], vlines, path, "vertex")
+    rows = [s[:3] for s in vsplit]
     positions = None
     try:
         positions = np.array(rows, dtype=np.float64).reshape(nv, 3)
@@ -159,7 +165,29 @@ def _read_ascii(text, path):
                 raise MeshIOError(f"{path}:{ln}: vertex index far beyond the vertex count: "
                                   f"{line[:80]!r}")
         raise MeshIOError(f"{path}: could not parse the faces")  # pragma: no cover
+    # tokens after a face's k indices (a colour) must be numbers too
+    _check_extra_numbers(frows, [r[1 + int(r[0]):] for r in frows], flines, path, "face")
     return positions, faces
+
+
+def _check_extra_numbers(splits, extras, lines, path, what):
+    """Raise MeshIOError naming the first line whose extra tokens (colours and the like, after
+    the coordinates or indices) are not all numbers."""
+    flat = [t for e in extras for t in e]
+    if not flat:
+        return
+    try:
+        np.array(flat, dtype=np.float64)
+        return
+    except ValueError:
+        pass
+    for (ln, line), e in zip(lines, extras):
+        for t in e:
+            try:
+                float(t)
+            except ValueError:
+                raise MeshIOError(f"{path}:{ln}: {what} line has a token that is not a "
+                                  f"number: {t!r} in {line[:80]!r}") from None
 
 
 def _read_binary(raw, offset, path):

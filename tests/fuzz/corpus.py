@@ -153,6 +153,8 @@ def _crafted():
         "corner_nan": tri + b"f 1 2 3\nt corner 1/1/0 0 nan\n",
         "corner_negative": tri + b"f 1 2 3\nt corner 1/1/0 0 -2\n",
         "faces_no_vertices": b"f 1 2 3\n",
+        "v_trailing_junk": b"v 0 0 0 junk\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+        "v_colour_junk": b"v 0 0 0 1 0 x\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
         "empty": b"",
         "only_comments": b"# nothing\n# here\n",
         "nul_bytes": tri + b"f 1 2 3\n\0\0\0",
@@ -168,6 +170,7 @@ def _crafted():
     big_obj = ("".join(f"v {x!r} {y!r} 0\n" for x, y, _ in v.tolist()) + "f "
                + " ".join(str(i + 1) for i in f) + "\n").encode()
     obj_ok = {
+        "v_w_and_colours": b"v 0 0 0 1\nv 1 0 0 1 0 0\nv 0 1 0 0.5 0.5 0.5\nf 1 2 3\n",
         "bom": b"\xef\xbb\xbf" + _obj(),
         "crlf": _obj().replace(b"\n", b"\r\n"),
         "mixed_line_endings": b"".join(
@@ -183,6 +186,7 @@ def _crafted():
         "points_only": tri,
     }
     obj_faces = {"negative_indices": 1, "degenerate_zero_area": 1, "huge_polygon": 1,
+                 "v_w_and_colours": 1,
                  "extra_v_values": 1, "line_continuation": 1, "points_only": 0}
     for name, data in obj_ok.items():
         c.append((f"obj_{name}", "obj", data, ("ok", obj_faces.get(name, 6))))
@@ -203,6 +207,10 @@ def _crafted():
         "inf_vertex": b"OFF\n3 1 0\n0 0 0\n1 -inf 0\n0 1 0\n3 0 1 2\n",
         "underscore": b"OFF\n3 1 0\n0 0 0\n1_0 0 0\n0 1 0\n3 0 1 2\n",
         "missing_face": b"OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+        "file_twice": _off() + _off(),
+        "trailing_text": _off() + b"hello world\n",
+        "vertex_junk": b"OFF\n3 1 0\n0 0 0 junk\n1 0 0\n0 1 0\n3 0 1 2\n",
+        "face_junk": b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 extra junk\n",
         "size_mismatch": b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n4 0 1 2\n",
         "no_header": b"3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
         "empty": b"",
@@ -225,8 +233,9 @@ def _crafted():
         "counts_on_header_line": _off().replace(b"OFF\n", b"OFF ", 1),
         "huge_polygon": _off(v, [f]),
         "points_only": b"OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n",
+        "colours": b"OFF\n3 1 0\n0 0 0 1 0 0\n1 0 0\n0 1 0\n3 0 1 2 255 0 0\n",
     }
-    off_faces = {"huge_polygon": 1, "points_only": 0}
+    off_faces = {"huge_polygon": 1, "points_only": 0, "colours": 1}
     for name, data in off_ok.items():
         c.append((f"off_{name}", "off", data, ("ok", off_faces.get(name, 6))))
 
