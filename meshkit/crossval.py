@@ -237,7 +237,7 @@ def hausdorff(a, b, samples=100_000, seed=0):
     diagonal. Uses every vertex plus ``samples`` area-uniform points per side; NaN when either
     side has no triangle (there is no surface to measure against).
 
-    Defined for every finite input: b's vertices that no face uses are left out, zero-area
+    Defined for every finite input: vertices that no face uses are left out, zero-area
     triangles contribute their vertices, a zero diagonal (a single point) measures in absolute
     units, and coordinates of any magnitude work (both sides are rescaled by the same power of
     two first, which is exact, so squared distances neither overflow nor underflow).
@@ -245,16 +245,29 @@ def hausdorff(a, b, samples=100_000, seed=0):
     Raises
     ------
     InvalidInputError
-        Non-finite coordinates, or faces that are not (n, 3) in-range vertex indices.
+        Vertices not (n, 3), non-finite coordinates, or faces that are not (m, 3) in-range
+        vertex indices (polygons: split them with :func:`triangles` first).
     """
     from .errors import InvalidInputError
     from .geometry import diagonal_length
 
     sides = []
     for name, (v, f) in (("a", a), ("b", b)):
-        v = np.asarray(v, np.float64).reshape(-1, 3)
-        f = np.asarray(f, np.int64)
-        f = f.reshape(-1, 3) if f.size else np.zeros((0, 3), np.int64)
+        try:
+            v = np.asarray(v, np.float64)
+            f = np.asarray(f, np.int64)
+        except (TypeError, ValueError):
+            raise InvalidInputError(f"hausdorff: mesh {name} must be an (n, 3) float array of "
+                                    f"vertices and an (m, 3) integer array of triangles") from None
+        if v.ndim != 2 or v.shape[1] != 3:
+            raise InvalidInputError(f"hausdorff: mesh {name} vertices must be (n, 3), got shape "
+                                    f"{v.shape}")
+        if f.size == 0:
+            f = np.zeros((0, 3), np.int64)
+        elif f.ndim != 2 or f.shape[1] != 3:
+            raise InvalidInputError(f"hausdorff: mesh {name} faces must be (m, 3) triangles, got "
+                                    f"shape {f.shape} (triangulate polygons first, e.g. with "
+                                    f"crossval.triangles)")
         if not np.isfinite(v).all():
             raise InvalidInputError(f"hausdorff: mesh {name} has non-finite coordinates")
         if f.size and (f.min() < 0 or f.max() >= len(v)):
@@ -263,9 +276,11 @@ def hausdorff(a, b, samples=100_000, seed=0):
     (va, fa), (vb, fb) = sides
     if len(fa) == 0 or len(fb) == 0:
         return float("nan"), float("nan")
+    # vertices that no face uses are not on the surface: left out on both sides
+    used_a = np.unique(fa.ravel())
+    va, fa = va[used_a], np.searchsorted(used_a, fa)
     used_b = np.unique(fb.ravel())
-    vb = vb[used_b]
-    fb = np.searchsorted(used_b, fb)
+    vb, fb = vb[used_b], np.searchsorted(used_b, fb)
     diag = diagonal_length(va.min(axis=0), va.max(axis=0)) or 1.0
     span = max(diag, float(np.abs(va).max()), float(np.abs(vb).max()))
     scale = 1.0

@@ -472,3 +472,17 @@ def test_nan_written_in_place_never_leaves_a_mesh():
     for export in exporters:
         with pytest.raises(mk.InvalidInputError, match="vertex 0 has a non-finite position"):
             export()
+
+
+def test_hausdorff_shapes_and_unused_vertices():
+    cube = shapes.cube()
+    v, quads = cube.to_faces()
+    vt, tris = cube.triangulate().to_faces()
+    assert hausdorff((vt, tris), (vt, tris), samples=500)[0] < 1e-12
+    with pytest.raises(mk.InvalidInputError, match=r"faces must be \(m, 3\)"):
+        hausdorff((v, quads), (vt, tris))
+    with pytest.raises(mk.InvalidInputError, match=r"vertices must be \(n, 3\)"):
+        hausdorff((np.zeros((3, 2)), [[0, 1, 2]]), (vt, tris))
+    # one triangle plus an isolated vertex, against itself: 0 (the isolated vertex is no surface)
+    va = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [5, 5, 5]], float)
+    assert max(hausdorff((va, [[0, 1, 2]]), (va, [[0, 1, 2]]), samples=500)) < 1e-12
