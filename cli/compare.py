@@ -98,6 +98,14 @@ def run(args):
         check, cmd = ((check_simplify, simplify_cmd) if op == "simplify"
                       else (check_remesh, remesh_cmd))
         check_library_options(check, cmd.FLAGS, **params)
+    else:
+        from meshkit.subdivision import check_options as check_subdivide
+
+        from . import subdivide as subdivide_cmd
+        from ._common import check_library_options
+
+        check_library_options(lambda **kw: check_subdivide(op, **kw), subdivide_cmd.FLAGS,
+                              **params)
     # the operation's own validator, before the mesh is read or any library runs: the same
     # values are refused with the same message and exit status as by the operation's command
     crossval.check_params(op, dict(params))

@@ -16,6 +16,10 @@ EXAMPLES = """examples:
   meshkit subdivide part.off part_cc.obj --levels 2 --feature-angle 40   # keep CAD edges sharp
 """
 
+# library parameter -> flag, for the messages of meshkit.subdivision.check_options
+FLAGS = {"levels": "--levels", "weights": "--weights", "boundary": "--boundary",
+         "crease_rule": "--crease-rule", "feature_angle": "--feature-angle"}
+
 
 def add_arguments(p):
     p.add_argument("input", metavar="IN", help="input mesh")
@@ -41,16 +45,15 @@ def add_arguments(p):
 def run(args):
     import meshkit as mk
 
-    from ._common import UsageError, check_output
+    from ._common import UsageError, check_library_options, check_output
 
     if args.levels < 0:
         raise UsageError("--levels must be >= 0")
     if args.scheme == "catmull-clark" and args.weights != "loop":
         raise UsageError("--weights applies to --scheme loop only")
-    try:
-        mk.subdivision.check_feature_angle(args.feature_angle)
-    except mk.InvalidInputError as exc:
-        raise UsageError(str(exc)) from None
+    check_library_options(mk.subdivision.check_options, FLAGS, scheme=args.scheme,
+                          levels=args.levels, weights=args.weights, boundary=args.boundary,
+                          crease_rule=args.crease_rule, feature_angle=args.feature_angle)
     check_output(args.output)
     mesh = read_mesh(args.input, repair=args.repair)
     if args.triangulate:

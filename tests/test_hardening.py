@@ -357,6 +357,10 @@ def test_class8_coincident_vertices_remesh_message():
     (["remesh", "{src}", "{d}/o.obj", "--feature-angle", "200"], 2, "--feature-angle"),
     (["subdivide", "{src}", "{d}/o.stl", "--levels", "40"], 2, "--levels 40 would make"),
     (["subdivide", "{src}", "{d}/o.foo"], 2, "o.foo: unknown mesh format"),
+    (["subdivide", "{src}", "{d}/o.obj", "--feature-angle", "500"], 2,
+     "--feature-angle must lie in (0, 180)"),
+    (["compare", "{src}", "--operation", "loop", "--feature-angle", "500"], 2,
+     "--feature-angle must lie in (0, 180)"),
     (["convert", "{src}", "{d}/o"], 2, "unknown mesh format"),
 ])
 def test_class9_output_and_options_checked_before_work(tmp_path, capsys, argv, code, needle):

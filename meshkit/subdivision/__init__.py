@@ -121,10 +121,13 @@ def subdivide(mesh, scheme="loop", levels=1, *, weights="loop", boundary="edge_o
 
 
 def check_options(scheme="loop", levels=1, *, weights="loop", boundary="edge_only",
-                  crease_rule="uniform", feature_angle=None):
+                  crease_rule="uniform", feature_angle=None, names=None):
     """Validate the options of :func:`subdivide` without a mesh and return the canonical
     scheme name (the CLI and :func:`meshkit.crossval.compare` call it too, so every entry
     point refuses the same values with the same message).
+
+    ``names`` maps parameter names to the names shown in messages (a CLI passes its flags,
+    e.g. ``{"feature_angle": "--feature-angle"}``).
 
     Raises
     ------
@@ -132,6 +135,7 @@ def check_options(scheme="loop", levels=1, *, weights="loop", boundary="edge_onl
         Unknown scheme, weights, boundary or crease_rule; levels not a non-negative integer;
         weights other than "loop" with Catmull-Clark; feature_angle outside (0, 180).
     """
+    names = names or {}
     key = _ALIASES.get(str(scheme).lower().replace(" ", "-"))
     if key is None:
         raise InvalidInputError(f"unknown subdivision scheme {scheme!r}; use 'loop' or "
@@ -141,13 +145,15 @@ def check_options(scheme="loop", levels=1, *, weights="loop", boundary="edge_onl
     except (TypeError, ValueError, OverflowError):
         ok = False
     if not ok:
-        raise InvalidInputError(f"levels must be a non-negative integer, got {levels!r}")
-    _choice("weights", weights, ("loop", "warren"))
-    _choice("boundary", boundary, ("edge_only", "edge_and_corner"))
-    _choice("crease_rule", crease_rule, ("uniform", "chaikin"))
+        raise InvalidInputError(f"{names.get('levels', 'levels')} must be a non-negative "
+                                f"integer, got {levels!r}")
+    for opt, value, allowed in (("weights", weights, ("loop", "warren")),
+                                ("boundary", boundary, ("edge_only", "edge_and_corner")),
+                                ("crease_rule", crease_rule, ("uniform", "chaikin"))):
+        _choice(names.get(opt, opt), value, allowed)
     if key == "catmull-clark" and weights != "loop":
         raise InvalidInputError("weights applies to Loop subdivision only")
-    check_feature_angle(feature_angle)
+    check_feature_angle(feature_angle, name=names.get("feature_angle", "feature_angle"))
     return key
 
 
@@ -187,9 +193,9 @@ def check_size(mesh, scheme, levels, *, name="levels", limit=None):
             f"{mesh.n_faces:,} (the limit is {limit:.0e}); use fewer levels")
 
 
-def check_feature_angle(feature_angle):
+def check_feature_angle(feature_angle, name="feature_angle"):
     """Raise InvalidInputError unless ``feature_angle`` is None or a number of degrees in
-    (0, 180)."""
+    (0, 180); ``name`` is the name shown in the message."""
     if feature_angle is None:
         return
     try:
@@ -197,7 +203,7 @@ def check_feature_angle(feature_angle):
     except (TypeError, ValueError):
         a = float("nan")
     if isinstance(feature_angle, bool) or not 0.0 < a < 180.0:
-        raise InvalidInputError(f"feature_angle must lie in (0, 180) degrees, got "
+        raise InvalidInputError(f"{name} must lie in (0, 180) degrees, got "
                                 f"{feature_angle!r}")
 
 

@@ -62,5 +62,5 @@ def test_subdivide_feature_angle(tmp_path):
     assert (m.edge_data["crease"] >= 10).sum() == 4 * 265     # 265 input edges over 40 deg
     for bad in ("0", "180", "nan"):
         r = run_cli("subdivide", src, tmp_path / "bad.obj", "--feature-angle", bad)
-        assert r.returncode == 2 and "feature_angle must lie in (0, 180)" in r.stderr
+        assert r.returncode == 2 and "--feature-angle must lie in (0, 180)" in r.stderr
         assert not (tmp_path / "bad.obj").exists()
