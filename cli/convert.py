@@ -31,13 +31,25 @@ def run(args):
     options = {}
     if fmt in ("ply", "stl", "off"):
         options["binary"] = not args.ascii if fmt != "off" else False
+    if fmt == "stl" and mesh.n_faces == 0:
+        raise mk.InvalidInputError(f"{args.output}: STL holds triangles only, and "
+                                   f"{args.input} has no faces ({mesh.n_vertices} isolated "
+                                   f"vertices); use OBJ, PLY or OFF")
     if fmt == "stl" and not mesh.is_triangle_mesh():
         # STL holds triangles only: write (and report) the triangulation
         tri = mesh.triangulate()
         mk.write(tri, args.output, **options)
-        print(f"wrote {args.output}: {tri.n_vertices} vertices, {tri.n_faces} triangles "
+        print(f"wrote {args.output}: {_used_vertices(tri)} vertices, {tri.n_faces} triangles "
               f"(from {mesh.n_faces} polygons)")
         return 0
     mk.write(mesh, args.output, **options)
-    print(f"wrote {args.output}: {mesh.n_vertices} vertices, {mesh.n_faces} faces")
+    nv = _used_vertices(mesh) if fmt == "stl" else mesh.n_vertices
+    print(f"wrote {args.output}: {nv} vertices, {mesh.n_faces} faces")
     return 0
+
+
+def _used_vertices(mesh):
+    """Vertices that faces use (all an STL file can hold) of a triangle mesh."""
+    import numpy as np
+
+    return int(np.unique(np.asarray(mesh.to_faces()[1]).ravel()).size)

@@ -490,3 +490,16 @@ def test_hausdorff_shapes_and_unused_vertices():
     # one triangle plus an isolated vertex, against itself: 0 (the isolated vertex is no surface)
     va = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [5, 5, 5]], float)
     assert max(hausdorff((va, [[0, 1, 2]]), (va, [[0, 1, 2]]), samples=500)) < 1e-12
+
+
+def test_convert_to_stl_reports_what_it_writes(tmp_path, capsys):
+    src = write(tmp_path, "pts.obj", PTS)
+    code, out, err = run(["convert", src, tmp_path / "x.stl"], capsys)
+    assert code == 1 and err.count("\n") == 1 and "no faces" in err
+    only_expected_files(tmp_path, ["pts.obj"])
+    src = write(tmp_path, "tri.obj", PTS + "v 5 5 5\nf 1 2 3\n")     # plus an isolated vertex
+    code, out, err = run(["convert", src, tmp_path / "x.stl"], capsys)
+    assert code == 0, err
+    back = mk.read(tmp_path / "x.stl")
+    assert back.n_vertices == 3 and "3 vertices, 1 faces" in out
+
