@@ -62,7 +62,12 @@ def run(args):
     q = rep.quality
     print(f"remesh: {rep.faces_in:,} -> {rep.faces_out:,} faces in {t['seconds']:.2f} s; edge "
           f"length mean {q['edge_mean']:.4g} (target {rep.edge_length:.4g}), CV "
-          f"{q['edge_cv']:.3f}; valence 6: {100 * q['valence6']:.1f}% of interior vertices; "
+          f"{q['edge_cv']:.3f}; valence 6: {_percent(q['valence6'])} of interior vertices; "
           f"min angle {q['min_angle']:.1f} deg; {rep.feature_edges:,} feature edges; wrote "
           f"{args.output}")
     return 0
+
+
+def _percent(share):
+    """A share as a percentage; n/a when undefined (no interior vertices)."""
+    return "n/a" if share != share else f"{100 * share:.1f}%"

@@ -48,9 +48,10 @@ class RemeshReport:
 
     def __str__(self):
         q = self.quality
+        v6 = "n/a" if np.isnan(q["valence6"]) else f"{100 * q['valence6']:.1f}%"
         return (f"{self.faces_in:,} -> {self.faces_out:,} faces in {self.seconds:.2f} s; edge "
                 f"length mean {q['edge_mean']:.4g} (target {self.edge_length:.4g}), CV "
-                f"{q['edge_cv']:.3f}; valence 6: {100 * q['valence6']:.1f}%; min angle "
+                f"{q['edge_cv']:.3f}; valence 6: {v6}; min angle "
                 f"{q['min_angle']:.1f} deg")
 
 

@@ -503,3 +503,11 @@ def test_convert_to_stl_reports_what_it_writes(tmp_path, capsys):
     back = mk.read(tmp_path / "x.stl")
     assert back.n_vertices == 3 and "3 vertices, 1 faces" in out
 
+
+def test_remesh_summary_without_interior_vertices(tmp_path, capsys):
+    src = write(tmp_path, "tri.obj", PTS + "f 1 2 3\n")
+    code, out, err = run(["remesh", src, tmp_path / "o.obj", "--edge-length", "10"], capsys)
+    assert code == 0, err
+    assert "valence 6: n/a" in out and "nan" not in out
+    _, rep = mk.remesh(mk.read(src), edge_length=10, return_report=True)
+    assert "valence 6: n/a" in str(rep)
