@@ -122,7 +122,9 @@ def test_case(name, corpus_dir, tmp_path, capsys):
                                    "200"], capsys)
         if code == 0:
             n_tri = int((mesh.face_degrees() - 2).sum())
-            assert mk.read(out_path).validate().n_faces <= max(n_tri // 2 + 1, n_tri)
+            # simplification never adds faces (it may stop above the target when collapses
+            # are blocked, so n_tri // 2 is no bound)
+            assert mk.read(out_path).validate().n_faces <= n_tri
             assert os.listdir(tmp_path) == [out_path.name]
         else:
             assert code == 1
