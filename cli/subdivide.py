@@ -16,9 +16,9 @@ EXAMPLES = """examples:
   meshkit subdivide part.off part_cc.obj --levels 2 --feature-angle 40   # keep CAD edges sharp
 """
 
-
-# more output faces than this would need tens of GB: refused before any work
-MAX_FACES = 2e8
+# library parameter -> flag, for the messages of meshkit.subdivision.check_options
+FLAGS = {"levels": "--levels", "weights": "--weights", "boundary": "--boundary",
+         "crease_rule": "--crease-rule", "feature_angle": "--feature-angle"}
 
 
 def add_arguments(p):
@@ -47,16 +47,15 @@ def check_args(args):
     used by ``meshkit batch subdivide``."""
     import meshkit as mk
 
-    from ._common import UsageError
+    from ._common import UsageError, check_library_options
 
     if args.levels < 0:
         raise UsageError("--levels must be >= 0")
     if args.scheme == "catmull-clark" and args.weights != "loop":
         raise UsageError("--weights applies to --scheme loop only")
-    try:
-        mk.subdivision.check_feature_angle(args.feature_angle)
-    except mk.InvalidInputError as exc:
-        raise UsageError(str(exc).replace("feature_angle", "--feature-angle", 1)) from None
+    check_library_options(mk.subdivision.check_options, FLAGS, scheme=args.scheme,
+                          levels=args.levels, weights=args.weights, boundary=args.boundary,
+                          crease_rule=args.crease_rule, feature_angle=args.feature_angle)
 
 
 def run(args):
@@ -70,12 +69,10 @@ def run(args):
     if args.triangulate:
         mesh = mesh.triangulate()
     # every level multiplies the faces by about 4: refuse what cannot fit before working
-    corners = int(mesh.face_degrees().sum())
-    predicted = (corners if args.scheme == "catmull-clark" else mesh.n_faces) * 4 ** max(
-        args.levels - (1 if args.scheme == "catmull-clark" else 0), 0)
-    if args.levels and predicted > MAX_FACES:
-        raise UsageError(f"--levels {args.levels} would make about {predicted:.3g} faces from "
-                         f"{mesh.n_faces:,} (the limit is {MAX_FACES:.0e}); use fewer levels")
+    try:
+        mk.subdivision.check_size(mesh, args.scheme, args.levels, name="--levels")
+    except mk.InvalidInputError as exc:
+        raise UsageError(str(exc)) from None
     with timed() as t, progress(args.levels, f"{args.scheme} levels") as bar:
         out = mk.subdivide(mesh, args.scheme, args.levels, weights=args.weights,
                            boundary=args.boundary, crease_rule=args.crease_rule,

@@ -268,7 +268,7 @@ def hausdorff(a, b, samples=100_000, seed=0):
     diagonal. Uses every vertex plus ``samples`` area-uniform points per side; NaN when either
     side has no triangle (there is no surface to measure against).
 
-    Defined for every finite input: b's vertices that no face uses are left out, zero-area
+    Defined for every finite input: vertices that no face uses are left out, zero-area
     triangles contribute their vertices, a zero diagonal (a single point) measures in absolute
     units, and coordinates of any magnitude work (both sides are rescaled by the same power of
     two first, which is exact, so squared distances neither overflow nor underflow).
@@ -276,16 +276,29 @@ def hausdorff(a, b, samples=100_000, seed=0):
     Raises
     ------
     InvalidInputError
-        Non-finite coordinates, or faces that are not (n, 3) in-range vertex indices.
+        Vertices not (n, 3), non-finite coordinates, or faces that are not (m, 3) in-range
+        vertex indices (polygons: split them with :func:`triangles` first).
     """
     from .errors import InvalidInputError
     from .geometry import diagonal_length
 
     sides = []
     for name, (v, f) in (("a", a), ("b", b)):
-        v = np.asarray(v, np.float64).reshape(-1, 3)
-        f = np.asarray(f, np.int64)
-        f = f.reshape(-1, 3) if f.size else np.zeros((0, 3), np.int64)
+        try:
+            v = np.asarray(v, np.float64)
+            f = np.asarray(f, np.int64)
+        except (TypeError, ValueError):
+            raise InvalidInputError(f"hausdorff: mesh {name} must be an (n, 3) float array of "
+                                    f"vertices and an (m, 3) integer array of triangles") from None
+        if v.ndim != 2 or v.shape[1] != 3:
+            raise InvalidInputError(f"hausdorff: mesh {name} vertices must be (n, 3), got shape "
+                                    f"{v.shape}")
+        if f.size == 0:
+            f = np.zeros((0, 3), np.int64)
+        elif f.ndim != 2 or f.shape[1] != 3:
+            raise InvalidInputError(f"hausdorff: mesh {name} faces must be (m, 3) triangles, got "
+                                    f"shape {f.shape} (triangulate polygons first, e.g. with "
+                                    f"crossval.triangles)")
         if not np.isfinite(v).all():
             raise InvalidInputError(f"hausdorff: mesh {name} has non-finite coordinates")
         if f.size and (f.min() < 0 or f.max() >= len(v)):
@@ -294,9 +307,11 @@ def hausdorff(a, b, samples=100_000, seed=0):
     (va, fa), (vb, fb) = sides
     if len(fa) == 0 or len(fb) == 0:
         return float("nan"), float("nan")
+    # vertices that no face uses are not on the surface: left out on both sides
+    used_a = np.unique(fa.ravel())
+    va, fa = va[used_a], np.searchsorted(used_a, fa)
     used_b = np.unique(fb.ravel())
-    vb = vb[used_b]
-    fb = np.searchsorted(used_b, fb)
+    vb, fb = vb[used_b], np.searchsorted(used_b, fb)
     diag = diagonal_length(va.min(axis=0), va.max(axis=0)) or 1.0
     span = max(diag, float(np.abs(va).max()), float(np.abs(vb).max()))
     scale = 1.0
@@ -621,16 +636,20 @@ def _remesh_meshkit(job):
 def _remesh_pymeshlab(job):
     pymeshlab = _require("pymeshlab")
 
-    ms = _pymeshlab_set(job.vertices, job.faces)
+    from .geometry import power_of_two_scale
+
+    # pymeshlab crashes on extreme coordinates (1e200): give it an exactly rescaled copy
+    scale = power_of_two_scale(job.mesh)
+    ms = _pymeshlab_set(job.vertices * scale, job.faces)
     fa = job.params.get("feature_angle")
     # pymeshlab's featuredeg defaults to 30; without a feature angle meshkit detects none, so
     # 180 (no dihedral angle exceeds it) is the like-for-like setting
     _, dt = _timed(ms.meshing_isotropic_explicit_remeshing,
-                   targetlen=pymeshlab.PureValue(job.params["edge_length"]),
+                   targetlen=pymeshlab.PureValue(job.params["edge_length"] * scale),
                    iterations=int(job.params["iterations"]),
                    featuredeg=180.0 if fa is None else float(fa))
     c = ms.current_mesh()
-    return c.vertex_matrix(), c.face_matrix(), dt
+    return c.vertex_matrix() / scale, c.face_matrix(), dt
 
 
 REFUSES[("catmull-clark", "pymeshlab")] = _cc_pymeshlab_refuses
@@ -650,7 +669,7 @@ def check_params(operation, params, mesh=None):
     InvalidInputError
         Unknown operation or parameter; whatever the operation itself refuses (same message);
         simplify without a face budget (the libraries need one: ``max_error`` is meshkit's
-        alone).
+        alone); a ``mesh`` without faces.
     """
     if operation not in OPERATIONS:
         raise InvalidInputError(f"operation must be one of {', '.join(map(repr, OPERATIONS))}, "
@@ -660,14 +679,19 @@ def check_params(operation, params, mesh=None):
         raise InvalidInputError(f"{operation} takes no parameter {unknown[0]!r} in compare "
                                 f"(allowed: {', '.join(_PARAMS[operation])})")
     params = {k: v for k, v in params.items() if v is not None or k == "feature_angle"}
+    if mesh is not None and mesh.n_faces == 0:
+        raise InvalidInputError(f"{operation} compares surfaces, but the mesh has no faces "
+                                f"({mesh.n_vertices} isolated vertices)")
     if operation in ("loop", "catmull-clark"):
-        from .subdivision import check_mesh, check_options
+        from .subdivision import check_mesh, check_options, check_size
 
         params.setdefault("levels", 1)
         check_options(operation, **params)
         params["levels"] = int(params["levels"])
         if mesh is not None:
-            check_mesh(mesh if mesh.is_compact else mesh.compacted(), operation)
+            compact = mesh if mesh.is_compact else mesh.compacted()
+            check_mesh(compact, operation)
+            check_size(compact, operation, params["levels"])
     elif operation == "simplify":
         from .simplify import check_options
 
@@ -680,14 +704,14 @@ def check_params(operation, params, mesh=None):
 
         params.setdefault("iterations", 10)
         if mesh is not None and params.get("edge_length") is None:
-            work = mesh.triangulate() if not mesh.is_triangle_mesh() else mesh
-            v = work.positions
-            ev = work.edge_vertices()
-            params["edge_length"] = float(np.linalg.norm(v[ev[:, 0]] - v[ev[:, 1]],
-                                                         axis=1).mean())
+            from .remesh import default_edge_length
+
+            params["edge_length"] = default_edge_length(mesh)
         diag = None
         if mesh is not None:
-            diag = float(np.linalg.norm(np.ptp(mesh.positions, axis=0))) or 1.0
+            from .geometry import bounding_box_diagonal
+
+            diag = bounding_box_diagonal(mesh) or 1.0
         check_options(edge_length=params.get("edge_length"),
                       iterations=params["iterations"],
                       feature_angle=params.get("feature_angle"), diagonal=diag)
@@ -775,7 +799,12 @@ def compare(mesh, operation="simplify", against=None, *, samples=100_000, **para
     v, f = work.to_faces()
     ref_tris = triangles(np.asarray(f) if isinstance(f, np.ndarray) else f)
     reference = (np.asarray(v, np.float64), ref_tris)
-    diag = float(np.linalg.norm(np.ptp(v, axis=0))) or 1.0
+    # metrics on copies rescaled by an exact power of two: squared lengths of extreme
+    # coordinates neither overflow nor underflow (all reported measures are relative)
+    from .geometry import diagonal_length, power_of_two_scale
+
+    scale = power_of_two_scale(work)
+    diag = diagonal_length(np.min(v, axis=0) * scale, np.max(v, axis=0) * scale) or 1.0
     job = Job(work, np.asarray(v, np.float64), f, params)
     for name in list(names):
         reason = REFUSES.get((operation, name), lambda job: None)(job)
@@ -790,9 +819,10 @@ def compare(mesh, operation="simplify", against=None, *, samples=100_000, **para
         if isinstance(of, np.ndarray) or (len(of) and len({len(x) for x in of}) == 1):
             of = np.asarray(of, np.int64).reshape(len(of), -1) if len(of) else \
                 np.zeros((0, 3), np.int64)
-        outputs[name] = (ov, of)
         tris = triangles(of)
         hmax, hmean = hausdorff(reference, (ov, tris), samples=samples)
+        ov = ov * scale
+        outputs[name] = (ov, of)
         min_ang, sliv, nm, fold = face_list_quality(ov, of)
         row = Row(name, dt, len(of), hmax, hmean, min_ang, sliv, nm, fold)
         base = SAME_RULES.get((operation, name))
@@ -802,7 +832,7 @@ def compare(mesh, operation="simplify", against=None, *, samples=100_000, **para
         if operation == "remesh":
             mean, cv, v6 = edge_statistics(ov, of)
             row.extra.update({"valence 6": v6, "edge CV": cv,
-                              "edge/target": mean / params["edge_length"]})
+                              "edge/target": mean / (params["edge_length"] * scale)})
         rows.append(row)
     shown = {k: (round(v, 6) if isinstance(v, float) else v) for k, v in params.items()}
     return Comparison(operation, int(work.n_faces), rows, shown)

@@ -357,6 +357,10 @@ def test_class8_coincident_vertices_remesh_message():
     (["remesh", "{src}", "{d}/o.obj", "--feature-angle", "200"], 2, "--feature-angle"),
     (["subdivide", "{src}", "{d}/o.stl", "--levels", "40"], 2, "--levels 40 would make"),
     (["subdivide", "{src}", "{d}/o.foo"], 2, "o.foo: unknown mesh format"),
+    (["subdivide", "{src}", "{d}/o.obj", "--feature-angle", "500"], 2,
+     "--feature-angle must lie in (0, 180)"),
+    (["compare", "{src}", "--operation", "loop", "--feature-angle", "500"], 2,
+     "--feature-angle must lie in (0, 180)"),
     (["convert", "{src}", "{d}/o"], 2, "unknown mesh format"),
 ])
 def test_class9_output_and_options_checked_before_work(tmp_path, capsys, argv, code, needle):
@@ -405,3 +409,105 @@ def test_class9_reader_errors_from_from_faces_name_the_file(tmp_path):
                                      b"vertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid\n")
     with pytest.raises(mk.MeshIOError, match=f"^{src}: vertex"):
         mk.read(src)
+
+
+# -- review fixes ---------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("scheme", ["loop", "catmull-clark"])
+def test_subdivision_size_refused_by_the_library(tmp_path, scheme):
+    from meshkit.batch import _compute
+
+    m = shapes.icosphere(1)
+    with pytest.raises(mk.InvalidInputError, match="levels 40 would make about"):
+        mk.subdivide(m, scheme, 40)
+    with pytest.raises(mk.InvalidInputError, match="levels 40 would make about"):
+        mk.crossval.compare(m, scheme, against=[], levels=40)
+    src = mk.write(m, tmp_path / "in.obj")
+    task = {"operation": "subdivide", "options": {"scheme": scheme, "levels": 40}}
+    with pytest.raises(mk.InvalidInputError, match="levels 40"):
+        _compute(task, str(src), str(tmp_path / "out.obj"))
+    assert not (tmp_path / "out.obj").exists()
+    # Catmull-Clark's first level counts corners: 80 triangles -> 240 quads, then x4
+    assert mk.subdivision.predicted_faces(m, "catmull-clark", 2) == 240 * 4
+    assert mk.subdivision.predicted_faces(m, "loop", 2) == 80 * 16
+
+
+@pytest.mark.parametrize("extra", [["--ratio", "0.5"],
+                                   ["--ratio", "0.5", "--against", "fast-simplification"],
+                                   ["--operation", "loop"], ["--operation", "catmull-clark"],
+                                   ["--operation", "remesh"]])
+def test_compare_refuses_a_mesh_without_faces(tmp_path, capsys, extra):
+    src = write(tmp_path, "pts.obj", PTS)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        code, out, err = run(["compare", src] + extra, capsys)
+    assert code == 1, err
+    assert err.count("\n") == 1 and "no faces" in err and "internal error" not in err
+
+
+def test_compare_at_extreme_scale():
+    pytest.importorskip("pymeshlab")
+    m = shapes.icosphere(2)
+    ref = mk.crossval.compare(m, "remesh", against="pymeshlab", samples=2000)
+    big = m.copy()
+    big.positions = m.positions * 1e200
+    c = mk.crossval.compare(big, "remesh", against="pymeshlab", samples=2000)
+    assert c.params["edge_length"] == pytest.approx(ref.params["edge_length"] * 1e200,
+                                                    rel=1e-6)
+    for r, r0 in zip(c.rows, ref.rows):
+        assert np.isfinite(r.min_angle) and r.min_angle == pytest.approx(r0.min_angle, abs=1)
+        assert r.extra["edge/target"] == pytest.approx(r0.extra["edge/target"], abs=0.02)
+    loop = mk.crossval.compare(big, "loop", against="pymeshlab", samples=2000)
+    assert np.isfinite(loop.rows[1].extra["max dev"]) and loop.rows[1].extra["max dev"] < 1e-12
+
+
+def test_nan_written_in_place_never_leaves_a_mesh():
+    m = shapes.tetrahedron()
+    m.positions[0] = np.nan
+    exporters = [m.to_faces, lambda: mk.interop.to_arrays(m)]
+    for module, fn in (("trimesh", "to_trimesh"), ("pyvista", "to_pyvista"),
+                       ("pymeshlab", "to_pymeshlab")):
+        try:
+            __import__(module)
+        except ImportError:
+            continue
+        exporters.append(lambda fn=fn: getattr(mk.interop, fn)(m))
+    assert len(exporters) >= 3
+    for export in exporters:
+        with pytest.raises(mk.InvalidInputError, match="vertex 0 has a non-finite position"):
+            export()
+
+
+def test_hausdorff_shapes_and_unused_vertices():
+    cube = shapes.cube()
+    v, quads = cube.to_faces()
+    vt, tris = cube.triangulate().to_faces()
+    assert hausdorff((vt, tris), (vt, tris), samples=500)[0] < 1e-12
+    with pytest.raises(mk.InvalidInputError, match=r"faces must be \(m, 3\)"):
+        hausdorff((v, quads), (vt, tris))
+    with pytest.raises(mk.InvalidInputError, match=r"vertices must be \(n, 3\)"):
+        hausdorff((np.zeros((3, 2)), [[0, 1, 2]]), (vt, tris))
+    # one triangle plus an isolated vertex, against itself: 0 (the isolated vertex is no surface)
+    va = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [5, 5, 5]], float)
+    assert max(hausdorff((va, [[0, 1, 2]]), (va, [[0, 1, 2]]), samples=500)) < 1e-12
+
+
+def test_convert_to_stl_reports_what_it_writes(tmp_path, capsys):
+    src = write(tmp_path, "pts.obj", PTS)
+    code, out, err = run(["convert", src, tmp_path / "x.stl"], capsys)
+    assert code == 1 and err.count("\n") == 1 and "no faces" in err
+    only_expected_files(tmp_path, ["pts.obj"])
+    src = write(tmp_path, "tri.obj", PTS + "v 5 5 5\nf 1 2 3\n")     # plus an isolated vertex
+    code, out, err = run(["convert", src, tmp_path / "x.stl"], capsys)
+    assert code == 0, err
+    back = mk.read(tmp_path / "x.stl")
+    assert back.n_vertices == 3 and "3 vertices, 1 faces" in out
+
+
+def test_remesh_summary_without_interior_vertices(tmp_path, capsys):
+    src = write(tmp_path, "tri.obj", PTS + "f 1 2 3\n")
+    code, out, err = run(["remesh", src, tmp_path / "o.obj", "--edge-length", "10"], capsys)
+    assert code == 0, err
+    assert "valence 6: n/a" in out and "nan" not in out
+    _, rep = mk.remesh(mk.read(src), edge_length=10, return_report=True)
+    assert "valence 6: n/a" in str(rep)
