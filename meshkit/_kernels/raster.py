@@ -17,6 +17,39 @@ def _owns_edge(dx, dy):
     return dy > 0.0 or (dy == 0.0 and dx < 0.0)
 
 
+# _pixel_test results
+_OUTSIDE = 0      # the centre is outside the triangle
+_COVERED = 1      # inside, or on an edge the triangle owns
+_NOT_OWNED = 2    # on an edge the neighbouring triangle owns
+
+
+@njit(inline="always")
+def _pixel_box(ax, ay, bx, by, cx, cy, width, height):
+    """Rows i0..i1 and columns j0..j1 of the pixel centres a triangle can cover."""
+    j0 = max(int(np.floor(min(ax, bx, cx) - 0.5)), 0)
+    j1 = min(int(np.ceil(max(ax, bx, cx) - 0.5)), width - 1)
+    i0 = max(int(np.floor(min(ay, by, cy) - 0.5)), 0)
+    i1 = min(int(np.ceil(max(ay, by, cy) - 0.5)), height - 1)
+    return i0, i1, j0, j1
+
+
+@njit(inline="always")
+def _pixel_test(ax, ay, bx, by, cx, cy, px, py):
+    """Where the centre (px, py) lies against the triangle a, b, c (positive orientation in
+    these coordinates): (_OUTSIDE | _COVERED | _NOT_OWNED, and its edge functions w0, w1, w2,
+    twice the areas of the sub-triangles opposite a, b, c)."""
+    w0 = (cx - bx) * (py - by) - (cy - by) * (px - bx)
+    w1 = (ax - cx) * (py - cy) - (ay - cy) * (px - cx)
+    w2 = (bx - ax) * (py - ay) - (by - ay) * (px - ax)
+    if w0 < 0.0 or w1 < 0.0 or w2 < 0.0:
+        return _OUTSIDE, w0, w1, w2
+    if ((w0 == 0.0 and not _owns_edge(cx - bx, cy - by))
+            or (w1 == 0.0 and not _owns_edge(ax - cx, ay - cy))
+            or (w2 == 0.0 and not _owns_edge(bx - ax, by - ay))):
+        return _NOT_OWNED, w0, w1, w2
+    return _COVERED, w0, w1, w2
+
+
 @njit(cache=True)
 def zbuffer(x, y, depth, inside, tris, skip, width, height, owner, zbuf, front):
     """Cull and z-buffer triangles: the nearest front-facing triangle per pixel centre.
@@ -52,29 +85,20 @@ def zbuffer(x, y, depth, inside, tris, skip, width, height, owner, zbuf, front):
         front[t] = True
         bx, by, bz, cx, cy, cz = cx, cy, cz, bx, by, bz
         area = -area
-        j0 = max(int(np.floor(min(ax, bx, cx) - 0.5)), 0)
-        j1 = min(int(np.ceil(max(ax, bx, cx) - 0.5)), width - 1)
-        i0 = max(int(np.floor(min(ay, by, cy) - 0.5)), 0)
-        i1 = min(int(np.ceil(max(ay, by, cy) - 0.5)), height - 1)
+        i0, i1, j0, j1 = _pixel_box(ax, ay, bx, by, cx, cy, width, height)
         inv = 1.0 / area
         for i in range(i0, i1 + 1):
             py = i + 0.5
             entered = False
             for j in range(j0, j1 + 1):
                 px = j + 0.5
-                w0 = (cx - bx) * (py - by) - (cy - by) * (px - bx)
-                w1 = (ax - cx) * (py - cy) - (ay - cy) * (px - cx)
-                w2 = (bx - ax) * (py - ay) - (by - ay) * (px - ax)
-                if w0 < 0.0 or w1 < 0.0 or w2 < 0.0:
+                state, w0, w1, w2 = _pixel_test(ax, ay, bx, by, cx, cy, px, py)
+                if state == _OUTSIDE:
                     if entered:     # a triangle is convex: its row span has ended
                         break
                     continue
                 entered = True
-                if w0 == 0.0 and not _owns_edge(cx - bx, cy - by):
-                    continue
-                if w1 == 0.0 and not _owns_edge(ax - cx, ay - cy):
-                    continue
-                if w2 == 0.0 and not _owns_edge(bx - ax, by - ay):
+                if state == _NOT_OWNED:
                     continue
                 z = (w0 * az + w1 * bz + w2 * cz) * inv
                 p = i * width + j
@@ -116,29 +140,20 @@ def coverage(u, v, label, resolution, count, first, other):
             continue
         if area < 0.0:
             bx, by, cx, cy = cx, cy, bx, by
-        j0 = max(int(np.floor(min(ax, bx, cx) - 0.5)), 0)
-        j1 = min(int(np.ceil(max(ax, bx, cx) - 0.5)), width - 1)
-        i0 = max(int(np.floor(min(ay, by, cy) - 0.5)), 0)
-        i1 = min(int(np.ceil(max(ay, by, cy) - 0.5)), height - 1)
+        i0, i1, j0, j1 = _pixel_box(ax, ay, bx, by, cx, cy, width, height)
         lab = label[t]
         for i in range(i0, i1 + 1):
             py = i + 0.5
             entered = False
             for j in range(j0, j1 + 1):
                 px = j + 0.5
-                w0 = (cx - bx) * (py - by) - (cy - by) * (px - bx)
-                w1 = (ax - cx) * (py - cy) - (ay - cy) * (px - cx)
-                w2 = (bx - ax) * (py - ay) - (by - ay) * (px - ax)
-                if w0 < 0.0 or w1 < 0.0 or w2 < 0.0:
+                state, w0, w1, w2 = _pixel_test(ax, ay, bx, by, cx, cy, px, py)
+                if state == _OUTSIDE:
                     if entered:     # a triangle is convex: its row span has ended
                         break
                     continue
                 entered = True
-                if w0 == 0.0 and not _owns_edge(cx - bx, cy - by):
-                    continue
-                if w1 == 0.0 and not _owns_edge(ax - cx, ay - cy):
-                    continue
-                if w2 == 0.0 and not _owns_edge(bx - ax, by - ay):
+                if state == _NOT_OWNED:
                     continue
                 p = i * width + j
                 count[p] += 1
