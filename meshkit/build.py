@@ -402,7 +402,8 @@ def _local_triangles(deg, pos, corner_v, offsets, flip_quads):
         np.cumsum(deg[big], out=sub_off[1:])
         idx = np.repeat(offsets[big] - sub_off[:-1], deg[big]) + np.arange(sub_off[-1])
         out = np.empty((int(sub_off[-1] - 2 * len(big)), 3), np.int64)
-        kt.ear_clip_polygons(pos, np.ascontiguousarray(corner_v[idx]), sub_off, out)
+        kt.ear_clip_polygons(pos, np.ascontiguousarray(corner_v[idx]), sub_off, out,
+                             np.zeros(3, np.int64))
         rows = np.repeat(tri_start[big] - (sub_off[:-1] - 2 * np.arange(len(big))), deg[big] - 2)
         local[rows + np.arange(len(out))] = out
     return local, face

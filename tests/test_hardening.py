@@ -200,6 +200,48 @@ def test_class5_star_polygon_ear_clipping_is_exact():
     assert (mk.geometry.face_normals(t)[:, 2] > 0).all()
 
 
+def _comb(m, h=1.0):
+    """A counter-clockwise comb: base strip y in [-1, 0] of width m, then m teeth of width 0.5
+    and height h (2m aligned reflex corners on y = 0); 4m + 2 corners, area m + m * h / 2."""
+    j = np.arange(m - 1, -1, -1, dtype=float)
+    teeth = np.stack([np.column_stack([j + 1, 0 * j]), np.column_stack([j + 0.5, 0 * j]),
+                      np.column_stack([j + 0.5, 0 * j + h]), np.column_stack([j, 0 * j + h])],
+                     axis=1).reshape(-1, 2)
+    v = np.vstack([[[0.0, -1.0], [float(m), -1.0]], teeth])
+    return np.column_stack([v, np.zeros(len(v))])
+
+
+def _comb_work(m):
+    from meshkit._kernels import triangulate as kt
+    v = _comb(m)
+    n = len(v)
+    out = np.empty((n - 2, 3), np.int64)
+    stats = np.zeros(3, np.int64)
+    kt.ear_clip_polygons(v, np.arange(n), np.array([0, n]), out, stats)
+    return n, stats
+
+
+def test_class5_100k_comb_triangulates_exactly():
+    m = 25_000
+    v = _comb(m)
+    n = len(v)
+    assert n > 100_000
+    t = mk.Mesh.from_faces(v, [np.arange(n)]).triangulate().validate()
+    assert t.n_faces == n - 2
+    assert mk.geometry.face_areas(t).sum() == pytest.approx(m * 1.5, rel=1e-9)
+    assert (mk.geometry.face_normals(t)[:, 2] > 0).all()   # each triangle counter-clockwise
+
+
+def test_class5_comb_ear_test_work_per_corner_is_bounded():
+    # the work counters of the kernel (not time): reflex corners looked at per corner stays
+    # constant from 5k to 100k corners (it was O(sqrt(n)) with a grid over the whole polygon)
+    for m in (1_250, 25_000):
+        n, stats = _comb_work(m)
+        assert stats[0] < 3 * n      # ear tests
+        assert stats[1] < 10 * n     # cells visited
+        assert stats[2] < 10 * n     # reflex corners looked at
+
+
 def test_class5_repeated_vertex_check_is_linear():
     n = 1_000_000
     f = np.arange(n)

@@ -5,7 +5,9 @@ is projected onto the plane of its Newell normal and clipped ear by ear, always 
 with the shortest diagonal (a binary heap keyed by diagonal length, stale entries skipped by a
 per-corner stamp). Only reflex corners can lie inside an ear, and corners only ever turn from
 reflex to convex while clipping, so the ear test looks at the reflex corners alone, found through
-a uniform grid over the polygon (about one cell per corner). A convex k-gon therefore costs
+a uniform grid over the reflex corners' bounding box (about one cell per reflex corner, of the
+box's aspect, rows along its longer side); each row is scanned only over the ear's extent in it,
+so a comb (many aligned reflex corners) costs O(1) per ear test too. A convex k-gon therefore costs
 O(k log k); a polygon whose reflex corners are spread out costs about the same.
 """
 
@@ -58,8 +60,45 @@ def _heap_pop(hkey, hval, hstamp, n):
     return n
 
 
+@njit(inline="always")
+def _cell(x, x0, inv, g):
+    """Cell index of coordinate x, clamped to 0..g-1 (computed in float first: no overflow)."""
+    f = (x - x0) * inv
+    if f <= 0.0:
+        return 0
+    if f >= g - 1:
+        return g - 1
+    return int(f)
+
+
+@njit(inline="always")
+def _band_x(ax, ay, ix, iy, bx, by, ya, yb):
+    """x-extent of triangle (a, i, b) inside the horizontal band ya <= y <= yb (lo > hi if empty)."""
+    lo = np.inf
+    hi = -np.inf
+    for (px, py) in ((ax, ay), (ix, iy), (bx, by)):
+        if ya <= py <= yb:
+            lo = min(lo, px)
+            hi = max(hi, px)
+    for (px, py, qx, qy) in ((ax, ay, ix, iy), (ix, iy, bx, by), (bx, by, ax, ay)):
+        if py != qy:
+            for yl in (ya, yb):
+                if (py - yl) * (qy - yl) <= 0.0:
+                    x = px + (yl - py) * (qx - px) / (qy - py)
+                    lo = min(lo, x)
+                    hi = max(hi, x)
+    return lo, hi
+
+
 @njit(cache=True)
-def _is_ear(i, prv, nxt, qx, qy, reflex, cell_start, cell_items, x0, y0, inv_cell, g):
+def _is_ear(i, prv, nxt, qx, qy, reflex, cell_start, cell_items, grid, gx, gy, stats):
+    """Whether corner i is an ear: convex, and no live reflex corner in its triangle.
+
+    The grid covers the reflex corners' bounding box (``grid`` = x0, y0, x1, y1, inv_cx,
+    inv_cy, cy); each row of cells is scanned only over the triangle's x-extent inside that row,
+    so a thin triangle along a row of reflex corners visits O(1) cells, not its bounding box.
+    ``stats`` counts ear tests, cells visited and reflex corners looked at.
+    """
     a = prv[i]
     b = nxt[i]
     ax, ay = qx[a], qy[a]
@@ -67,19 +106,37 @@ def _is_ear(i, prv, nxt, qx, qy, reflex, cell_start, cell_items, x0, y0, inv_cel
     bx, by = qx[b], qy[b]
     if _cross(ax, ay, ix, iy, bx, by) <= 0.0:
         return False
+    stats[0] += 1
     lo_x = min(ax, min(ix, bx))
     hi_x = max(ax, max(ix, bx))
     lo_y = min(ay, min(iy, by))
     hi_y = max(ay, max(iy, by))
-    c0 = min(g - 1, max(0, int((lo_x - x0) * inv_cell)))
-    c1 = min(g - 1, max(0, int((hi_x - x0) * inv_cell)))
-    r0 = min(g - 1, max(0, int((lo_y - y0) * inv_cell)))
-    r1 = min(g - 1, max(0, int((hi_y - y0) * inv_cell)))
+    x0, y0, x1, y1, inv_cx, inv_cy, cy = grid[0], grid[1], grid[2], grid[3], grid[4], grid[5], grid[6]
+    if hi_x < x0 or lo_x > x1 or hi_y < y0 or lo_y > y1:
+        return True
+    r0 = _cell(lo_y, y0, inv_cy, gy)
+    r1 = _cell(hi_y, y0, inv_cy, gy)
     for r in range(r0, r1 + 1):
+        # the row's y-range, widened by 1% of a cell against rounding of the cell index
+        ya = max(lo_y, max(y0, y0 + (r - 0.01) * cy))
+        yb = min(hi_y, min(y1, y0 + (r + 1.01) * cy))
+        if r == gy - 1:
+            yb = min(hi_y, y1)
+        if r == 0:
+            ya = max(lo_y, y0)
+        if ya > yb:
+            continue
+        bl, bh = _band_x(ax, ay, ix, iy, bx, by, ya, yb)
+        if bl > bh:
+            continue
+        c0 = max(0, _cell(max(bl, lo_x), x0, inv_cx, gx) - 1)
+        c1 = min(gx - 1, _cell(min(bh, hi_x), x0, inv_cx, gx) + 1)
         for c in range(c0, c1 + 1):
-            cell = r * g + c
+            cell = r * gx + c
+            stats[1] += 1
             for k in range(cell_start[cell], cell_start[cell + 1]):
                 o = cell_items[k]
+                stats[2] += 1
                 if not reflex[o] or o == a or o == i or o == b:
                     continue
                 ox, oy = qx[o], qy[o]
@@ -92,7 +149,7 @@ def _is_ear(i, prv, nxt, qx, qy, reflex, cell_start, cell_items, x0, y0, inv_cel
 
 
 @njit(cache=True)
-def _clip_one(p, out, base):
+def _clip_one(p, out, base, stats):
     """Triangulate one polygon p (k, 3); write k - 2 local corner triples to out[base:]."""
     k = p.shape[0]
     # Newell normal and an orthonormal basis (u, w) of its plane, (u, w, n) right-handed
@@ -135,21 +192,61 @@ def _clip_one(p, out, base):
         if _cross(qx[a], qy[a], qx[i], qy[i], qx[b], qy[b]) <= 0.0:
             reflex[i] = True
             n_reflex += 1
-    # grid of the reflex corners
-    x0 = qx.min()
-    y0 = qy.min()
-    span = max(qx.max() - x0, qy.max() - y0)
-    g = max(1, int(np.sqrt(max(n_reflex, 1))))
-    inv_cell = g / span if span > 0.0 and np.isfinite(span) else 0.0
-    cell_start = np.zeros(g * g + 1, np.int64)
+    # grid over the reflex corners' bounding box, gx * gy ~ n_reflex cells of its aspect
+    rx0 = np.inf
+    ry0 = np.inf
+    rx1 = -np.inf
+    ry1 = -np.inf
+    for i in range(k):
+        if reflex[i]:
+            rx0 = min(rx0, qx[i])
+            rx1 = max(rx1, qx[i])
+            ry0 = min(ry0, qy[i])
+            ry1 = max(ry1, qy[i])
+    if n_reflex > 0 and ry1 - ry0 > rx1 - rx0:
+        # rotate by 90 degrees (orientation kept) so the grid rows run along the longer side:
+        # the ear test scans each row over the triangle's extent in it
+        for i in range(k):
+            tmp = qx[i]
+            qx[i] = -qy[i]
+            qy[i] = tmp
+        rx0, rx1, ry0, ry1 = -ry1, -ry0, rx0, rx1
+    wx = rx1 - rx0 if n_reflex > 0 else 0.0
+    wy = ry1 - ry0 if n_reflex > 0 else 0.0
+    nr = max(n_reflex, 1)
+    if not (wx > 0.0 and np.isfinite(wx)):
+        wx = 0.0
+    if not (wy > 0.0 and np.isfinite(wy)):
+        wy = 0.0
+    if wx > 0.0 and wy > 0.0:
+        gx = int(min(float(nr), max(1.0, np.sqrt(nr * wx / wy))))
+        gy = int(min(float(nr), max(1.0, np.sqrt(nr * wy / wx))))
+    elif wx > 0.0:
+        gx, gy = nr, 1
+    elif wy > 0.0:
+        gx, gy = 1, nr
+    else:
+        gx, gy = 1, 1
+    while gx * gy > 2 * nr:   # rounding of the aspect: keep about one cell per reflex corner
+        if gx > gy:
+            gx -= 1
+        else:
+            gy -= 1
+    grid = np.zeros(7)
+    if n_reflex > 0:
+        grid[0], grid[1], grid[2], grid[3] = rx0, ry0, rx1, ry1
+    grid[4] = gx / wx if wx > 0.0 else 0.0
+    grid[5] = gy / wy if wy > 0.0 else 0.0
+    grid[6] = wy / gy
+    cell_start = np.zeros(gx * gy + 1, np.int64)
     cell_of = np.empty(k, np.int64)
     for i in range(k):
         if reflex[i]:
-            c = min(g - 1, max(0, int((qx[i] - x0) * inv_cell)))
-            r = min(g - 1, max(0, int((qy[i] - y0) * inv_cell)))
-            cell_of[i] = r * g + c
-            cell_start[r * g + c + 1] += 1
-    for c in range(g * g):
+            c = _cell(qx[i], grid[0], grid[4], gx)
+            r = _cell(qy[i], grid[1], grid[5], gy)
+            cell_of[i] = r * gx + c
+            cell_start[r * gx + c + 1] += 1
+    for c in range(gx * gy):
         cell_start[c + 1] += cell_start[c]
     fill = cell_start[:-1].copy()
     cell_items = np.empty(max(n_reflex, 1), np.int64)
@@ -166,7 +263,7 @@ def _clip_one(p, out, base):
     alive = np.ones(k, np.bool_)
     nh = 0
     for i in range(k):
-        if _is_ear(i, prv, nxt, qx, qy, reflex, cell_start, cell_items, x0, y0, inv_cell, g):
+        if _is_ear(i, prv, nxt, qx, qy, reflex, cell_start, cell_items, grid, gx, gy, stats):
             a = prv[i]
             b = nxt[i]
             d = (p[a, 0] - p[b, 0]) ** 2 + (p[a, 1] - p[b, 1]) ** 2 + (p[a, 2] - p[b, 2]) ** 2
@@ -207,7 +304,7 @@ def _clip_one(p, out, base):
                 pb = nxt[v]
                 if _cross(qx[pa], qy[pa], qx[v], qy[v], qx[pb], qy[pb]) > 0.0:
                     reflex[v] = False
-            if _is_ear(v, prv, nxt, qx, qy, reflex, cell_start, cell_items, x0, y0, inv_cell, g):
+            if _is_ear(v, prv, nxt, qx, qy, reflex, cell_start, cell_items, grid, gx, gy, stats):
                 pa = prv[v]
                 pb = nxt[v]
                 d = ((p[pa, 0] - p[pb, 0]) ** 2 + (p[pa, 1] - p[pb, 1]) ** 2
@@ -234,7 +331,7 @@ def _clip_one(p, out, base):
 
 
 @njit(cache=True)
-def ear_clip_polygons(positions, corner_vertex, offsets, out):
+def ear_clip_polygons(positions, corner_vertex, offsets, out, stats):
     """Triangulate polygons given in CSR form.
 
     Parameters
@@ -246,6 +343,12 @@ def ear_clip_polygons(positions, corner_vertex, offsets, out):
     out : (n_corners - 2 * n_polygons, 3) int64
         Filled with local corner indices (0..k-1 within each polygon), k - 2 rows per polygon,
         polygon after polygon.
+
+    Returns
+    -------
+    stats : (3,) int64
+        Incremented by the work done: ear tests, grid cells visited, reflex corners looked at
+        (a scaling check; pass ``np.zeros(3, np.int64)`` and ignore it otherwise).
 
     Returns
     -------
@@ -264,6 +367,6 @@ def ear_clip_polygons(positions, corner_vertex, offsets, out):
             p[i, 0] = positions[v, 0]
             p[i, 1] = positions[v, 1]
             p[i, 2] = positions[v, 2]
-        n_forced += _clip_one(p, out, base)
+        n_forced += _clip_one(p, out, base, stats)
         base += k - 2
     return n_forced
