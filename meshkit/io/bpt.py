@@ -17,6 +17,7 @@ import os
 import numpy as np
 
 from ..errors import MeshIOError
+from .off import _lines as off_lines
 
 __all__ = ["parse_bpt", "dumps_bpt", "MAX_DEGREE"]
 
@@ -25,13 +26,9 @@ MAX_DEGREE = 32
 
 
 def _lines(text):
-    for ln, line in enumerate(text.split("\n"), 1):
-        k = line.find("#")
-        if k >= 0:
-            line = line[:k]
-        fields = line.split()
-        if fields:
-            yield ln, fields
+    """Non-empty lines without comments as (1-based line number, fields)."""
+    for ln, line in off_lines(text):
+        yield ln, line.split()
 
 
 def _int(tok, path, ln, what):

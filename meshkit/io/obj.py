@@ -16,6 +16,7 @@ import warnings
 import numpy as np
 
 from ..errors import MeshIOError
+from .off import check_numeric_tokens
 
 INF_SHARPNESS = 10.0
 
@@ -266,12 +267,7 @@ def _parse_careful(text, path):
     if not v_rows and f_tok:
         raise MeshIOError(f"{path}: faces but no vertices")
     for ln, line, extra in v_extra:
-        for t in extra:
-            try:
-                float(t)
-            except ValueError:
-                raise MeshIOError(f"{path}:{ln}: vertex line has a token that is not a number: "
-                                  f"{t!r} in {line.strip()[:80]!r}") from None
+        check_numeric_tokens(extra, path, ln, "vertex", line)
     positions = _floats(v_rows, "vertex", path, v_ln, 3) if v_rows else np.zeros((0, 3))
     if len(vt_rows):
         vt_rows = [r if len(r) >= 2 else r + ["0"] for r in vt_rows]

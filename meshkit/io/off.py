@@ -17,6 +17,17 @@ _HEADER = re.compile(rb"^\s*(ST)?(C)?(N)?(4)?(n)?OFF(\s+BINARY)?\b", re.ASCII | 
 _LEADING_COMMENTS = re.compile(rb"\A(?:[ \t]*(?:#[^\n]*)?\r?\n)*")
 
 
+def check_numeric_tokens(tokens, path, ln, what, line):
+    """Raise MeshIOError (file:line) unless every extra token of a record is a number (colours,
+    OBJ's w: allowed; words: not)."""
+    for t in tokens:
+        try:
+            float(t)
+        except ValueError:
+            raise MeshIOError(f"{path}:{ln}: {what} line has a token that is not a number: "
+                              f"{t!r} in {line.strip()[:80]!r}") from None
+
+
 def _lines(text):
     """Non-empty lines with comments removed, with their 1-based line numbers."""
     out = []
@@ -182,12 +193,7 @@ def _check_extra_numbers(splits, extras, lines, path, what):
     except ValueError:
         pass
     for (ln, line), e in zip(lines, extras):
-        for t in e:
-            try:
-                float(t)
-            except ValueError:
-                raise MeshIOError(f"{path}:{ln}: {what} line has a token that is not a "
-                                  f"number: {t!r} in {line[:80]!r}") from None
+        check_numeric_tokens(e, path, ln, what, line)
 
 
 def _read_binary(raw, offset, path):
