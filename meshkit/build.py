@@ -1,4 +1,8 @@
-"""Construction of a half-edge :class:`~meshkit.mesh.Mesh` from faces.
+"""Half-edge arrays from faces (and faces from half-edge arrays).
+
+:func:`build_arrays` does the work of :meth:`Mesh.from_faces <meshkit.mesh.Mesh.from_faces>`
+and returns plain arrays (a :class:`MeshArrays`); the Mesh wraps them. This module sits below
+:mod:`meshkit.mesh` and never imports it (docs/conventions.md, "Package layering").
 
 The work is done by numba kernels in :mod:`meshkit._kernels.build`: directed edges are bucketed by
 tail vertex with a counting sort and each one finds its twin in its head's bucket, corners are
@@ -12,7 +16,7 @@ import numpy as np
 
 from .errors import InvalidInputError, NonManifoldError
 
-__all__ = ["build_mesh", "BuildInfo", "flatten_faces"]
+__all__ = ["build_arrays", "MeshArrays", "BuildInfo", "flatten_faces", "faces_of"]
 
 INDEX = np.int32
 
@@ -50,6 +54,37 @@ class BuildInfo:
 
     def __str__(self):
         return "; ".join(self.messages) if self.messages else "no repairs needed"
+
+
+@dataclass
+class MeshArrays:
+    """A compact half-edge mesh as plain arrays: what :func:`build_arrays` and
+    :func:`meshkit.triangulate.triangulate_arrays` return and ``Mesh._from_build`` wraps.
+
+    Attributes
+    ----------
+    positions : (n_vertices, 3) float64
+    he_next, he_prev, he_tail, he_face : (n_halfedges,) int32
+    v_he : (n_vertices,) int32
+    f_he : (n_faces,) int32
+    vertex_data, edge_data, face_data, corner_data : dict of name -> ndarray
+        Attributes with one row per vertex / edge / face / halfedge.
+    build_info : BuildInfo or None
+        What a repairing build changed.
+    """
+
+    positions: np.ndarray
+    he_next: np.ndarray
+    he_prev: np.ndarray
+    he_tail: np.ndarray
+    he_face: np.ndarray
+    v_he: np.ndarray
+    f_he: np.ndarray
+    vertex_data: dict = field(default_factory=dict)
+    edge_data: dict = field(default_factory=dict)
+    face_data: dict = field(default_factory=dict)
+    corner_data: dict = field(default_factory=dict)
+    build_info: "BuildInfo | None" = None
 
 
 def _index_array(a, what):
@@ -235,9 +270,26 @@ def _repair_fans(kb, corners, nxt, prv, twin, n_in_vertices, messages):
     return fan_vertex, extra
 
 
-def build_mesh(cls, vertices, faces, *, repair=False, vertex_data=None, face_data=None,
-               corner_data=None):
-    """Implementation of :meth:`Mesh.from_faces` (see there)."""
+def build_arrays(vertices, faces, *, repair=False, vertex_data=None, face_data=None,
+                 corner_data=None):
+    """The half-edge arrays of the mesh on ``faces`` (what :meth:`Mesh.from_faces` wraps).
+
+    Parameters
+    ----------
+    vertices, faces, repair, vertex_data, face_data, corner_data
+        As for :meth:`Mesh.from_faces <meshkit.mesh.Mesh.from_faces>`.
+
+    Returns
+    -------
+    MeshArrays
+        Compact connectivity (no tombstones), positions and the attributes mapped onto the
+        mesh's vertices, faces and halfedges; ``build_info`` is set when ``repair``.
+
+    Raises
+    ------
+    InvalidInputError, NonManifoldError
+        As :meth:`Mesh.from_faces` documents.
+    """
     from ._kernels import build as kb
 
     positions = _positions(vertices)
@@ -337,22 +389,21 @@ def build_mesh(cls, vertices, faces, *, repair=False, vertex_data=None, face_dat
             vertices=vs[:10].tolist())
     if len(extra):
         positions = positions[vertex_origin]
-    mesh = cls._from_arrays(positions, he_next, he_prev, he_tail, he_face, v_he,
-                            f_he)
+    v_attrs, f_attrs, c_attrs = {}, {}, {}
     if vertex_data:
         for name, arr in vertex_data.items():
             arr = np.asarray(arr)
             if len(arr) != n_in_vertices:
                 raise InvalidInputError(f"vertex attribute {name!r} has {len(arr)} rows for "
                                         f"{n_in_vertices} vertices")
-            mesh.vertex_data[name] = arr[vertex_origin]
+            v_attrs[name] = arr[vertex_origin]
     if face_data:
         for name, arr in face_data.items():
             arr = np.asarray(arr)
             if len(arr) != n_in_faces:
                 raise InvalidInputError(f"face attribute {name!r} has {len(arr)} rows for "
                                         f"{n_in_faces} faces")
-            mesh.face_data[name] = arr[kept_faces]
+            f_attrs[name] = arr[kept_faces]
     if corner_data:
         for name, arr in corner_data.items():
             arr = np.asarray(arr)
@@ -361,170 +412,42 @@ def build_mesh(cls, vertices, faces, *, repair=False, vertex_data=None, face_dat
                                         f"{n_in_corners} face corners")
             full = np.zeros((2 * n_edges,) + arr.shape[1:], dtype=arr.dtype)
             full[corner_he] = arr[kept_corners]
-            mesh.corner_data[name] = full
+            c_attrs[name] = full
+    info = None
     if repair:
-        mesh.build_info = BuildInfo(dropped_faces=dropped, cut_edges=cut,
-                                    vertex_origin=vertex_origin,
-                                    face_origin=np.asarray(kept_faces, np.int64),
-                                    corner_origin=np.asarray(kept_corners, np.int64),
-                                    messages=messages)
-    return mesh
+        info = BuildInfo(dropped_faces=dropped, cut_edges=cut, vertex_origin=vertex_origin,
+                         face_origin=np.asarray(kept_faces, np.int64),
+                         corner_origin=np.asarray(kept_corners, np.int64), messages=messages)
+    return MeshArrays(positions, he_next, he_prev, he_tail, he_face, v_he, f_he,
+                      vertex_data=v_attrs, face_data=f_attrs, corner_data=c_attrs,
+                      build_info=info)
 
 
-def _local_triangles(deg, pos, corner_v, offsets, flip_quads):
-    """Local corner triples of every face's triangulation: (T, 3) local indices and the
-    face (in face_loops order) of each triangle. Quads are cut along their shorter diagonal
-    (the other one where ``flip_quads``), larger polygons by ear clipping."""
-    from ._kernels import triangulate as kt
+def faces_of(positions, v_dead, he_tail, offsets, halfedges):
+    """Positions and faces of the live elements, renumbered compactly (the work of
+    :meth:`Mesh.to_faces <meshkit.mesh.Mesh.to_faces>`).
 
-    n = len(deg)
-    n_tri = deg - 2
-    tri_start = np.zeros(n + 1, np.int64)
-    np.cumsum(n_tri, out=tri_start[1:])
-    local = np.empty((int(tri_start[-1]), 3), np.int64)
-    face = np.repeat(np.arange(n), n_tri)
-    t = np.flatnonzero(deg == 3)
-    local[tri_start[t]] = [0, 1, 2]
-    q = np.flatnonzero(deg == 4)
-    if len(q):
-        s = offsets[q]
-        p = pos[corner_v[s[:, None] + np.arange(4)]]
-        d02 = np.linalg.norm(p[:, 0] - p[:, 2], axis=1)
-        d13 = np.linalg.norm(p[:, 1] - p[:, 3], axis=1)
-        use02 = (d02 <= d13) != flip_quads[q]
-        first = np.where(use02[:, None], [0, 1, 2], [1, 2, 3])
-        second = np.where(use02[:, None], [0, 2, 3], [1, 3, 0])
-        local[tri_start[q]] = first
-        local[tri_start[q] + 1] = second
-    big = np.flatnonzero(deg > 4)
-    if len(big):
-        sub_off = np.zeros(len(big) + 1, np.int64)
-        np.cumsum(deg[big], out=sub_off[1:])
-        idx = np.repeat(offsets[big] - sub_off[:-1], deg[big]) + np.arange(sub_off[-1])
-        out = np.empty((int(sub_off[-1] - 2 * len(big)), 3), np.int64)
-        kt.ear_clip_polygons(pos, np.ascontiguousarray(corner_v[idx]), sub_off, out,
-                             np.zeros(3, np.int64))
-        rows = np.repeat(tri_start[big] - (sub_off[:-1] - 2 * np.arange(len(big))), deg[big] - 2)
-        local[rows + np.arange(len(out))] = out
-    return local, face
+    Parameters
+    ----------
+    positions : (n_vertex_slots, 3) float64
+    v_dead : (n_vertex_slots,) bool
+    he_tail : (n_halfedge_slots,) int32
+    offsets : (n_faces + 1,) int64
+    halfedges : (n_corners,) int32
+        The live faces' corners in CSR form (``Mesh.face_loops()``).
 
-
-def _conflicting_faces(local, face, deg, offsets, corner_v, n_vertices):
-    """Faces (face_loops order) that would add a diagonal joining two vertices already joined
-    by an edge of the mesh or by another face's diagonal (the result would not be manifold)."""
-    k = deg[face][:, None]
-    a = local
-    b = np.roll(local, -1, axis=1)
-    diag = ~(((b - a) % k == 1) | ((a - b) % k == 1))
-    u = corner_v[offsets[face][:, None] + a]
-    v = corner_v[offsets[face][:, None] + b]
-    key = np.minimum(u, v).astype(np.int64) * n_vertices + np.maximum(u, v)
-    uniq, inv, counts = np.unique(key.ravel(), return_inverse=True, return_counts=True)
-    bad = (counts[inv.reshape(key.shape)] > 2) & diag
-    return np.unique(face[bad.any(axis=1)])
-
-
-def triangulate_mesh(mesh):
-    """Implementation of :meth:`Mesh.triangulate`."""
-    from .mesh import Mesh
-
-    mesh.check_positions()
-    face_ids, offsets, hes = mesh.face_loops()
-    deg = np.diff(offsets).astype(np.int64)
-    if len(deg) == 0 or deg.max() == 3:
-        return mesh.compacted()
-    nv = mesh.n_vertex_slots
-    v_live = ~mesh.v_dead
+    Returns
+    -------
+    vertices : (n_vertices, 3) float64
+    faces : (n_faces, k) int32 array when all faces have k sides, else a list of (k_i,) arrays
+    """
+    v_live = ~v_dead
     vmap = np.cumsum(v_live) - 1
-    n_live = int(v_live.sum())
-    pos = np.ascontiguousarray(mesh.positions[v_live])
-    corner_v = vmap[mesh.he_tail[hes]].astype(np.int64)
-    offsets = offsets.astype(np.int64)
-
-    # Two faces can ask for the same diagonal (two quads sharing two consecutive edges), or a
-    # diagonal can join two vertices that an edge of the mesh already joins: the other diagonal
-    # of a quad is tried first, then the face is fanned around a new centroid vertex, which can
-    # never conflict.
-    flip = np.zeros(len(deg), bool)
-    local, face = _local_triangles(deg, pos, corner_v, offsets, flip)
-    bad = _conflicting_faces(local, face, deg, offsets, corner_v, n_live)
-    if len(bad):
-        flip[bad[deg[bad] == 4]] = True
-        local, face = _local_triangles(deg, pos, corner_v, offsets, flip)
-        bad = _conflicting_faces(local, face, deg, offsets, corner_v, n_live)
-    centroid = np.zeros(len(deg), bool)
-    centroid[bad] = True
-    keep_tri = ~centroid[face]
-    # triangles as corner halfedges (for corner data) and vertex ids; centroid fans use -1 - c
-    # for the new vertex of centroid face c
-    tri_he = hes[offsets[face][:, None] + local][keep_tri]
-    tri_v = corner_v[offsets[face][:, None] + local][keep_tri]
-    tri_face = face[keep_tri]
-    new_v_pos = np.zeros((0, 3))
-    fan_he = np.zeros((0, 3), hes.dtype)
-    if len(bad):
-        k = deg[bad]
-        starts = offsets[bad]
-        c_face = np.repeat(bad, k)
-        c_rank = np.repeat(np.arange(len(bad)), k)
-        j = np.arange(int(k.sum())) - np.repeat(np.cumsum(k) - k, k)
-        cur = np.repeat(starts, k) + j
-        nxt = np.repeat(starts, k) + (j + 1) % np.repeat(k, k)
-        new_v_pos = np.add.reduceat(pos[corner_v[np.concatenate(
-            [np.arange(s, s + kk) for s, kk in zip(starts, k)])]], np.cumsum(k) - k) / k[:, None]
-        fan_v = np.stack([corner_v[cur], corner_v[nxt], n_live + c_rank], axis=1)
-        fan_he = np.stack([hes[cur], hes[nxt], np.full(len(cur), -1 - c_rank)], axis=1)
-        tri_v = np.concatenate([tri_v, fan_v])
-        tri_he = np.concatenate([tri_he.astype(np.int64), fan_he.astype(np.int64)])
-        tri_face = np.concatenate([tri_face, c_face])
-    order = np.argsort(tri_face, kind="stable")   # keep the input face order
-    tri_v, tri_he, tri_face = tri_v[order], tri_he[order], tri_face[order]
-    parent = face_ids[tri_face]
-    flat = tri_he.ravel()
-    is_new = flat < 0
-
-    def corner_values(arr):
-        out = arr[np.where(is_new, 0, flat)].copy()
-        if is_new.any():
-            # the centroid corner gets the mean of its polygon's corners
-            ranks = -1 - flat[is_new]
-            k = deg[bad]
-            cs = np.concatenate([hes[s:s + kk] for s, kk in zip(offsets[bad], k)])
-            vals = arr[cs]
-            if np.issubdtype(vals.dtype, np.floating):
-                means = np.add.reduceat(vals, np.cumsum(k) - k, axis=0) / (
-                    k.reshape((-1,) + (1,) * (vals.ndim - 1)))
-            else:
-                means = vals[np.cumsum(k) - k]
-            out[is_new] = means[ranks]
-        return out
-
-    def vertex_values(arr):
-        live = arr[:nv][v_live]
-        if not len(bad):
-            return live
-        cs = np.concatenate([corner_v[s:s + kk] for s, kk in zip(offsets[bad], deg[bad])])
-        vals = live[cs]
-        k = deg[bad]
-        if np.issubdtype(vals.dtype, np.floating):
-            extra = np.add.reduceat(vals, np.cumsum(k) - k, axis=0) / (
-                k.reshape((-1,) + (1,) * (vals.ndim - 1)))
-        else:
-            extra = vals[np.cumsum(k) - k]
-        return np.concatenate([live, extra.astype(live.dtype)])
-
-    out = Mesh.from_faces(
-        np.concatenate([pos, new_v_pos]), tri_v,
-        vertex_data={k: vertex_values(v) for k, v in mesh.vertex_data.items()
-                     if k != "position"},
-        face_data={k: v[parent] for k, v in mesh.face_data.items()},
-        corner_data={k: corner_values(v) for k, v in mesh.corner_data.items()})
-    if len(mesh.edge_data):
-        ev = mesh.edge_vertices()
-        live = np.flatnonzero(~mesh.e_dead)
-        ne = out.find_edge(vmap[ev[live, 0]], vmap[ev[live, 1]])
-        for name, arr in mesh.edge_data.items():
-            new = np.zeros((out.n_edge_slots,) + arr.shape[1:], dtype=arr.dtype)
-            new[ne] = arr[live]
-            out.edge_data[name] = new
-    return out
+    corners = vmap[he_tail[halfedges]].astype(INDEX)
+    verts = positions[v_live].copy()
+    deg = np.diff(offsets)
+    if len(deg) and deg.min() == deg.max():
+        return verts, corners.reshape(len(deg), int(deg[0]))
+    if len(deg) == 0:
+        return verts, np.empty((0, 3), INDEX)
+    return verts, np.split(corners, offsets[1:-1])

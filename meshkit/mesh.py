@@ -280,10 +280,25 @@ class Mesh:
         Edges are numbered in order of their first face corner; corner k of face f is the
         halfedge ``f_he[f]`` advanced k times.
         """
-        from .build import build_mesh
+        from .build import build_arrays
 
-        return build_mesh(cls, vertices, faces, repair=repair, vertex_data=vertex_data,
-                          face_data=face_data, corner_data=corner_data)
+        return cls._from_build(build_arrays(vertices, faces, repair=repair,
+                                            vertex_data=vertex_data, face_data=face_data,
+                                            corner_data=corner_data))
+
+    @classmethod
+    def _from_build(cls, arrays):
+        """Wrap a :class:`meshkit.build.MeshArrays` (compact connectivity and attributes, as
+        :func:`~meshkit.build.build_arrays` returns it); attributes are checked and copied like
+        ``table[name] = arr``."""
+        m = cls._from_arrays(arrays.positions, arrays.he_next, arrays.he_prev, arrays.he_tail,
+                             arrays.he_face, arrays.v_he, arrays.f_he)
+        for table, attrs in ((m.vertex_data, arrays.vertex_data), (m.face_data, arrays.face_data),
+                             (m.corner_data, arrays.corner_data), (m.edge_data, arrays.edge_data)):
+            for name, arr in attrs.items():
+                table[name] = arr
+        m.build_info = arrays.build_info
+        return m
 
     @classmethod
     def _from_arrays(cls, positions, he_next, he_prev, he_tail, he_face, v_he, f_he, *,
@@ -1066,9 +1081,10 @@ class Mesh:
         Ear clipping runs in numba with a heap of ears and a grid of reflex corners: a convex
         100,000-gon takes well under a second.
         """
-        from .build import triangulate_mesh
+        from .triangulate import triangulate_arrays
 
-        return triangulate_mesh(self)
+        arrays = triangulate_arrays(self)
+        return self.compacted() if arrays is None else Mesh._from_build(arrays)
 
     # -- export ---------------------------------------------------------------------------------
     def to_faces(self):
@@ -1084,19 +1100,12 @@ class Mesh:
         InvalidInputError
             A live vertex has a non-finite position (written into :attr:`positions` in place).
         """
+        from .build import faces_of
+
         self.check_positions()
-        nv = self.n_vertex_slots
-        v_live = ~self._v_dead[:nv]
-        vmap = np.cumsum(v_live) - 1
         _, offsets, hes = self.face_loops()
-        corners = vmap[self._he_tail[hes]].astype(INDEX)
-        verts = self.positions[v_live].copy()
-        deg = np.diff(offsets)
-        if len(deg) and deg.min() == deg.max():
-            return verts, corners.reshape(len(deg), int(deg[0]))
-        if len(deg) == 0:
-            return verts, np.empty((0, 3), INDEX)
-        return verts, np.split(corners, offsets[1:-1])
+        return faces_of(self.positions, self._v_dead[:self.n_vertex_slots], self._he_tail,
+                        offsets, hes)
 
     def __repr__(self):
         return (f"Mesh(n_vertices={self.n_vertices}, n_edges={self.n_edges}, "
