@@ -218,3 +218,50 @@ def test_shared_non_manifold_files(rel):
     assert str(path) in msg and ("edge (" in msg or "vertex" in msg)
     m = mk.read(path, repair=True).validate()
     assert m.build_info.changed
+
+
+def test_build_arrays_gives_plain_arrays_that_from_faces_wraps():
+    """The construction layer returns arrays (no Mesh): checked against the definitions of the
+    layout, and Mesh.from_faces is exactly their wrapping."""
+    from meshkit.build import MeshArrays, build_arrays, faces_of
+
+    v, f = shapes.cube().to_faces()
+    uv = np.random.default_rng(0).random((f.size, 2))
+    a = build_arrays(v, f, corner_data={"uv": uv}, face_data={"id": np.arange(len(f))})
+    assert isinstance(a, MeshArrays) and a.build_info is None
+    h = np.arange(len(a.he_next))
+    assert (a.he_prev[a.he_next] == h).all()
+    assert (a.he_tail[a.he_next] == a.he_tail[h ^ 1]).all()
+    # corner k of face i is f_he[i] advanced k times, carrying the k-th input corner's uv
+    corner = a.f_he.copy()
+    for k in range(f.shape[1]):
+        assert np.array_equal(a.he_tail[corner], f[:, k])
+        assert np.array_equal(a.corner_data["uv"][corner], uv[k::f.shape[1]])
+        corner = a.he_next[corner]
+    m = mk.Mesh.from_faces(v, f, corner_data={"uv": uv}, face_data={"id": np.arange(len(f))})
+    for name in ("he_next", "he_prev", "he_tail", "he_face", "v_he", "f_he"):
+        assert np.array_equal(getattr(m, name), getattr(a, name)), name
+    assert np.array_equal(m.corner_data["uv"], a.corner_data["uv"])
+    v2, f2 = faces_of(a.positions, np.zeros(len(v), bool), a.he_tail,
+                      *m.face_loops()[1:])
+    assert np.array_equal(v2, v) and np.array_equal(f2, f)
+
+
+def test_build_arrays_records_repairs():
+    from meshkit.build import build_arrays
+
+    # a bow-tie: two triangles sharing only vertex 0
+    v = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [-1, 0, 0], [-1, -1, 0]], float)
+    a = build_arrays(v, [[0, 1, 2], [0, 3, 4]], repair=True)
+    assert a.build_info.vertex_origin.tolist() == [0, 1, 2, 3, 4, 0]
+    assert len(a.positions) == 6 and np.array_equal(a.positions[5], v[0])
+
+
+def test_triangulate_arrays_leaves_triangle_meshes_to_the_caller():
+    from meshkit.triangulate import triangulate_arrays
+
+    assert triangulate_arrays(shapes.icosphere(1)) is None
+    m = shapes.cube()
+    a = triangulate_arrays(m)
+    t = m.triangulate()
+    assert np.array_equal(a.he_tail, t.he_tail) and len(a.f_he) == 2 * m.n_faces
