@@ -274,22 +274,19 @@ def _check_values(operation, options):
     """Run the operation's own validator (the one its single-file command and
     :func:`meshkit.crossval.compare` use) on the options it knows, so a bad value is refused
     before any file runs, with the same message."""
-    import inspect
-
     if operation == "info":
         return
     if operation == "simplify":
-        from .simplify import check_options
+        from .simplify import OPTIONS, check_options
         samples = options.get("samples")
         if samples is not None and not (isinstance(samples, (int, float))
                                         and not isinstance(samples, bool) and samples >= 0):
             raise InvalidInputError(f"samples must be >= 0, got {samples!r}")
     elif operation == "remesh":
-        from .remesh import check_options
+        from .remesh import OPTIONS, check_options
     else:
-        from .subdivision import check_options
-    params = inspect.signature(check_options).parameters
-    check_options(**{k: v for k, v in options.items() if k in params and k != "names"})
+        from .subdivision import OPTIONS, check_options
+    check_options(**{k: v for k, v in options.items() if k in OPTIONS.options})
 
 
 def _job_id(operation, options):

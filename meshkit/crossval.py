@@ -41,6 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ._options import Option, OptionChecker, OptionSpec, defaults
 from .errors import InvalidInputError
 
 __all__ = ["compare", "check_params", "Comparison", "Row", "hausdorff", "face_list_quality",
@@ -74,6 +75,12 @@ _PARAMS = {
     "remesh": ("edge_length", "iterations", "feature_angle", "preserve_boundary",
                "preserve_creases", "project", "adaptive"),
 }
+
+# The rules of compare's own options (the operation's options are the operation's rules)
+OPTIONS = OptionSpec("compare", {
+    "operation": Option("choice", choices=OPERATIONS, doc="the job"),
+    "samples": Option("int", low=0, doc="surface samples per side for the Hausdorff distance"),
+})
 
 _MODULES = {"pymeshlab": "pymeshlab", "trimesh": "trimesh", "libigl": "igl",
             "fast-simplification": "fast_simplification"}
@@ -671,9 +678,7 @@ def check_params(operation, params, mesh=None):
         simplify without a face budget (the libraries need one: ``max_error`` is meshkit's
         alone); a ``mesh`` without faces.
     """
-    if operation not in OPERATIONS:
-        raise InvalidInputError(f"operation must be one of {', '.join(map(repr, OPERATIONS))}, "
-                                f"got {operation!r}")
+    OPTIONS.check({"operation": operation})
     unknown = sorted(set(params) - set(_PARAMS[operation]))
     if unknown:
         raise InvalidInputError(f"{operation} takes no parameter {unknown[0]!r} in compare "
@@ -685,7 +690,9 @@ def check_params(operation, params, mesh=None):
     if operation in ("loop", "catmull-clark"):
         from .subdivision import check_mesh, check_options, check_size
 
-        params.setdefault("levels", 1)
+        from .subdivision import subdivide
+
+        params.setdefault("levels", defaults(subdivide)["levels"])
         check_options(operation, **params)
         params["levels"] = int(params["levels"])
         if mesh is not None:
@@ -700,9 +707,9 @@ def check_params(operation, params, mesh=None):
                                     "budget)")
         check_options(**params)
     else:
-        from .remesh import check_options
+        from .remesh import check_options, remesh
 
-        params.setdefault("iterations", 10)
+        params.setdefault("iterations", defaults(remesh)["iterations"])
         if mesh is not None and params.get("edge_length") is None:
             from .remesh import default_edge_length
 
@@ -712,9 +719,7 @@ def check_params(operation, params, mesh=None):
             from .geometry import bounding_box_diagonal
 
             diag = bounding_box_diagonal(mesh) or 1.0
-        check_options(edge_length=params.get("edge_length"),
-                      iterations=params["iterations"],
-                      feature_angle=params.get("feature_angle"), diagonal=diag)
+        check_options(diagonal=diag, **params)
     return params
 
 
@@ -735,6 +740,9 @@ def implementations(operation, against=None):
         against = [a for a in table if _available(a)]
     elif isinstance(against, str):
         against = [against]
+    elif not (isinstance(against, (list, tuple)) and all(isinstance(a, str) for a in against)):
+        OptionChecker().bad("against", f"must be a library name or a list of them, got "
+                                       f"{against!r}")
     for a in against:
         if a not in table:
             raise InvalidInputError(f"{operation} is compared with {', '.join(table)}; not "
@@ -789,8 +797,13 @@ def compare(mesh, operation="simplify", against=None, *, samples=100_000, **para
     ------
     InvalidInputError
         Bad parameters (checked before anything runs, by the operation's own validator, with
-        its message), an unknown or unavailable library.
+        its message; ``operation`` and ``samples`` by :data:`OPTIONS`), an unknown or
+        unavailable library.
     """
+    # every option first, before the mesh is touched or a kernel imported
+    samples = OPTIONS.check({"operation": operation, "samples": samples})["samples"]
+    check_params(operation, dict(params))
+    implementations(operation, against)
     work = mesh if mesh.is_compact else mesh.compacted()
     params = check_params(operation, dict(params), work)
     names = implementations(operation, against)

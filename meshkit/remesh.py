@@ -9,28 +9,45 @@ flips cannot resolve, smooths tangentially and projects the vertices back onto t
 """
 
 import time
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
 from . import geometry
-from ._options import OptionChecker
+from ._options import Option, OptionChecker, OptionSpec
 from .errors import InvalidInputError
 
 __all__ = ["remesh", "check_options", "RemeshReport", "remesh_quality"]
 
+# The fixed constants of the algorithm (docs/remeshing.md lists them). Changing one changes
+# the results; they are not options because the tested guarantees rest on them.
+# edges longer than this times the sizing are split, shorter than _COLLAPSE times collapsed
+# (Botsch & Kobbelt's 4/3 and 4/5)
 _SPLIT = 4.0 / 3.0
 _COLLAPSE = 4.0 / 5.0
 # a line vertex whose two feature edges turn by more than this is a corner of its line
 _KINK_DEGREES = 35.0
-# final clean-up: flips between triangles this close to coplanar (degrees)
+# final clean-up: flips between triangles this close to coplanar (degrees) ...
 _FLAT_DEGREES = 15.0
+# ... in up to this many sweeps
+_FLAT_FLIP_SWEEPS = 3
 # valence flips: sweeps over all edges per iteration (each sweep sees the previous flips)
 _FLIP_SWEEPS = 3
 # relaxation rounds after the iterations (flips, smoothing, projection; no splits/collapses)
 _RELAX = 5
 # triangles below this minimum angle (degrees) get a last flip across a bend of up to 60
+# degrees (the 0.5 = cos 60 of that flip_angles call)
 _MIN_ANGLE = 20.0
+# smoothing and projection undo the move of a vertex that turned one of its faces by more
+# than acos(_COS_FOLD) = 60 degrees, in up to _UNFOLD_ROUNDS rounds
+_COS_FOLD = 0.5
+_UNFOLD_ROUNDS = 4
+# after each iteration the sizing is rescaled towards the target, by an overall factor in
+# this range
+_SIZING_SCALE_RANGE = (0.8, 1.5)
+# an edge_length under this fraction of the bounding-box diagonal (more than ~10^8
+# triangles) is refused
+_MIN_EDGE_LENGTH = 1e-4
 
 
 @dataclass
@@ -177,43 +194,77 @@ def remesh_quality(mesh, feature=None):
     }
 
 
-def check_options(*, edge_length=None, iterations=10, feature_angle=None, diagonal=None,
-                  names=None):
-    """Check the options of :func:`remesh` without a mesh (the CLI and
-    :func:`meshkit.crossval.compare` call it too, so every entry point refuses the same values
-    with the same message, before reading anything).
+# The rules of remesh's options (the defaults are remesh's signature).
+OPTIONS = OptionSpec("remesh", {
+    "edge_length": Option("float", low=0, low_open=True, none=True,
+                          doc="target edge length in the mesh's units"),
+    "iterations": Option("int", low=0, doc="split / collapse / flip / smooth / project rounds"),
+    "preserve_boundary": Option("flag", doc="boundary edges are feature lines"),
+    "feature_angle": Option("float", low=0, low_open=True, high=180, high_open=True, none=True,
+                            unit=" degrees", doc="dihedral angle above which edges are features"),
+    "preserve_creases": Option("flag", doc="crease-tagged edges are feature lines"),
+    "project": Option("flag", doc="project vertices back onto the input"),
+    "adaptive": Option("flag", doc="shorter edges where the surface is curved"),
+    "progress": Option("callable"),
+    "return_report": Option("flag"),
+})
+
+
+def check_options(*, names=None, diagonal=None, **options):
+    """Check options of :func:`remesh` without a mesh (the CLI, :func:`meshkit.batch.run`
+    and :func:`meshkit.crossval.compare` call it too, so every entry point refuses the same
+    values with the same message, before reading anything or importing a kernel).
 
     Parameters
     ----------
-    edge_length, iterations, feature_angle
-        As for :func:`remesh`.
-    diagonal : float, optional
-        The input's bounding-box diagonal: with it, an edge_length under 1e-4 of it (more
-        than ~10^8 triangles) is refused too.
     names : dict, optional
         Name to show for each parameter in the message (e.g. ``{"edge_length":
         "--edge-length"}``).
+    diagonal : float, optional
+        The input's bounding-box diagonal: with it, an edge_length under
+        :data:`_MIN_EDGE_LENGTH` of it (more than ~10^8 triangles) is refused too.
+    **options
+        Keyword options of :func:`remesh`; those not given are not checked.
+
+    Returns
+    -------
+    dict
+        The given options, converted (``iterations`` int, numbers float).
 
     Raises
     ------
     InvalidInputError
-        The first bad option; its ``option`` attribute is the parameter name.
+        An unknown option or the first bad value (a bool or a string where a number belongs,
+        NaN or infinity, out of range); its ``option`` attribute is the parameter name.
     """
-    check = OptionChecker(names)
-    bad, number = check.bad, check.number
+    values = OPTIONS.check(options, names)
+    L = values.get("edge_length")
+    if L is not None and diagonal is not None and L < _MIN_EDGE_LENGTH * diagonal:
+        OptionChecker(names).bad("edge_length", f"{L:g} is below {_MIN_EDGE_LENGTH:g} of the "
+                                                f"bounding-box diagonal ({diagonal:g}): that "
+                                                f"would make more than ~10^8 triangles")
+    return values
 
-    it = number("iterations", iterations)
-    if not (np.isfinite(it) and it == int(it) and it >= 0):
-        bad("iterations", f"must be a non-negative integer, got {iterations}")
-    if feature_angle is not None and not 0.0 < number("feature_angle", feature_angle) < 180.0:
-        bad("feature_angle", f"must lie in (0, 180) degrees, got {feature_angle}")
-    if edge_length is not None:
-        L = number("edge_length", edge_length)
-        if not (np.isfinite(L) and L > 0):
-            bad("edge_length", f"must be a positive number, got {edge_length}")
-        if diagonal is not None and L < 1e-4 * diagonal:
-            bad("edge_length", f"{L:g} is below 1e-4 of the bounding-box diagonal "
-                               f"({diagonal:g}): that would make more than ~10^8 triangles")
+
+@dataclass(frozen=True)
+class RemeshOptions:
+    """The validated options of one :func:`remesh` run (see there); built by
+    :meth:`from_arguments` through :func:`check_options`."""
+
+    edge_length: float
+    iterations: int
+    preserve_boundary: bool
+    feature_angle: float
+    preserve_creases: bool
+    project: bool
+    adaptive: bool
+
+    @classmethod
+    def from_arguments(cls, **arguments):
+        """Validate ``arguments`` (every field, plus ``progress`` and ``return_report``,
+        which are checked but not kept) and build the options."""
+        values = check_options(**arguments)
+        return cls(**{f.name: values[f.name] for f in fields(cls)})
 
 
 def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
@@ -227,14 +278,14 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
         Input surface (polygons are triangulated first). Not changed.
     edge_length : float, optional
         Target edge length L, in the units of the positions. Default: the mean input edge
-        length.
+        length. At least :data:`_MIN_EDGE_LENGTH` times the bounding-box diagonal.
     iterations : int
         Split / collapse / flip / smooth / project rounds (default 10).
     preserve_boundary : bool
         Boundary edges are feature lines.
     feature_angle : float, optional
-        Degrees: interior edges whose two faces' normals differ by more than this are feature
-        lines too (e.g. 40 for CAD models).
+        Degrees in (0, 180): interior edges whose two faces' normals differ by more than this
+        are feature lines too (e.g. 40 for CAD models).
     preserve_creases : bool
         Edges with ``edge_data["crease"] > 0`` are feature lines; vertices with
         ``vertex_data["corner"] > 0`` are feature corners.
@@ -257,26 +308,50 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
         crease sharpness is carried along. Corner attributes (UVs) are not carried: the
         triangulation is new.
 
+    Raises
+    ------
+    InvalidInputError
+        Bad option values (checked by :func:`check_options` before anything else); a mesh
+        without faces, or whose vertices all coincide.
+
     Notes
     -----
+    The run is a pipeline of stages (the functions named below), in this order:
+
+    1. :func:`_prepare`: triangulate, detect feature edges, classify vertices
+       (:func:`_classify_vertices`), build the sizing field and the projection targets;
+    2. ``iterations`` times :func:`_iteration`: :func:`_split_long` (edges longer than
+       :data:`_SPLIT` x the sizing), :func:`_collapse_short` (shorter than :data:`_COLLAPSE` x,
+       when no resulting edge exceeds :data:`_SPLIT` x), :func:`_flip_valence` (up to
+       :data:`_FLIP_SWEEPS` sweeps towards valence 6, 4 on the boundary),
+       :func:`_collapse_valence` (then one more flip sweep), :func:`_smooth_and_project`,
+       :func:`_rescale_sizing`;
+    3. :data:`_RELAX` times :func:`_relax` (valence collapses, one flip sweep,
+       smoothing and projection; no splits or collapses by length);
+    4. :func:`_clean_up`: :func:`_flip_flat`, :func:`_flip_min_angle`, one last
+       :func:`_smooth_and_project`.
+
     Feature rules: feature edges may be split but are never flipped; a feature-line vertex
     (exactly two feature edges) only collapses along its line and only smooths and projects
     along it; feature corners (other numbers of feature edges, kinks of a feature line by more
-    than 35 degrees, tagged corners) never move and are never removed. Collapses also refuse to
-    turn a face by more than 60 degrees. After the valence flips of each iteration, interior
-    edges between smooth vertices whose collapse (to the midpoint) lowers the valence deviation
-    of the vertices involved are collapsed, within the same 4/3 L bound: flips alone stall at
-    clusters of 5-7 pairs (docs/remeshing.md). After the iterations, edges between nearly
-    coplanar triangles (within 15 degrees) are flipped where that raises the smaller minimum
-    angle, followed by one smoothing and projection step.
-    After each iteration the sizing is rescaled by L / (mean edge length), within [0.8, 1.5]
-    of L overall (not with ``adaptive``), so the mean edge length lands on L (within 3% on the
-    tested meshes): the split and collapse thresholds alone settle 2-15% under it.
+    than :data:`_KINK_DEGREES`, tagged corners) never move and are never removed. Collapses
+    also refuse to turn a face by more than 60 degrees. The valence collapses take interior
+    edges between smooth vertices whose collapse (to the midpoint) lowers the valence
+    deviation of the vertices involved, within the same :data:`_SPLIT` bound: flips alone stall
+    at clusters of 5-7 pairs (docs/remeshing.md). The clean-up flips edges between nearly
+    coplanar triangles (within :data:`_FLAT_DEGREES`) where that raises the smaller minimum
+    angle, then triangles still under :data:`_MIN_ANGLE` degrees across bends of up to 60
+    degrees.
+    After each iteration the sizing is rescaled by L / (mean edge length), within
+    :data:`_SIZING_SCALE_RANGE` of L overall (not with ``adaptive``), so the mean edge length
+    lands on L (within 3% on the tested meshes): the split and collapse thresholds alone
+    settle 2-15% under it.
     """
-    from ._kernels import remesh as kr
-
     t_start = time.perf_counter()
-    check_options(edge_length=edge_length, iterations=iterations, feature_angle=feature_angle)
+    opts = RemeshOptions.from_arguments(
+        edge_length=edge_length, iterations=iterations, preserve_boundary=preserve_boundary,
+        feature_angle=feature_angle, preserve_creases=preserve_creases, project=project,
+        adaptive=adaptive, progress=progress, return_report=return_report)
     mesh.check_positions()
     scale = geometry.power_of_two_scale(mesh)
     if scale != 1.0:
@@ -284,15 +359,62 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
         # rescaled copy (a power of two changes no digit) and scale the result back
         scaled = mesh.compacted()
         scaled.positions = scaled.positions * scale
-        out, rep = remesh(scaled, edge_length=None if edge_length is None else edge_length * scale,
-                          iterations=iterations, preserve_boundary=preserve_boundary,
-                          feature_angle=feature_angle, preserve_creases=preserve_creases,
-                          project=project, adaptive=adaptive, progress=progress,
+        L = None if opts.edge_length is None else opts.edge_length * scale
+        out, rep = remesh(scaled, **{**asdict(opts), "edge_length": L}, progress=progress,
                           return_report=True)
         out.positions = out.positions / scale
         rep.edge_length /= scale
         rep.quality["edge_mean"] /= scale   # the other measures are scale-free
         return (out, rep) if return_report else out
+    run = _prepare(mesh, opts)
+    for it in range(opts.iterations):
+        _iteration(run)
+        if progress is not None:
+            progress(it + 1, opts.iterations)
+    if opts.iterations:
+        for _ in range(_RELAX):
+            _relax(run)
+        _clean_up(run)
+    out, report = _finish(run, t_start)
+    return (out, report) if return_report else out
+
+
+# -- the stages -------------------------------------------------------------------------------
+
+class _Run:
+    """The working state the stages share: the mesh being remeshed (its attribute tables
+    hold positions, sizing, feature flags, crease, vertex classes and sharp flags), the
+    projection targets, kernel scratch buffers, valences and counters."""
+
+    def __init__(self, mesh, opts, L, v0, f0, fe, tree, faces_in):
+        self.mesh = mesh
+        self.opts = opts
+        self.L = L                  # target edge length
+        self.v0, self.f0 = v0, f0   # the input triangles (projection targets)
+        self.fe = fe                # the input feature edges, (k, 2) vertex indices
+        self.tree = tree            # libigl AABB tree over (v0, f0)
+        self.faces_in = faces_in
+        self.size0 = None           # the input's sizing (adaptive projection carries it)
+        self.sizing_scale = 1.0     # current factor of the sizing over the initial one
+        self.n_corners = 0
+        self.out = np.zeros(8, np.int64)
+        self.buf = np.zeros(16)
+        self.ibuf = np.zeros(4, np.int64)
+        self.val = self.bnd = None  # valences and boundary flags per vertex slot
+        self.stats = {"splits": 0, "collapses": 0, "valence_collapses": 0, "flips": 0}
+
+    def arrays(self):
+        """The raw (capacity-long) attribute buffers the kernels work on: positions, sizing,
+        feature flags, crease, vertex class, sharp flags."""
+        vd, ed = self.mesh.vertex_data, self.mesh.edge_data
+        return (vd.raw("position"), vd.raw("size"), ed.raw("feature"), ed.raw("crease"),
+                vd.raw("vclass"), vd.raw("sharp"))
+
+
+def _prepare(mesh, opts):
+    """Stage 1: the working copy (compact, triangulated, no corner attributes) with its
+    feature flags, crease, sizing, sharp flags and vertex classes, and the projection
+    targets."""
     work = mesh if mesh.is_compact else mesh.compacted()
     work = work.triangulate() if not work.is_triangle_mesh() else work.copy()
     if work.n_faces == 0:
@@ -304,6 +426,7 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
     v0 = np.ascontiguousarray(v0, np.float64)
     f0 = np.ascontiguousarray(np.asarray(f0), np.int64)
     ev0 = work.edge_vertices()
+    edge_length = opts.edge_length
     if edge_length is None:
         edge_length = _mean_length(v0, ev0)
     L = float(edge_length)
@@ -314,7 +437,8 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
     if not np.isfinite(diag):
         raise InvalidInputError("the bounding-box diagonal overflows float64")
     check_options(edge_length=L, diagonal=diag)
-    feat0 = _feature_edges(work, preserve_boundary, preserve_creases, feature_angle)
+    feat0 = _feature_edges(work, opts.preserve_boundary, opts.preserve_creases,
+                           opts.feature_angle)
     # projection targets: the input triangles, and its feature edges for line vertices
     import igl
 
@@ -325,157 +449,252 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
     work.edge_data["feature"] = feat0
     crease = (np.asarray(work.edge_data["crease"], np.float64) if "crease" in work.edge_data
               else np.zeros(work.n_edges))
-    had_crease = "crease" in work.edge_data
+    run = _Run(work, opts, L, v0, f0, fe, tree, faces_in)
+    run.had_crease = "crease" in work.edge_data
     work.edge_data["crease"] = crease
-    work.vertex_data["size"] = _sizing(work, L, adaptive)
+    work.vertex_data["size"] = _sizing(work, L, opts.adaptive)
     sharp = np.zeros(nv, np.bool_)
-    if preserve_creases and "corner" in work.vertex_data:
+    if opts.preserve_creases and "corner" in work.vertex_data:
         sharp |= np.asarray(work.vertex_data["corner"]) > 0
     work.vertex_data["sharp"] = sharp
     work.vertex_data["vclass"] = np.zeros(nv, np.int8)
+    run.n_corners = _classify_vertices(run)
+    run.size0 = work.vertex_data["size"].copy()
+    return run
+
+
+def _classify_vertices(run):
+    """Vertex classes (smooth, feature line, corner) from the feature edges, kinks of more
+    than :data:`_KINK_DEGREES` and tagged corners; input corners stay corners for good.
+    Returns the number of corners."""
+    from ._kernels import remesh as kr
+
+    m = run.mesh
+    nv = m.n_vertices
     cos_kink = float(np.cos(np.radians(_KINK_DEGREES)))
-    m = work
-
-    def arrays():
-        vd, ed = m.vertex_data, m.edge_data
-        return (vd.raw("position"), vd.raw("size"), ed.raw("feature"), ed.raw("crease"),
-                vd.raw("vclass"), vd.raw("sharp"))
-
-    pos, size, feat, crease_a, vclass, sharp_a = arrays()
+    pos, size, feat, crease_a, vclass, sharp_a = run.arrays()
     kr.vertex_classes(m._he_next, m._he_tail, m._v_he, m._v_dead, pos, feat, sharp_a, cos_kink,
                       vclass)
     sharp_a |= vclass == kr.CORNER      # input corners stay corners
-    n_corners = int(np.count_nonzero(sharp_a[:nv]))
-    out = np.zeros(8, np.int64)
-    buf = np.zeros(16)
-    ibuf = np.zeros(4, np.int64)
+    return int(np.count_nonzero(sharp_a[:nv]))
 
-    def project_now():
-        pos, size, feat, _, vclass, _ = arrays()
-        live = np.flatnonzero(~m._v_dead[:m.n_vertex_slots] & (m._v_he[:m.n_vertex_slots] >= 0))
-        cls = vclass[live]
-        smooth = live[cls == kr.SMOOTH]
-        line = live[cls == kr.LINE]
-        if len(smooth):
-            _, fi, c = tree.squared_distance(v0, f0, np.ascontiguousarray(pos[smooth]))
-            pos[smooth] = c
-            if adaptive:
-                size[smooth] = size0[f0[fi]].mean(axis=1)
-        if len(line) and len(fe):
-            _, _, c = igl.point_mesh_squared_distance(np.ascontiguousarray(pos[line]), v0, fe)
-            pos[line] = c
 
-    def smooth_and_project():
-        """Tangential smoothing and projection; a vertex whose move turned one of its faces by
-        more than 60 degrees (a fold in the making, on thin or strongly curved parts) goes
-        back to where it was."""
-        m._touch()
-        pos, _, feat, _, vclass, _ = arrays()
-        tris = m.he_tail[m.face_corner_matrix()]
-        before = pos.copy()
-        n0 = _normals(before, tris)
-        kr.tangential_smooth(m._he_next, m._he_tail, m._he_face, m._v_he, m._v_dead, pos, feat,
-                             vclass, 1.0, np.empty_like(pos))
-        if project:
-            project_now()
-        for _ in range(4):
-            n1 = _normals(pos, tris)
-            dot = np.einsum("ij,ij->i", n0, n1)
-            bad = dot < 0.5 * np.linalg.norm(n0, axis=1) * np.linalg.norm(n1, axis=1)
-            bad |= ~(np.linalg.norm(n1, axis=1) > 0)
-            if not bad.any():
-                break
-            vs = np.unique(tris[bad])
-            pos[vs] = before[vs]
-        m._touch()
+def _iteration(run):
+    """Stage 2, one iteration: split, collapse, flip, valence collapses, smooth and project,
+    and the sizing rescaled towards the target."""
+    _split_long(run)
+    _collapse_short(run)
+    _count_valences(run)
+    for _ in range(_FLIP_SWEEPS):
+        if _flip_valence(run) == 0:
+            break
+    # clusters of irregular vertices that flips cannot resolve: collapse them away
+    if _collapse_valence(run):
+        _flip_valence(run)
+    _smooth_and_project(run)
+    if not run.opts.adaptive:
+        _rescale_sizing(run)
 
-    def valence_collapses():
-        """Collapse edges whose removal regularizes the valences around them (within the same
-        4/3 length bound as the length collapses); ``val`` stays current."""
-        pos, size, feat, crease_a, vclass, _ = arrays()
-        n = int(kr.collapse_valence(*m._op_args(), pos, size, feat, crease_a, vclass, val,
-                                    bnd, _SPLIT, out, ibuf))
-        stats["valence_collapses"] += n
-        return n
 
-    size0 = work.vertex_data["size"].copy()
-    scale = 1.0
-    stats = {"splits": 0, "collapses": 0, "valence_collapses": 0, "flips": 0}
-    for it in range(int(iterations)):
-        # 1. split long edges (grow capacity as needed)
-        start = 0
-        while True:
-            pos, size, feat, crease_a, vclass, _ = arrays()
-            lengths_need = m.n_edge_slots
-            m.reserve(m.n_vertex_slots + lengths_need // 2 + 16,
-                      m.n_edge_slots + 3 * (lengths_need // 2) + 48,
-                      m.n_face_slots + lengths_need + 32)
-            pos, size, feat, crease_a, vclass, _ = arrays()
-            out[6] = 0
-            start = kr.split_long(*m._op_args(), pos, size, feat, crease_a, vclass, _SPLIT,
-                                  start, out)
-            stats["splits"] += int(out[6])
-            if start < 0:
-                break
-        # 2. collapse short edges
-        pos, size, feat, crease_a, vclass, _ = arrays()
-        stats["collapses"] += int(kr.collapse_short(*m._op_args(), pos, size, feat, crease_a,
+def _relax(run):
+    """Stage 3, one round: valence collapses, one valence flip sweep, smoothing and
+    projection, without splits and collapses by length."""
+    _count_valences(run)
+    _collapse_valence(run)
+    _flip_valence(run)
+    _smooth_and_project(run)
+
+
+def _clean_up(run):
+    """Stage 4: Delaunay-like flips in near-flat regions, flips of the triangles still under
+    the minimum angle, one last smoothing and projection."""
+    _flip_flat(run)
+    _flip_min_angle(run)
+    _smooth_and_project(run)
+
+
+def _split_long(run):
+    """Split every edge longer than :data:`_SPLIT` x the sizing at its ends (growing the
+    mesh's capacity as the kernel asks for it)."""
+    from ._kernels import remesh as kr
+
+    m, out = run.mesh, run.out
+    start = 0
+    while True:
+        lengths_need = m.n_edge_slots
+        m.reserve(m.n_vertex_slots + lengths_need // 2 + 16,
+                  m.n_edge_slots + 3 * (lengths_need // 2) + 48,
+                  m.n_face_slots + lengths_need + 32)
+        pos, size, feat, crease_a, vclass, _ = run.arrays()
+        out[6] = 0
+        start = kr.split_long(*m._op_args(), pos, size, feat, crease_a, vclass, _SPLIT,
+                              start, out)
+        run.stats["splits"] += int(out[6])
+        if start < 0:
+            break
+
+
+def _collapse_short(run):
+    """Collapse edges shorter than :data:`_COLLAPSE` x the sizing when no resulting edge
+    exceeds :data:`_SPLIT` x."""
+    from ._kernels import remesh as kr
+
+    m, out = run.mesh, run.out
+    pos, size, feat, crease_a, vclass, _ = run.arrays()
+    run.stats["collapses"] += int(kr.collapse_short(*m._op_args(), pos, size, feat, crease_a,
                                                     vclass, _COLLAPSE, _SPLIT, out))
-        # 3. flips towards regular valence
-        val = np.zeros(m.n_vertex_slots, np.int64)
-        bnd = np.zeros(m.n_vertex_slots, np.int64)
-        kr.valences(m._he_next, m._he_tail, m._v_he, m._v_dead, m._he_face, pos, val, bnd)
-        for _ in range(_FLIP_SWEEPS):
-            nf = int(kr.flip_valence(*m._op_args(), pos, feat, val, bnd, buf, ibuf))
-            stats["flips"] += nf
-            if nf == 0:
-                break
-        # clusters of irregular vertices that flips cannot resolve: collapse them away
-        if valence_collapses():
-            stats["flips"] += int(kr.flip_valence(*m._op_args(), pos, feat, val, bnd, buf,
-                                                   ibuf))
-        # 4. tangential smoothing, 5. projection
-        smooth_and_project()
-        # 6. hit the target: split at 4/3 and collapse at 4/5 of the sizing settle on a mean
-        # edge length 2-15% under it (the balance depends on the surface), so the sizing is
-        # rescaled until the mean edge length is L (a fixed point: scale * L / mean)
-        if not adaptive:
-            new = float(np.clip(scale * L / _mean_edge_length(m), 0.8, 1.5))
-            arrays()[1][:m.n_vertex_slots] *= new / scale
-            scale = new
-        if progress is not None:
-            progress(it + 1, int(iterations))
-    # relaxation: valence flips, smoothing and projection without splits and collapses, then
-    # Delaunay-like flips in near-flat regions and one last smoothing + projection
-    if iterations:
-        for _ in range(_RELAX):
-            val = np.zeros(m.n_vertex_slots, np.int64)
-            bnd = np.zeros(m.n_vertex_slots, np.int64)
-            kr.valences(m._he_next, m._he_tail, m._v_he, m._v_dead, m._he_face, pos, val, bnd)
-            valence_collapses()
-            stats["flips"] += int(kr.flip_valence(*m._op_args(), pos, feat, val, bnd, buf,
-                                                   ibuf))
-            smooth_and_project()
-        pos, size, feat, crease_a, vclass, _ = arrays()
-        cos_flat = float(np.cos(np.radians(_FLAT_DEGREES)))
-        for _ in range(3):
-            if kr.flip_angles(*m._op_args(), pos, feat, cos_flat, -1.0, buf, ibuf) == 0:
-                break
-        # triangles still below the minimum angle: flip them across creases up to 60 degrees
-        kr.flip_angles(*m._op_args(), pos, feat, 0.5, float(np.cos(np.radians(_MIN_ANGLE))),
-                       buf, ibuf)
-        smooth_and_project()
+
+
+def _count_valences(run):
+    """Fresh valences and boundary flags per vertex slot (``run.val``, ``run.bnd``); the
+    flips and valence collapses keep them current."""
+    from ._kernels import remesh as kr
+
+    m = run.mesh
+    pos = run.arrays()[0]
+    val = np.zeros(m.n_vertex_slots, np.int64)
+    bnd = np.zeros(m.n_vertex_slots, np.int64)
+    kr.valences(m._he_next, m._he_tail, m._v_he, m._v_dead, m._he_face, pos, val, bnd)
+    run.val, run.bnd = val, bnd
+
+
+def _flip_valence(run):
+    """One sweep of flips towards valence 6 (4 on the boundary); returns the flip count."""
+    from ._kernels import remesh as kr
+
+    m, val, bnd, buf, ibuf = run.mesh, run.val, run.bnd, run.buf, run.ibuf
+    pos, _, feat, _, _, _ = run.arrays()
+    nf = int(kr.flip_valence(*m._op_args(), pos, feat, val, bnd, buf, ibuf))
+    run.stats["flips"] += nf
+    return nf
+
+
+def _collapse_valence(run):
+    """Collapse edges whose removal regularizes the valences around them (within the same
+    :data:`_SPLIT` length bound as the length collapses); ``run.val`` stays current. Returns
+    the collapse count."""
+    from ._kernels import remesh as kr
+
+    m, val, bnd, out, ibuf = run.mesh, run.val, run.bnd, run.out, run.ibuf
+    pos, size, feat, crease_a, vclass, _ = run.arrays()
+    n = int(kr.collapse_valence(*m._op_args(), pos, size, feat, crease_a, vclass, val,
+                                bnd, _SPLIT, out, ibuf))
+    run.stats["valence_collapses"] += n
+    return n
+
+
+def _smooth_and_project(run):
+    """Tangential smoothing and (with ``project``) projection; a vertex whose move turned
+    one of its faces by more than acos(:data:`_COS_FOLD`) = 60 degrees (a fold in the
+    making, on thin or strongly curved parts) goes back to where it was, over up to
+    :data:`_UNFOLD_ROUNDS` rounds."""
+    m = run.mesh
+    m._touch()
+    pos = run.arrays()[0]
+    tris = m.he_tail[m.face_corner_matrix()]
+    before = pos.copy()
+    n0 = _normals(before, tris)
+    _smooth(run)
+    if run.opts.project:
+        _project(run)
+    for _ in range(_UNFOLD_ROUNDS):
+        n1 = _normals(pos, tris)
+        dot = np.einsum("ij,ij->i", n0, n1)
+        bad = dot < _COS_FOLD * np.linalg.norm(n0, axis=1) * np.linalg.norm(n1, axis=1)
+        bad |= ~(np.linalg.norm(n1, axis=1) > 0)
+        if not bad.any():
+            break
+        vs = np.unique(tris[bad])
+        pos[vs] = before[vs]
+    m._touch()
+
+
+def _smooth(run):
+    """One step of tangential (Laplacian minus its normal part) smoothing; feature-line
+    vertices move along their line, corners not at all."""
+    from ._kernels import remesh as kr
+
+    m = run.mesh
+    pos, _, feat, _, vclass, _ = run.arrays()
+    kr.tangential_smooth(m._he_next, m._he_tail, m._he_face, m._v_he, m._v_dead, pos, feat,
+                         vclass, 1.0, np.empty_like(pos))
+
+
+def _project(run):
+    """Smooth vertices onto the closest point of the input triangles (with ``adaptive``,
+    taking the input sizing there along), feature-line vertices onto the closest input
+    feature edge."""
+    from ._kernels import remesh as kr
+    import igl
+
+    m = run.mesh
+    pos, size, feat, _, vclass, _ = run.arrays()
+    live = np.flatnonzero(~m._v_dead[:m.n_vertex_slots] & (m._v_he[:m.n_vertex_slots] >= 0))
+    cls = vclass[live]
+    smooth = live[cls == kr.SMOOTH]
+    line = live[cls == kr.LINE]
+    if len(smooth):
+        _, fi, c = run.tree.squared_distance(run.v0, run.f0, np.ascontiguousarray(pos[smooth]))
+        pos[smooth] = c
+        if run.opts.adaptive:
+            size[smooth] = run.size0[run.f0[fi]].mean(axis=1)
+    if len(line) and len(run.fe):
+        _, _, c = igl.point_mesh_squared_distance(np.ascontiguousarray(pos[line]), run.v0,
+                                                  run.fe)
+        pos[line] = c
+
+
+def _rescale_sizing(run):
+    """Hit the target: split at :data:`_SPLIT` and collapse at :data:`_COLLAPSE` x the sizing
+    settle on a mean edge length 2-15% under it (the balance depends on the surface), so the
+    sizing is rescaled until the mean edge length is L (a fixed point: scale * L / mean),
+    the overall factor kept within :data:`_SIZING_SCALE_RANGE`."""
+    m = run.mesh
+    lo, hi = _SIZING_SCALE_RANGE
+    new = float(np.clip(run.sizing_scale * run.L / _mean_edge_length(m), lo, hi))
+    run.arrays()[1][:m.n_vertex_slots] *= new / run.sizing_scale
+    run.sizing_scale = new
+
+
+def _flip_flat(run):
+    """Up to :data:`_FLAT_FLIP_SWEEPS` sweeps of flips between triangles within
+    :data:`_FLAT_DEGREES` of coplanar, where a flip raises the smaller minimum angle."""
+    from ._kernels import remesh as kr
+
+    m, buf, ibuf = run.mesh, run.buf, run.ibuf
+    pos, size, feat, crease_a, vclass, _ = run.arrays()
+    cos_flat = float(np.cos(np.radians(_FLAT_DEGREES)))
+    for _ in range(_FLAT_FLIP_SWEEPS):
+        if kr.flip_angles(*m._op_args(), pos, feat, cos_flat, -1.0, buf, ibuf) == 0:
+            break
+
+
+def _flip_min_angle(run):
+    """Triangles still under :data:`_MIN_ANGLE` degrees: flip them across bends of up to 60
+    degrees (the cosine 0.5 in the call) where that raises the smaller minimum angle."""
+    from ._kernels import remesh as kr
+
+    m, buf, ibuf = run.mesh, run.buf, run.ibuf
+    pos, size, feat, crease_a, vclass, _ = run.arrays()
+    kr.flip_angles(*m._op_args(), pos, feat, 0.5, float(np.cos(np.radians(_MIN_ANGLE))),
+                   buf, ibuf)
+
+
+def _finish(run, t_start):
+    """The compact result (feature flags as float, crease only if the input had it, the
+    working attributes dropped) and its report."""
+    m = run.mesh
     m.compact()
     feature_out = np.asarray(m.edge_data["feature"]).astype(np.float64)
     for name in ("size", "sharp", "vclass"):
         del m.vertex_data[name]
     m.edge_data["feature"] = feature_out
-    if not had_crease:
+    if not run.had_crease:
         del m.edge_data["crease"]
-    report = RemeshReport(faces_in=faces_in, faces_out=m.n_faces, edge_length=L,
-                          iterations=int(iterations),
+    report = RemeshReport(faces_in=run.faces_in, faces_out=m.n_faces, edge_length=run.L,
+                          iterations=run.opts.iterations,
                           feature_edges=int(np.count_nonzero(feature_out)),
-                          feature_corners=n_corners, seconds=time.perf_counter() - t_start,
+                          feature_corners=run.n_corners, seconds=time.perf_counter() - t_start,
                           quality=remesh_quality(m, feature_out > 0))
-    report.quality.update(stats)
-    return (m, report) if return_report else m
+    report.quality.update(run.stats)
+    return m, report

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import geometry
-from ._options import OptionChecker
+from ._options import Option, OptionChecker, OptionSpec
 
 __all__ = ["simplify", "check_options", "SimplifyReport", "face_quadrics"]
 
@@ -25,6 +25,11 @@ _PLACEMENTS = {"optimal": 0, "midpoint": 1, "endpoint": 2}
 _COS_FOLD = -0.9
 # two triangles this close to coplanar are one flat region for the final sliver flips
 _COS_FLAT = float(np.cos(np.radians(0.05)))
+# sweeps of those final flips over all edges (each sweep sees the previous flips)
+_FLAT_FLIP_SWEEPS = 5
+# the collapse loop returns to Python (for ``progress``) after this many collapses, or a 50th
+# of the faces if that is more; the result does not depend on it
+_PROGRESS_COLLAPSES = 1000
 
 
 @dataclass
@@ -80,57 +85,70 @@ def _scatter(target, index, values):
         target[:, k] += np.bincount(index, weights=values[:, k], minlength=target.shape[0])
 
 
-def check_options(*, target_faces=None, ratio=None, max_error=None, placement="optimal",
-                  max_normal_deviation=60.0, min_quality=0.15, boundary_weight=10.0,
-                  names=None):
-    """Check the options of :func:`simplify` without a mesh (the CLI and
-    :func:`meshkit.crossval.compare` call it too, so every entry point refuses the same values
-    with the same message, before reading anything).
+# The rules of simplify's options (the defaults are simplify's signature).
+OPTIONS = OptionSpec("simplify", {
+    "target_faces": Option("int", low=0, none=True, doc="face budget"),
+    "ratio": Option("float", low=0, low_open=True, high=1, none=True,
+                    doc="face budget as a fraction of the (triangulated) input"),
+    "max_error": Option("float", low=0, finite=False, none=True,
+                        doc="largest collapse error, in squared distance units"),
+    "preserve_boundary": Option("flag", doc="boundary edges are feature lines"),
+    "boundary_weight": Option("float", low=0, doc="weight of the boundary constraint quadrics"),
+    "preserve_creases": Option("flag", doc="crease-tagged edges are feature lines"),
+    "preserve_seams": Option("flag", doc="UV seams are feature lines"),
+    "placement": Option("choice", choices=tuple(_PLACEMENTS), doc="where merged vertices go"),
+    "max_normal_deviation": Option("float", low=0, low_open=True, high=180, unit=" degrees",
+                                   doc="degrees a face may turn in one collapse"),
+    "min_quality": Option("float", low=0, high=1, high_open=True,
+                          doc="no collapse may push a triangle below this quality"),
+    "soft_quality": Option("float", low=0, high=1,
+                           doc="a collapse leaving a triangle below this quality waits once"),
+    "progress": Option("callable"),
+    "return_report": Option("flag"),
+})
+
+
+def check_options(*, names=None, **options):
+    """Check options of :func:`simplify` without a mesh (the CLI, :func:`meshkit.batch.run`
+    and :func:`meshkit.crossval.compare` call it too, so every entry point refuses the same
+    values with the same message, before reading anything or importing a kernel).
 
     Parameters
     ----------
-    target_faces, ratio, max_error, placement, max_normal_deviation, min_quality, boundary_weight
-        As for :func:`simplify`.
     names : dict, optional
         Name to show for each parameter in the message (e.g. ``{"target_faces": "--faces"}``);
         parameters not in it are shown by their own name.
+    **options
+        Keyword options of :func:`simplify` (those not given are not checked; at least one of
+        ``target_faces``, ``ratio`` and ``max_error`` must be given and not None).
+
+    Returns
+    -------
+    dict
+        The given options, converted (``target_faces`` int, numbers float).
 
     Raises
     ------
     InvalidInputError
-        The first bad option; its ``option`` attribute is the parameter name.
+        An unknown option or the first bad value (a bool or a string where a number belongs,
+        NaN, out of range, an unknown choice); no budget; both ``target_faces`` and
+        ``ratio``. Its ``option`` attribute is the parameter name.
     """
     check = OptionChecker(names)
-    bad, number, name = check.bad, check.number, check.name
-
-    if placement not in _PLACEMENTS:
-        bad("placement", f"must be one of {sorted(_PLACEMENTS)}, got {placement!r}")
-    if target_faces is None and ratio is None and max_error is None:
+    values = OPTIONS.check(options, names)
+    name = check.name
+    if all(values.get(k) is None for k in ("target_faces", "ratio", "max_error")):
         check.fail("target_faces", f"give {name('target_faces')}, {name('ratio')} or "
                                    f"{name('max_error')}")
-    if target_faces is not None and ratio is not None:
+    if values.get("target_faces") is not None and values.get("ratio") is not None:
         check.fail("ratio", f"give {name('target_faces')} or {name('ratio')}, not both")
-    if ratio is not None and not 0.0 < number("ratio", ratio) <= 1.0:
-        bad("ratio", f"must lie in (0, 1], got {ratio}")
-    if target_faces is not None:
-        t = number("target_faces", target_faces)
-        if not (np.isfinite(t) and t == int(t) and t >= 0):
-            bad("target_faces", f"must be a non-negative integer, got {target_faces}")
-    if max_error is not None and not number("max_error", max_error) >= 0:
-        bad("max_error", f"must be >= 0, got {max_error}")
-    if not 0.0 <= number("min_quality", min_quality) < 1.0:
-        bad("min_quality", f"must lie in [0, 1), got {min_quality}")
-    if not 0.0 < number("max_normal_deviation", max_normal_deviation) <= 180.0:
-        bad("max_normal_deviation", f"must lie in (0, 180] degrees, got {max_normal_deviation}")
-    w = number("boundary_weight", boundary_weight)
-    if not (np.isfinite(w) and w >= 0):
-        bad("boundary_weight", f"must be a finite number >= 0, got {boundary_weight}")
+    return values
 
 
 def simplify(mesh, *, target_faces=None, ratio=None, max_error=None, preserve_boundary=True,
              boundary_weight=10.0, preserve_creases=True, preserve_seams=True,
-             placement="optimal", max_normal_deviation=60.0, min_quality=0.15, progress=None,
-             return_report=False):
+             placement="optimal", max_normal_deviation=60.0, min_quality=0.15,
+             soft_quality=0.3, progress=None, return_report=False):
     """Simplify a triangle mesh (polygons are triangulated first) by quadric-error edge
     collapses; a new compact mesh is returned, the input is not changed.
 
@@ -170,6 +188,12 @@ def simplify(mesh, *, target_faces=None, ratio=None, max_error=None, preserve_bo
         which a collapse may not push a triangle, unless a triangle around the collapsed edge
         was already worse (so a sliver can be replaced by a better poor triangle, and the
         mesh's worst triangle never gets worse than min(min_quality, the input's worst)).
+    soft_quality : float in [0, 1]
+        A collapse that would leave a triangle of quality below this (but above
+        ``min_quality``) waits once: it goes back into the queue behind collapses of similar
+        error that do not, with its cost raised by 1.5 to 11.5x (more the worse the triangle).
+        Quality only reorders collapses, it never stops simplification short of the budget.
+        0 turns the reordering off.
     progress : callable, optional
         ``progress(faces_now, target_faces)`` called periodically.
     return_report : bool
@@ -182,7 +206,8 @@ def simplify(mesh, *, target_faces=None, ratio=None, max_error=None, preserve_bo
     Raises
     ------
     InvalidInputError
-        No budget given, or bad option values.
+        No budget given, or bad option values (checked by :func:`check_options` before
+        anything else, see there).
 
     Notes
     -----
@@ -193,9 +218,12 @@ def simplify(mesh, *, target_faces=None, ratio=None, max_error=None, preserve_bo
     when its neighbourhood changes or when no other collapse is left.
     """
     t_start = time.perf_counter()
-    check_options(target_faces=target_faces, ratio=ratio, max_error=max_error,
-                  placement=placement, max_normal_deviation=max_normal_deviation,
-                  min_quality=min_quality, boundary_weight=boundary_weight)
+    opts = check_options(target_faces=target_faces, ratio=ratio, max_error=max_error,
+                         preserve_boundary=preserve_boundary, boundary_weight=boundary_weight,
+                         preserve_creases=preserve_creases, preserve_seams=preserve_seams,
+                         placement=placement, max_normal_deviation=max_normal_deviation,
+                         min_quality=min_quality, soft_quality=soft_quality,
+                         progress=progress, return_report=return_report)
     mesh.check_positions()
 
     work = mesh if mesh.is_compact else mesh.compacted()
@@ -215,7 +243,7 @@ def simplify(mesh, *, target_faces=None, ratio=None, max_error=None, preserve_bo
                                 seconds=time.perf_counter() - t_start, feature_edges=0)
         return (work, report) if return_report else work
     state = _State(work, preserve_boundary, boundary_weight, preserve_creases, preserve_seams,
-                   max_error)
+                   max_error, opts["soft_quality"])
     stopped = state.run(target, _PLACEMENTS[placement],
                         np.cos(np.radians(float(max_normal_deviation))), float(min_quality),
                         progress)
@@ -239,7 +267,7 @@ class _State:
     """Arrays of one simplification run (normalized coordinates)."""
 
     def __init__(self, mesh, preserve_boundary, boundary_weight, preserve_creases,
-                 preserve_seams, max_error):
+                 preserve_seams, max_error, soft_quality):
         from ._kernels import qem
 
         self.mesh = mesh
@@ -298,7 +326,7 @@ class _State:
         # per edge, one 64-byte row: cost, target xyz, halfedge, dropped, deferred, spare
         self.plan = np.zeros((ne, 8))
         self.valid = np.empty(ne, np.bool_)
-        self.soft_quality = 0.3
+        self.soft_quality = soft_quality
         self.heap = _heap_array(ne)
         self.hpos = np.empty(ne, np.int32)
         self.hsize = np.zeros(1, np.int64)
@@ -339,7 +367,7 @@ class _State:
         qem.init_costs(m._he_tail, m._e_dead[:m.n_edge_slots], self.pos, self.Q, self.vclass,
                        self.feat, placement, self.max_error, self.plan, self.valid)
         qem.heapify(self.heap, self.hpos, self.hsize, self.plan, self.valid)
-        budget = max(1000, m.n_faces // 50)
+        budget = max(_PROGRESS_COLLAPSES, m.n_faces // 50)
         stopped = "target"
         last_reinsert_faces = -1
         while True:
@@ -372,7 +400,8 @@ class _State:
         # slivers left in flat regions: flip them into better triangles (the surface is the same)
         self.n_flips = qem.flat_flips(m._he_next, m._he_prev, m._he_tail, m._he_face, m._v_he,
                                       m._f_he, m._v_dead, m._e_dead, m._f_dead, m._counts,
-                                      self.pos, self.feat, self.uv, self.has_uv, _COS_FLAT, 5,
+                                      self.pos, self.feat, self.uv, self.has_uv, _COS_FLAT,
+                                      _FLAT_FLIP_SWEEPS,
                                       self.scratch_f, self.scratch_i[:4],
                                       np.zeros(m._e_dead.size, np.uint8))
         m._touch()

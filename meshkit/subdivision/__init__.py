@@ -6,9 +6,10 @@ See docs/subdivision.md for the rules, the references and how the results were v
 
 import numpy as np
 
+from .._options import Option, OptionChecker, OptionSpec, defaults
 from ..errors import InvalidInputError
 
-__all__ = ["subdivide", "SCHEMES", "check_options", "check_mesh", "check_size",
+__all__ = ["subdivide", "SCHEMES", "OPTIONS", "check_options", "check_mesh", "check_size",
            "predicted_faces", "MAX_FACES", "tag_features", "check_feature_angle"]
 
 # more output faces than this would need tens of GB: refused before any work
@@ -18,12 +19,25 @@ SCHEMES = ("loop", "catmull-clark")
 _ALIASES = {"loop": "loop", "catmull-clark": "catmull-clark", "catmull_clark": "catmull-clark",
             "catmark": "catmull-clark", "cc": "catmull-clark"}
 
-
-def _choice(name, value, allowed):
-    if value not in allowed:
-        raise InvalidInputError(f"{name} must be one of {', '.join(map(repr, allowed))}; "
-                                f"got {value!r}")
-    return value
+# The rules of subdivide's options (the defaults are subdivide's signature).
+OPTIONS = OptionSpec("subdivide", {
+    "scheme": Option("choice", choices=SCHEMES, aliases=_ALIASES, doc="subdivision scheme"),
+    "levels": Option("int", low=0, doc="refinement levels"),
+    "weights": Option("choice", choices=("loop", "warren"),
+                      doc="Loop smooth-vertex weights: loop (OpenSubdiv, pymeshlab) or warren "
+                          "(libigl)"),
+    "boundary": Option("choice", choices=("edge_only", "edge_and_corner"),
+                       doc="boundary interpolation (edge_and_corner pins corners of one face)"),
+    "crease_rule": Option("choice", choices=("uniform", "chaikin"),
+                          doc="how sharpness decays per level"),
+    "feature_angle": Option("float", low=0, low_open=True, high=180, high_open=True, none=True,
+                            unit=" degrees", doc="dihedral angle above which edges become "
+                                                 "infinitely sharp"),
+    "return_operator": Option("flag"),
+    "progress": Option("callable"),
+})
+# check_options(scheme, levels) without them: subdivide's defaults
+_DEFAULT = object()
 
 
 def subdivide(mesh, scheme="loop", levels=1, *, weights="loop", boundary="edge_only",
@@ -88,7 +102,8 @@ def subdivide(mesh, scheme="loop", levels=1, *, weights="loop", boundary="edge_o
     OpenSubdiv's.
     """
     key = check_options(scheme, levels, weights=weights, boundary=boundary,
-                        crease_rule=crease_rule, feature_angle=feature_angle)
+                        crease_rule=crease_rule, feature_angle=feature_angle,
+                        return_operator=return_operator, progress=progress)
     levels = int(levels)
     mesh.check_positions()
     current = mesh if mesh.is_compact else mesh.compacted()
@@ -120,40 +135,33 @@ def subdivide(mesh, scheme="loop", levels=1, *, weights="loop", boundary="edge_o
     return (current, operator) if return_operator else current
 
 
-def check_options(scheme="loop", levels=1, *, weights="loop", boundary="edge_only",
-                  crease_rule="uniform", feature_angle=None, names=None):
-    """Validate the options of :func:`subdivide` without a mesh and return the canonical
-    scheme name (the CLI and :func:`meshkit.crossval.compare` call it too, so every entry
-    point refuses the same values with the same message).
+def check_options(scheme=_DEFAULT, levels=_DEFAULT, *, names=None, **options):
+    """Validate options of :func:`subdivide` without a mesh and return the canonical scheme
+    name (the CLI, :func:`meshkit.batch.run` and :func:`meshkit.crossval.compare` call it
+    too, so every entry point refuses the same values with the same message, before reading
+    anything or importing a kernel).
 
     ``names`` maps parameter names to the names shown in messages (a CLI passes its flags,
-    e.g. ``{"feature_angle": "--feature-angle"}``).
+    e.g. ``{"feature_angle": "--feature-angle"}``). Options not given are not checked
+    (``scheme`` then is subdivide's default).
 
     Raises
     ------
     InvalidInputError
-        Unknown scheme, weights, boundary or crease_rule; levels not a non-negative integer;
-        weights other than "loop" with Catmull-Clark; feature_angle outside (0, 180).
+        An unknown option; unknown scheme, weights, boundary or crease_rule; levels not a
+        non-negative integer (a bool or a string is not one); weights other than "loop" with
+        Catmull-Clark; feature_angle outside (0, 180) or not a number. Its ``option``
+        attribute is the parameter name.
     """
-    names = names or {}
-    key = _ALIASES.get(str(scheme).lower().replace(" ", "-"))
-    if key is None:
-        raise InvalidInputError(f"unknown subdivision scheme {scheme!r}; use 'loop' or "
-                                f"'catmull-clark'")
-    try:
-        ok = not isinstance(levels, bool) and int(levels) == levels and levels >= 0
-    except (TypeError, ValueError, OverflowError):
-        ok = False
-    if not ok:
-        raise InvalidInputError(f"{names.get('levels', 'levels')} must be a non-negative "
-                                f"integer, got {levels!r}")
-    for opt, value, allowed in (("weights", weights, ("loop", "warren")),
-                                ("boundary", boundary, ("edge_only", "edge_and_corner")),
-                                ("crease_rule", crease_rule, ("uniform", "chaikin"))):
-        _choice(names.get(opt, opt), value, allowed)
-    if key == "catmull-clark" and weights != "loop":
-        raise InvalidInputError("weights applies to Loop subdivision only")
-    check_feature_angle(feature_angle, name=names.get("feature_angle", "feature_angle"))
+    given = dict(options)
+    if scheme is not _DEFAULT:
+        given["scheme"] = scheme
+    if levels is not _DEFAULT:
+        given["levels"] = levels
+    values = OPTIONS.check(given, names)
+    key = values.get("scheme", defaults(subdivide)["scheme"])
+    if key == "catmull-clark" and values.get("weights", "loop") != "loop":
+        OptionChecker(names).fail("weights", "weights applies to Loop subdivision only")
     return key
 
 
@@ -196,15 +204,7 @@ def check_size(mesh, scheme, levels, *, name="levels", limit=None):
 def check_feature_angle(feature_angle, name="feature_angle"):
     """Raise InvalidInputError unless ``feature_angle`` is None or a number of degrees in
     (0, 180); ``name`` is the name shown in the message."""
-    if feature_angle is None:
-        return
-    try:
-        a = float(feature_angle)
-    except (TypeError, ValueError):
-        a = float("nan")
-    if isinstance(feature_angle, bool) or not 0.0 < a < 180.0:
-        raise InvalidInputError(f"{name} must lie in (0, 180) degrees, got "
-                                f"{feature_angle!r}")
+    OPTIONS.check({"feature_angle": feature_angle}, {"feature_angle": name})
 
 
 def tag_features(mesh, feature_angle):
