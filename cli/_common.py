@@ -38,14 +38,32 @@ def check_output(path):
 
 
 def check_library_options(check, names, **options):
-    """Run a library option validator (meshkit.simplify.check_options, meshkit.remesh.
-    check_options) with the command's flag names; a bad value is bad usage (exit 2)."""
+    """Run a library option validator (``check_options`` of meshkit.simplify, meshkit.remesh,
+    meshkit.subdivision, or ``OptionSpec.check``) with the command's flag names; a bad value
+    is bad usage (exit 2)."""
     from meshkit.errors import InvalidInputError
 
     try:
         check(names=names, **options)
     except InvalidInputError as exc:
         raise UsageError(str(exc)) from None
+
+
+def library_defaults(function):
+    """The keyword defaults of a library function (its signature): the CLI's defaults are
+    the library's, written once."""
+    from meshkit._options import defaults
+
+    return defaults(function)
+
+
+def check_samples(samples):
+    """Refuse a bad ``--samples`` with the rule of :func:`meshkit.crossval.compare`'s
+    ``samples`` option (bad usage, exit 2)."""
+    from meshkit.crossval import OPTIONS
+
+    check_library_options(lambda names, **kw: OPTIONS.check(kw, names), {"samples": "--samples"},
+                          samples=samples)
 
 
 def add_repair(parser):

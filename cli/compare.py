@@ -1,6 +1,6 @@
 """meshkit compare: run a job through meshkit and the established libraries, side by side."""
 
-from ._common import add_repair, emit_json, read_mesh
+from ._common import add_repair, emit_json, library_defaults, read_mesh
 
 HELP = "cross-validate loop, catmull-clark, simplify or remesh against the anchor libraries"
 DESCRIPTION = (
@@ -29,27 +29,39 @@ _APPLIES = {
 
 
 def add_arguments(p):
+    # defaults and choices are the library's (the signatures of crossval.compare, mk.remesh
+    # and mk.subdivide, and their OPTIONS)
+    import meshkit as mk
+    from meshkit import crossval
+    from meshkit.subdivision import OPTIONS as SUBDIVIDE
+
+    d = library_defaults(crossval.compare)
+    libraries = list(dict.fromkeys(a for table in crossval.AGAINST.values() for a in table))
     p.add_argument("input", metavar="IN", help="input mesh")
-    p.add_argument("--operation", choices=["loop", "catmull-clark", "simplify", "remesh"],
-                   default="simplify", help="the job (default: simplify)")
-    p.add_argument("--against", action="append",
-                   choices=["pymeshlab", "fast-simplification", "libigl", "trimesh",
-                            "opensubdiv"],
+    p.add_argument("--operation", choices=crossval.OPTIONS.choices("operation"),
+                   default=d["operation"], help="the job (default: %(default)s)")
+    p.add_argument("--against", action="append", choices=libraries,
                    help="library to compare with (repeatable; default: all that have the "
                         "operation and are installed)")
     p.add_argument("--ratio", type=float, help="simplify: keep this fraction of the faces")
     p.add_argument("--faces", type=int, help="simplify: face budget")
-    p.add_argument("--edge-length", type=float, help="remesh: target edge length")
-    p.add_argument("--iterations", type=int, help="remesh: iterations (default 10)")
-    p.add_argument("--levels", type=int, help="loop, catmull-clark: levels (default 1)")
-    p.add_argument("--crease-rule", choices=["uniform", "chaikin"],
+    p.add_argument("--edge-length", type=float,
+                   help="remesh: target edge length (default: the mean input edge length)")
+    p.add_argument("--iterations", type=int,
+                   help=f"remesh: iterations (default: "
+                        f"{library_defaults(mk.remesh)['iterations']})")
+    p.add_argument("--levels", type=int,
+                   help=f"loop, catmull-clark: levels (default: "
+                        f"{library_defaults(mk.subdivide)['levels']})")
+    p.add_argument("--crease-rule", choices=SUBDIVIDE.choices("crease_rule"),
                    help="loop, catmull-clark: sharpness decay (meshkit and OpenSubdiv)")
-    p.add_argument("--boundary", choices=["edge_only", "edge_and_corner"],
+    p.add_argument("--boundary", choices=SUBDIVIDE.choices("boundary"),
                    help="loop, catmull-clark: boundary mode (meshkit and OpenSubdiv)")
     p.add_argument("--feature-angle", type=float,
                    help="remesh, loop, catmull-clark: feature dihedral angle in degrees")
-    p.add_argument("--samples", type=int, default=100_000,
-                   help="surface samples per side for the Hausdorff distance")
+    p.add_argument("--samples", type=int, default=d["samples"],
+                   help="surface samples per side for the Hausdorff distance (default: "
+                        "%(default)s)")
     p.add_argument("--json", action="store_true", help="rows as JSON")
     add_repair(p)
 
@@ -57,7 +69,7 @@ def add_arguments(p):
 def run(args):
     from meshkit import crossval
 
-    from ._common import UsageError
+    from ._common import UsageError, check_samples
 
     op = args.operation
     given = {"ratio": args.ratio, "faces": args.faces, "edge_length": args.edge_length,
@@ -70,11 +82,7 @@ def run(args):
     if args.feature_angle is not None and op == "simplify":
         raise UsageError("--feature-angle applies to --operation remesh, loop or "
                          "catmull-clark")
-    if args.samples < 0:
-        raise UsageError("--samples must be >= 0")
-    # the same usage check as `meshkit subdivide` (remesh's come from its validator below)
-    if args.levels is not None and args.levels < 0:
-        raise UsageError("--levels must be >= 0")
+    check_samples(args.samples)
     if op == "simplify":
         if (args.ratio is None) == (args.faces is None):
             raise UsageError("simplify: give exactly one of --ratio and --faces")

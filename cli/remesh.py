@@ -1,6 +1,6 @@
 """meshkit remesh: isotropic remeshing with feature preservation."""
 
-from ._common import add_repair, progress, read_mesh, timed
+from ._common import add_repair, library_defaults, progress, read_mesh, timed
 
 HELP = "isotropic remeshing (Botsch-Kobbelt) that keeps boundaries and sharp features"
 DESCRIPTION = (
@@ -20,23 +20,30 @@ EXAMPLES = """examples:
 
 # library parameter -> flag, for messages of meshkit.remesh.check_options
 FLAGS = {"edge_length": "--edge-length", "iterations": "--iterations",
-         "feature_angle": "--feature-angle"}
+         "feature_angle": "--feature-angle", "adaptive": "--adaptive",
+         "preserve_boundary": "--no-preserve-boundary", "project": "--no-project"}
 
 
 def add_arguments(p):
+    # defaults are the library's (meshkit.remesh's signature)
+    import meshkit as mk
+
+    d = library_defaults(mk.remesh)
     p.add_argument("input", metavar="IN", help="input mesh")
     p.add_argument("output", metavar="OUT", help="output mesh")
-    p.add_argument("--edge-length", type=float, metavar="L",
+    p.add_argument("--edge-length", type=float, metavar="L", default=d["edge_length"],
                    help="target edge length in the mesh's units (default: mean input edge)")
-    p.add_argument("--iterations", type=int, default=10, help="iterations (default: 10)")
-    p.add_argument("--feature-angle", type=float, metavar="DEG",
+    p.add_argument("--iterations", type=int, default=d["iterations"], metavar="N",
+                   help="iterations (default: %(default)s)")
+    p.add_argument("--feature-angle", type=float, metavar="DEG", default=d["feature_angle"],
                    help="edges whose faces' normals differ by more than DEG degrees are sharp "
-                        "features")
-    p.add_argument("--adaptive", action="store_true",
+                        "features (default: none)")
+    p.add_argument("--adaptive", action="store_true", default=d["adaptive"],
                    help="shorter edges where the surface is curved (within L/3 .. 3L)")
     p.add_argument("--no-preserve-boundary", dest="preserve_boundary", action="store_false",
+                   default=d["preserve_boundary"],
                    help="treat boundary edges like interior ones")
-    p.add_argument("--no-project", dest="project", action="store_false",
+    p.add_argument("--no-project", dest="project", action="store_false", default=d["project"],
                    help="do not project vertices back onto the input")
     add_repair(p)
 
@@ -49,7 +56,9 @@ def check_args(args):
     from ._common import check_library_options
 
     check_library_options(check_options, FLAGS, edge_length=args.edge_length,
-                          iterations=args.iterations, feature_angle=args.feature_angle)
+                          iterations=args.iterations, feature_angle=args.feature_angle,
+                          adaptive=args.adaptive, preserve_boundary=args.preserve_boundary,
+                          project=args.project)
 
 
 def run(args):

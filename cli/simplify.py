@@ -1,6 +1,6 @@
 """meshkit simplify: quadric-error edge collapse down to a face budget or an error bound."""
 
-from ._common import add_repair, progress, read_mesh, timed
+from ._common import add_repair, library_defaults, progress, read_mesh, timed
 
 HELP = "quadric-error simplification that keeps the mesh manifold (boundaries, creases, UVs)"
 DESCRIPTION = (
@@ -22,10 +22,18 @@ EXAMPLES = """examples:
 # library parameter -> flag, for messages of meshkit.simplify.check_options
 FLAGS = {"target_faces": "--faces", "ratio": "--ratio", "max_error": "--max-error",
          "placement": "--placement", "max_normal_deviation": "--max-normal-deviation",
-         "min_quality": "--min-quality"}
+         "min_quality": "--min-quality", "soft_quality": "--soft-quality",
+         "preserve_boundary": "--no-preserve-boundary",
+         "preserve_creases": "--no-preserve-creases"}
 
 
 def add_arguments(p):
+    # defaults and choices are the library's (meshkit.simplify's signature and OPTIONS)
+    import meshkit as mk
+    from meshkit.crossval import simplification_error
+    from meshkit.simplify import OPTIONS
+
+    d = library_defaults(mk.simplify)
     p.add_argument("input", metavar="IN", help="input mesh")
     p.add_argument("output", metavar="OUT", help="output mesh (OBJ keeps UVs and crease tags)")
     budget = p.add_argument_group("budget (one of --ratio and --faces, and/or --max-error)")
@@ -34,20 +42,32 @@ def add_arguments(p):
     budget.add_argument("--max-error", type=float,
                         help="largest collapse error, in squared distance units of the input "
                              "(mean squared distance to the merged faces' planes)")
-    p.add_argument("--placement", choices=["optimal", "midpoint", "endpoint"], default="optimal",
-                   help="where merged vertices go (default: optimal, the quadric's minimizer)")
+    p.add_argument("--placement", choices=OPTIONS.choices("placement"),
+                   default=d["placement"],
+                   help="where merged vertices go (default: %(default)s; optimal is the "
+                        "quadric's minimizer)")
     p.add_argument("--no-preserve-boundary", dest="preserve_boundary", action="store_false",
+                   default=d["preserve_boundary"],
                    help="let boundary vertices move off the input boundary (loops still stay "
                         "open)")
     p.add_argument("--no-preserve-creases", dest="preserve_creases", action="store_false",
+                   default=d["preserve_creases"],
                    help="treat crease-tagged edges like any other edge")
-    p.add_argument("--max-normal-deviation", type=float, default=60.0, metavar="DEG",
-                   help="degrees a face may turn in one collapse (default: 60)")
-    p.add_argument("--min-quality", type=float, default=0.15,
+    p.add_argument("--max-normal-deviation", type=float, default=d["max_normal_deviation"],
+                   metavar="DEG",
+                   help="degrees a face may turn in one collapse (default: %(default)s)")
+    p.add_argument("--min-quality", type=float, default=d["min_quality"], metavar="Q",
                    help="triangle quality (1 = equilateral) below which no collapse may push "
-                        "a triangle, unless one next to it was already worse (default: 0.15)")
-    p.add_argument("--samples", type=int, default=100_000,
-                   help="surface samples for the Hausdorff estimate (0: skip it)")
+                        "a triangle, unless one next to it was already worse (default: "
+                        "%(default)s)")
+    p.add_argument("--soft-quality", type=float, default=d["soft_quality"], metavar="Q",
+                   help="a collapse that would leave a triangle below this quality waits "
+                        "once, behind collapses of similar error (0: off; default: "
+                        "%(default)s)")
+    p.add_argument("--samples", type=int,
+                   default=library_defaults(simplification_error)["samples"],
+                   help="surface samples for the Hausdorff estimate (0: skip it; default: "
+                        "%(default)s)")
     add_repair(p)
 
 
@@ -56,14 +76,13 @@ def check_args(args):
     used by ``meshkit batch simplify``."""
     from meshkit.simplify import check_options
 
-    from ._common import UsageError, check_library_options
+    from ._common import check_library_options, check_samples
 
     check_library_options(check_options, FLAGS, target_faces=args.faces, ratio=args.ratio,
                           max_error=args.max_error, placement=args.placement,
                           max_normal_deviation=args.max_normal_deviation,
-                          min_quality=args.min_quality)
-    if args.samples < 0:
-        raise UsageError("--samples must be >= 0")
+                          min_quality=args.min_quality, soft_quality=args.soft_quality)
+    check_samples(args.samples)
 
 
 def run(args):
@@ -91,7 +110,8 @@ def run(args):
                                preserve_boundary=args.preserve_boundary,
                                preserve_creases=args.preserve_creases,
                                max_normal_deviation=args.max_normal_deviation,
-                               min_quality=args.min_quality, progress=report,
+                               min_quality=args.min_quality,
+                               soft_quality=args.soft_quality, progress=report,
                                return_report=True)
     tri = (f" (triangulated first: {start_faces:,} polygons -> {rep.faces_in:,} triangles)"
            if rep.triangulated else "")

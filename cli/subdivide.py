@@ -1,6 +1,6 @@
 """meshkit subdivide: Loop or Catmull-Clark subdivision with creases, boundaries and UVs."""
 
-from ._common import add_repair, progress, read_mesh, timed
+from ._common import add_repair, library_defaults, progress, read_mesh, timed
 
 HELP = "Loop or Catmull-Clark subdivision (OpenSubdiv rules: creases, corners, boundaries, UVs)"
 DESCRIPTION = (
@@ -21,22 +21,36 @@ FLAGS = {"levels": "--levels", "weights": "--weights", "boundary": "--boundary",
          "crease_rule": "--crease-rule", "feature_angle": "--feature-angle"}
 
 
+# The command's one default of its own: Catmull-Clark takes any polygons, so a file of any
+# faces subdivides without options (mk.subdivide defaults to Loop, as its signature says)
+SCHEME = "catmull-clark"
+
+
 def add_arguments(p):
+    # defaults and choices are the library's (mk.subdivide's signature and OPTIONS), but SCHEME
+    import meshkit as mk
+    from meshkit.subdivision import OPTIONS
+
+    d = library_defaults(mk.subdivide)
     p.add_argument("input", metavar="IN", help="input mesh")
     p.add_argument("output", metavar="OUT", help="output mesh (OBJ keeps UVs and crease tags)")
-    p.add_argument("--scheme", choices=["loop", "catmull-clark"], default="catmull-clark",
-                   help="subdivision scheme (default: catmull-clark)")
-    p.add_argument("--levels", type=int, default=1, help="refinement levels (default: 1)")
-    p.add_argument("--weights", choices=["loop", "warren"], default="loop",
+    p.add_argument("--scheme", choices=OPTIONS.choices("scheme"), default=SCHEME,
+                   help="subdivision scheme (default: %(default)s)")
+    p.add_argument("--levels", type=int, default=d["levels"], metavar="N",
+                   help="refinement levels (default: %(default)s)")
+    p.add_argument("--weights", choices=OPTIONS.choices("weights"), default=d["weights"],
                    help="Loop smooth-vertex weights: loop (OpenSubdiv, pymeshlab) or warren "
-                        "(libigl)")
-    p.add_argument("--boundary", choices=["edge_only", "edge_and_corner"], default="edge_only",
-                   help="boundary interpolation (edge_and_corner pins corners of one face)")
-    p.add_argument("--crease-rule", choices=["uniform", "chaikin"], default="uniform",
-                   help="how sharpness decays per level")
-    p.add_argument("--feature-angle", type=float, metavar="DEG",
+                        "(libigl) (default: %(default)s)")
+    p.add_argument("--boundary", choices=OPTIONS.choices("boundary"), default=d["boundary"],
+                   help="boundary interpolation (edge_and_corner pins corners of one face; "
+                        "default: %(default)s)")
+    p.add_argument("--crease-rule", choices=OPTIONS.choices("crease_rule"),
+                   default=d["crease_rule"],
+                   help="how sharpness decays per level (default: %(default)s)")
+    p.add_argument("--feature-angle", type=float, metavar="DEG", default=d["feature_angle"],
                    help="edges whose dihedral angle exceeds DEG become infinitely sharp "
-                        "(corners where 3 or more meet); crease tags in the file win")
+                        "(corners where 3 or more meet); crease tags in the file win "
+                        "(default: none)")
     p.add_argument("--triangulate", action="store_true",
                    help="triangulate polygons first (Loop needs triangles)")
     add_repair(p)
@@ -49,8 +63,6 @@ def check_args(args):
 
     from ._common import UsageError, check_library_options
 
-    if args.levels < 0:
-        raise UsageError("--levels must be >= 0")
     if args.scheme == "catmull-clark" and args.weights != "loop":
         raise UsageError("--weights applies to --scheme loop only")
     check_library_options(mk.subdivision.check_options, FLAGS, scheme=args.scheme,
