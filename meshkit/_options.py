@@ -25,6 +25,8 @@ import math
 import numbers
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from .errors import InvalidInputError
 
 __all__ = ["Option", "OptionSpec", "OptionChecker", "defaults"]
@@ -46,7 +48,7 @@ def _shown(value):
 
 
 def _is_bool(value):
-    return isinstance(value, bool) or type(value).__name__ == "bool_"
+    return isinstance(value, (bool, np.bool_))
 
 
 def _as_number(value):

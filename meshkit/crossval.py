@@ -745,8 +745,8 @@ def implementations(operation, against=None):
                                        f"{against!r}")
     for a in against:
         if a not in table:
-            raise InvalidInputError(f"{operation} is compared with {', '.join(table)}; not "
-                                    f"{a!r}")
+            OptionChecker().fail("against", f"{operation} is compared with "
+                                            f"{', '.join(table)}; against: not {a!r}")
         if a == "opensubdiv" and not _available(a):
             raise InvalidInputError("the OpenSubdiv oracle is not built (run "
                                     "../shared/tools/osd_ref/build.sh, or set MESHKIT_OSD_REF)")
