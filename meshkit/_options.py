@@ -233,9 +233,8 @@ class OptionSpec:
             try:
                 out[name] = rule.convert(value)
             except TypeError:
-                what = "an integer" if rule.kind == "int" else "a number"
-                checker.bad(name, f"must be {what} (not {type(value).__name__}), got "
-                                  f"{value!r}")
+                checker.bad(name, f"must {rule.describe()}, got {value!r} (a "
+                                  f"{type(value).__name__}, not a number)")
             except (ValueError, OverflowError):
                 checker.bad(name, f"must {rule.describe()}, got {_shown(value)}")
         return out
