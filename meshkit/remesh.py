@@ -397,6 +397,7 @@ class _Run:
         self.size0 = None           # the input's sizing (adaptive projection carries it)
         self.sizing_scale = 1.0     # current factor of the sizing over the initial one
         self.n_corners = 0
+        self.had_crease = False     # the input had edge_data["crease"] (kept in the result)
         self.out = np.zeros(8, np.int64)
         self.buf = np.zeros(16)
         self.ibuf = np.zeros(4, np.int64)

@@ -331,3 +331,45 @@ def test_cli_help_shows_the_library_defaults():
     text = " ".join(_cli("compare", "--help").stdout.split())
     assert f"default: {_signature_defaults(crossval.compare)['samples']}" in text
     assert f"iterations (default: {_signature_defaults(mk.remesh)['iterations']})" in text
+
+
+# -- the docs' option tables list the signatures' options and defaults ------------------------
+
+def _table_rows(doc, heading="## Options"):
+    text = (BUNDLED.parent / "docs" / doc).read_text()
+    section = text.split(heading, 1)[1].split("\n## ", 1)[0]
+    rows = {}
+    for line in section.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if line.startswith("| `") and cells:
+            rows[cells[0].strip("`")] = cells
+    return rows
+
+
+def _matches(cell, default):
+    cell = cell.strip().strip("`")
+    if default is None:
+        return cell in ("", "None") or not cell[:1].isdigit()
+    if isinstance(default, bool):
+        return cell == str(default)
+    if isinstance(default, (int, float)):
+        try:
+            return float(cell) == default
+        except ValueError:
+            return False
+    return cell.strip('"') == default
+
+
+@pytest.mark.parametrize("doc,function,column", [
+    ("simplification.md", mk.simplify, 2), ("remeshing.md", mk.remesh, 2),
+    ("subdivision.md", mk.subdivide, None)])
+def test_docs_option_tables_match_the_signatures(doc, function, column):
+    rows = _table_rows(doc)
+    params = {n: p.default for n, p in inspect.signature(function).parameters.items()
+              if n != "mesh"}
+    assert set(rows) == set(params), (doc, set(rows) ^ set(params))
+    for name, default in params.items():
+        if column is not None:
+            assert _matches(rows[name][column], default), (doc, name, rows[name][column])
+        elif isinstance(default, str):
+            assert f'"{default}"' in rows[name][1] and "(default)" in rows[name][1], name
