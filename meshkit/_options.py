@@ -83,8 +83,8 @@ class Option:
         ``None`` is allowed (the option is off or computed from the mesh).
     unit : str
         Appended to range messages (" degrees").
-    doc : str
-        One line for help texts.
+
+    The meaning of each option is documented once, in the public function's docstring.
     """
 
     kind: str
@@ -97,7 +97,6 @@ class Option:
     aliases: dict = field(default=None, hash=False)
     none: bool = False
     unit: str = ""
-    doc: str = ""
 
     def describe(self):
         """What a valid value is, as the messages say it ("lie in (0, 1]", ...)."""

@@ -78,8 +78,8 @@ _PARAMS = {
 
 # The rules of compare's own options (the operation's options are the operation's rules)
 OPTIONS = OptionSpec("compare", {
-    "operation": Option("choice", choices=OPERATIONS, doc="the job"),
-    "samples": Option("int", low=0, doc="surface samples per side for the Hausdorff distance"),
+    "operation": Option("choice", choices=OPERATIONS),
+    "samples": Option("int", low=0),
 })
 
 _MODULES = {"pymeshlab": "pymeshlab", "trimesh": "trimesh", "libigl": "igl",

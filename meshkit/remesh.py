@@ -196,15 +196,14 @@ def remesh_quality(mesh, feature=None):
 
 # The rules of remesh's options (the defaults are remesh's signature).
 OPTIONS = OptionSpec("remesh", {
-    "edge_length": Option("float", low=0, low_open=True, none=True,
-                          doc="target edge length in the mesh's units"),
-    "iterations": Option("int", low=0, doc="split / collapse / flip / smooth / project rounds"),
-    "preserve_boundary": Option("flag", doc="boundary edges are feature lines"),
+    "edge_length": Option("float", low=0, low_open=True, none=True),
+    "iterations": Option("int", low=0),
+    "preserve_boundary": Option("flag"),
     "feature_angle": Option("float", low=0, low_open=True, high=180, high_open=True, none=True,
-                            unit=" degrees", doc="dihedral angle above which edges are features"),
-    "preserve_creases": Option("flag", doc="crease-tagged edges are feature lines"),
-    "project": Option("flag", doc="project vertices back onto the input"),
-    "adaptive": Option("flag", doc="shorter edges where the surface is curved"),
+                            unit=" degrees"),
+    "preserve_creases": Option("flag"),
+    "project": Option("flag"),
+    "adaptive": Option("flag"),
     "progress": Option("callable"),
     "return_report": Option("flag"),
 })

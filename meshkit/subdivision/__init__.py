@@ -21,18 +21,13 @@ _ALIASES = {"loop": "loop", "catmull-clark": "catmull-clark", "catmull_clark": "
 
 # The rules of subdivide's options (the defaults are subdivide's signature).
 OPTIONS = OptionSpec("subdivide", {
-    "scheme": Option("choice", choices=SCHEMES, aliases=_ALIASES, doc="subdivision scheme"),
-    "levels": Option("int", low=0, doc="refinement levels"),
-    "weights": Option("choice", choices=("loop", "warren"),
-                      doc="Loop smooth-vertex weights: loop (OpenSubdiv, pymeshlab) or warren "
-                          "(libigl)"),
-    "boundary": Option("choice", choices=("edge_only", "edge_and_corner"),
-                       doc="boundary interpolation (edge_and_corner pins corners of one face)"),
-    "crease_rule": Option("choice", choices=("uniform", "chaikin"),
-                          doc="how sharpness decays per level"),
+    "scheme": Option("choice", choices=SCHEMES, aliases=_ALIASES),
+    "levels": Option("int", low=0),
+    "weights": Option("choice", choices=("loop", "warren")),
+    "boundary": Option("choice", choices=("edge_only", "edge_and_corner")),
+    "crease_rule": Option("choice", choices=("uniform", "chaikin")),
     "feature_angle": Option("float", low=0, low_open=True, high=180, high_open=True, none=True,
-                            unit=" degrees", doc="dihedral angle above which edges become "
-                                                 "infinitely sharp"),
+                            unit=" degrees"),
     "return_operator": Option("flag"),
     "progress": Option("callable"),
 })
