@@ -610,8 +610,10 @@ def _smooth_and_project(run):
 
 
 def _smooth(run):
-    """One step of tangential (Laplacian minus its normal part) smoothing; feature-line
-    vertices move along their line, corners not at all."""
+    """One full Jacobi step (``lam`` = 1.0 in the call) of tangential smoothing: a smooth
+    vertex moves towards the area-weighted mean of its faces' centroids, within its tangent
+    plane; a feature-line vertex towards the midpoint of its two feature neighbours, along
+    the line; corners stay."""
     from ._kernels import remesh as kr
 
     m = run.mesh
