@@ -777,41 +777,83 @@ def tessellate(patches, *, resolution=16, tolerance=None, quads=False, reverse=F
 _MAX_SAMPLES = 50_000_000
 
 
-def _grid_components(patches, r):
-    """Positions, du and dv on the (r + 1) x (r + 1) grid of every patch, one coordinate per
-    leading row: three (3, P, r+1, r+1) float arrays.
-
-    Bernstein-matrix products per degree group: T = [B(u); B'(u)] P (per patch and coordinate),
-    then S = T B(v)^T, dS/du = T' B(v)^T, dS/dv = T B'(v)^T. The basis matrices come from
-    :func:`_basis` (de Casteljau's recursion on the unit control points)."""
-    t = np.linspace(0.0, 1.0, r + 1)
-    R = r + 1
-    P = len(patches)
+def _degree_groups(patches):
+    """{(m, n): [patch indices]} in order of first appearance."""
     by_degree = {}
     for k, p in enumerate(patches):
         by_degree.setdefault(p.degree, []).append(k)
-    out = np.empty((3, 3, P, R, R))        # one block: S, Su, Sv (large blocks page in faster)
-    S, Su, Sv = out
-    single = len(by_degree) == 1
-    for (m, n), idx in by_degree.items():
-        nets = np.stack([patches[k].control_net for k in idx])          # (G, m+1, n+1, 3)
-        nets = np.ascontiguousarray(np.moveaxis(nets, 3, 0))             # (3, G, m+1, n+1)
-        bu, dbu = _basis(m, t)                                           # (r+1, m+1)
-        bv, dbv = _basis(n, t)
-        T = np.matmul(np.concatenate([bu, dbu]), nets)                   # (3, G, 2(r+1), n+1)
-        if single:
-            np.matmul(T[:, :, :R], bv.T, out=S)
-            np.matmul(T[:, :, R:], bv.T, out=Su)
-            np.matmul(T[:, :, :R], dbv.T, out=Sv)
-        else:
-            S[:, idx], Su[:, idx] = T[:, :, :R] @ bv.T, T[:, :, R:] @ bv.T
-            Sv[:, idx] = T[:, :, :R] @ dbv.T
-    return S, Su, Sv
+    return by_degree
+
+
+def _grid_bases(patches, idx, r):
+    """Control nets ((G, m+1, n+1, 3)) of the patches ``idx`` (one degree (m, n)) and the
+    Bernstein matrices B(u), B'(u), B(v), B'(v) at the r + 1 grid parameters (from
+    :func:`_basis`: de Casteljau's recursion on the unit control points)."""
+    t = np.linspace(0.0, 1.0, r + 1)
+    m, n = patches[idx[0]].degree
+    nets = np.stack([patches[k].control_net for k in idx])
+    bu, dbu = _basis(m, t)
+    bv, dbv = _basis(n, t)
+    return nets, bu, dbu, bv, dbv
 
 
 def _grid_samples(patches, r):
-    """:func:`_grid_components` as (P, r+1, r+1, 3) arrays: S, dS/du, dS/dv."""
-    return tuple(np.moveaxis(a, 0, -1) for a in _grid_components(patches, r))
+    """S, dS/du, dS/dv on the (r + 1) x (r + 1) grid of every patch: three (P, r+1, r+1, 3)
+    float arrays, from the Bernstein-matrix products the uniform tessellation evaluates
+    (:func:`meshkit._kernels.tessellate.grid_samples`): T = B(u) P, T' = B'(u) P per patch,
+    then S = T B(v)^T, dS/du = T' B(v)^T, dS/dv = T B'(v)^T."""
+    from ._kernels import tessellate as kt
+
+    R = r + 1
+    out = np.empty((3, len(patches), R, R, 3))
+    for idx in _degree_groups(patches).values():
+        nets, bu, dbu, bv, dbv = _grid_bases(patches, idx, r)
+        part = np.empty((3, len(idx), R, R, 3))
+        kt.grid_samples(nets, bu, dbu, bv, dbv, *part)
+        out[:, idx] = part
+    return tuple(out)
+
+
+def _grid_vertices(patches, r, labels, first, multi, positions, normals):
+    """Positions and unit normals ((n_labels, 3) outputs) of the welded grid vertices.
+
+    The grids are evaluated and the sample normals (dS/du x dS/dv, the limit normal at
+    collapsed edges) summed per label in one kernel pass
+    (:func:`meshkit._kernels.tessellate.grid_eval`); the few samples where the limit normal
+    vanishes too get the normal at a point moved 1e-6 towards the patch centre (as
+    :meth:`BezierSurface.normal`); welded labels are then normalized."""
+    from ._kernels import tessellate as kt
+
+    welded = np.flatnonzero(multi)
+    normals[welded] = 0.0
+    still = np.empty(len(labels), np.int64)          # only the first few entries are written
+    lists = []
+    for idx in _degree_groups(patches).values():
+        nets, bu, dbu, bv, dbv = _grid_bases(patches, idx, r)
+        ns = kt.grid_eval(nets, np.asarray(idx, np.int64), bu, dbu, bv, dbv, labels, first,
+                          multi, positions, normals, still)
+        lists.append(still[:ns].copy())
+    still = np.concatenate(lists)
+    if len(still):
+        t = np.linspace(0.0, 1.0, r + 1)
+        g = (r + 1) ** 2
+        owner = still // g
+        for k in np.unique(owner):
+            s = still[owner == k]
+            u, v = t[s % g // (r + 1)], t[s % (r + 1)]
+            _, a, b = patches[k].derivatives(u + 1e-6 * np.sign(0.5 - u),
+                                             v + 1e-6 * np.sign(0.5 - v))
+            fix = np.cross(a, b)
+            fl = np.linalg.norm(fix, axis=-1)
+            fix /= np.where(fl > 0, fl, 1.0)[:, None]
+            lab = labels[s]
+            one = multi[lab] == 0
+            normals[lab[one]] = fix[one]
+            np.add.at(normals, lab[~one], fix[~one])
+    if len(welded):
+        w = normals[welded]
+        ln = np.sqrt((w * w).sum(axis=1))
+        normals[welded] = w / np.where(ln > 0, ln, 1.0)[:, None]
 
 
 def _side_samples(side, r):
@@ -822,82 +864,39 @@ def _side_samples(side, r):
 
 
 def _weld(n_patches, r, collapsed, pairs):
-    """Labels (n_patches * (r+1)^2,) int32 of welded grid samples and the first sample of each
-    label ((n_labels,) int64), labels numbered in order of their first sample.
+    """Labels (n_patches * (r+1)^2,) int32 of welded grid samples, the first sample of each
+    label ((n_labels,) int64; labels are numbered in order of their first sample) and whether
+    a label has more than one sample ((n_labels,) uint8).
 
-    Only samples on glued or collapsed patch sides take part: their connected components come
-    from scipy on that small graph; every other sample is its own vertex."""
-    g = (r + 1) ** 2
-    n = n_patches * g
-    rows, cols = [], []
-    for p, side in collapsed:
-        i, j = _side_samples(side, r)
-        ids = p * g + i * (r + 1) + j
-        rows.append(ids)
-        cols.append(np.full_like(ids, ids[0]))
-    for (p, sp), (q, sq), rev in pairs:
-        i, j = _side_samples(sp, r)
-        a = p * g + i * (r + 1) + j
-        i, j = _side_samples(sq, r)
-        b = q * g + i * (r + 1) + j
-        rows.append(a)
-        cols.append(b[::-1] if rev else b)
-    return _weld_pairs(n, rows, cols)
+    Only samples on glued or collapsed patch sides are joined (union-find over those sides,
+    :func:`meshkit._kernels.tessellate.weld_grid`); every other sample is its own vertex."""
+    from ._kernels import tessellate as kt
+
+    n = n_patches * (r + 1) ** 2
+    coll = np.array(sorted(collapsed), np.int64).reshape(-1, 2)
+    glue = np.array([(p, sp, q, sq, rev) for (p, sp), (q, sq), rev in pairs],
+                    np.int64).reshape(-1, 5)
+    labels = np.empty(n, np.int32)
+    first = np.empty(n, np.int64)
+    multi = np.empty(n, np.uint8)
+    nl = kt.weld_grid(r, coll, glue, labels, first, multi)
+    return labels, first[:nl], multi[:nl]
 
 
 def _weld_pairs(n, rows, cols):
     """Labels ((n,) int32) of the connected classes of n samples glued by the pairs
     (rows[k], cols[k]) (lists of int arrays), numbered in order of their lowest sample, and
-    that first sample of each label ((n_labels,) int64). Components come from scipy on the
-    graph of the glued samples only."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
+    that first sample of each label ((n_labels,) int64); union-find in
+    :func:`meshkit._kernels.tessellate.weld_pairs`."""
+    from ._kernels import tessellate as kt
 
-    rep = np.arange(n, dtype=np.int64)
-    if rows:
-        rows = np.concatenate(rows)
-        cols = np.concatenate(cols)
-        nodes, inv = np.unique(np.concatenate([rows, cols]), return_inverse=True)
-        k = len(rows)
-        graph = coo_matrix((np.ones(k, np.int8), (inv[:k], inv[k:])),
-                           shape=(len(nodes), len(nodes)))
-        n_comp, comp = connected_components(graph, directed=False)
-        low = np.full(n_comp, n, np.int64)
-        np.minimum.at(low, comp, nodes)
-        rep[nodes] = low[comp]                 # the lowest sample of each welded class
-    is_first = rep == np.arange(n)
-    new_id = np.cumsum(is_first, dtype=np.int64) - 1
-    return new_id[rep].astype(np.int32), np.flatnonzero(is_first)
-
-
-def _all_normals(patches, U, V, Su, Sv):
-    """_normals for the (3, P, r+1, r+1) derivative grids of all patches, (3, P, r+1, r+1);
-    the degenerate-point fallback runs only at the points that need it."""
-    ax, ay, az = Su
-    bx, by, bz = Sv
-    nrm = np.empty_like(Su)
-    tmp = np.empty_like(ax)
-    for out, (a1, b1, a2, b2) in zip(nrm, ((ay, bz, az, by), (az, bx, ax, bz),
-                                           (ax, by, ay, bx))):
-        np.multiply(a1, b1, out=out)
-        np.multiply(a2, b2, out=tmp)
-        out -= tmp
-    ln = np.multiply(nrm[0], nrm[0])
-    for c in (1, 2):
-        np.multiply(nrm[c], nrm[c], out=tmp)
-        ln += tmp
-    np.sqrt(ln, out=ln)
-    scale = np.array([np.ptp(p.control_net.reshape(-1, 3), axis=0).max() or 1.0
-                      for p in patches])
-    bad = ln <= 1e-10 * (scale * scale)[:, None, None]
-    ln[ln == 0] = 1.0
-    nrm /= ln
-    for k in np.flatnonzero(bad.any(axis=(1, 2))):
-        b = bad[k]
-        fix = _normals(patches[k], U[b], V[b], Su[:, k][:, b].T, Sv[:, k][:, b].T)
-        for c in range(3):
-            nrm[c, k][b] = fix[:, c]
-    return nrm
+    rows = np.concatenate(rows).astype(np.int64) if rows else np.empty(0, np.int64)
+    cols = np.concatenate(cols).astype(np.int64) if cols else np.empty(0, np.int64)
+    labels = np.empty(n, np.int32)
+    first = np.empty(n, np.int64)
+    multi = np.empty(n, np.uint8)
+    nl = kt.weld_pairs(rows, cols, labels, first, multi)
+    return labels, first[:nl].copy()
 
 
 def _welded_normals(labels, first, nrm, out=None, normalize_all=False):
@@ -934,7 +933,8 @@ def _uniform_connectivity(P, r, labels, n_vertices, reverse):
     the welding, the collapsed edges and the dropped triangles are) are paired here by their
     welded end vertices, which also finds any edge used more than twice or twice in one
     direction. Everything is numbered exactly as ``Mesh.from_faces`` numbers the same face
-    list. The arrays are written by :mod:`meshkit._kernels.tessellate`.
+    list. The arrays are written in one pass by
+    :func:`meshkit._kernels.tessellate.grid_halfedges`.
 
     Returns
     -------
@@ -942,7 +942,6 @@ def _uniform_connectivity(P, r, labels, n_vertices, reverse):
     welded faces are not an oriented manifold (the caller then goes through
     ``Mesh.from_faces``, which names the problem).
     """
-    from ._kernels import build as kb
     from ._kernels import tessellate as kt
 
     tri_ok = np.ones(P * 2 * r * r, np.bool_)
@@ -952,35 +951,28 @@ def _uniform_connectivity(P, r, labels, n_vertices, reverse):
                                                     np.argsort(key))
     if status:
         return None           # an edge used more than twice or twice in one direction
+    order = np.argsort(fix_slot)
+    fix_slot, fix_twin = fix_slot[order], fix_twin[order]
 
-    # outputs and scratch are slices of a few large blocks: numpy advises huge pages for
-    # allocations of 4 MB and more, which makes first touching them several times cheaper
-    # than many separate 3 MB arrays
     nf = int(np.count_nonzero(tri_ok))
-    nc = 3 * nf
-    i32 = np.int32
-    ns = len(tri_ok) * 3
-    scratch = np.empty(ns + 4 * nc, i32)
-    newc = scratch[:ns]
-    twin, tail, sample, corner_he = (scratch[ns + k * nc:ns + (k + 1) * nc] for k in range(4))
-    nh = nc + int(np.count_nonzero(fix_twin < 0))       # face and boundary halfedges
-    block = np.empty(4 * nh + n_vertices + 2 * nf, i32)
-    he_next, he_prev, he_tail, he_face = (block[k * nh:(k + 1) * nh] for k in range(4))
-    v_he = block[4 * nh:4 * nh + n_vertices]
-    f_he = block[4 * nh + n_vertices:4 * nh + n_vertices + nf]
-    face_patch = block[4 * nh + n_vertices + nf:]
-    n_edges = kt.grid_corners(labels, P, r, tri_ok, fix_slot,
-                              fix_twin, bool(reverse), newc, twin, tail, sample, face_patch,
-                              corner_he)
-    if 2 * n_edges != nh:                   # cannot happen: every lone corner is in fix_twin
-        return None
-    v_he.fill(-1)
-    uv = np.empty((nh, 2))
-    if kt.grid_assemble(tail, sample, twin, corner_he, r, he_next, he_prev, he_tail, he_face,
-                        v_he, f_he, uv):
-        return None                                   # a vertex with two boundary fans
-    if kb.count_bad_fans(he_next, he_tail, v_he):
-        return None
+    nh = 3 * nf + int(np.count_nonzero(fix_twin < 0))       # face and boundary halfedges
+    # the outputs are views of one allocation (uv first: 8-byte aligned, then the int32
+    # arrays): every byte of it is written once by the kernel
+    n_int = 4 * nh + n_vertices + 2 * nf
+    block = np.empty(2 * nh + (n_int + 1) // 2)
+    uv = block[:2 * nh].reshape(nh, 2)
+    ints = block[2 * nh:].view(np.int32)
+    he_next, he_prev, he_tail, he_face = (ints[k * nh:(k + 1) * nh] for k in range(4))
+    v_he = ints[4 * nh:4 * nh + n_vertices]
+    f_he = ints[4 * nh + n_vertices:4 * nh + n_vertices + nf]
+    face_patch = ints[4 * nh + n_vertices + nf:4 * nh + n_vertices + 2 * nf]
+    face_of = np.empty(len(tri_ok), np.int32)
+    n_out = np.empty(n_vertices, np.int32)
+    status, n_edges = kt.grid_halfedges(labels, P, r, tri_ok, fix_slot, fix_twin,
+                                        bool(reverse), face_of, n_out, he_next, he_prev,
+                                        he_tail, he_face, v_he, f_he, face_patch, uv)
+    if status or 2 * n_edges != nh:
+        return None          # a vertex with two boundary fans, or faces in several fans
     return he_next, he_prev, he_tail, he_face, v_he, f_he, uv, face_patch
 
 
@@ -988,17 +980,11 @@ def _tessellate_uniform(patches, r, quads, reverse, direct=True):
     from .mesh import Mesh
 
     P = len(patches)
-    S, Su, Sv = _grid_components(patches, r)
-    t = np.linspace(0.0, 1.0, r + 1)
-    U, V = np.meshgrid(t, t, indexing="ij")
-    nrm = _all_normals(patches, U, V, Su, Sv).reshape(3, -1)
     collapsed, pairs = _patch_edges(patches)
-    labels, first = _weld(P, r, collapsed, pairs)
+    labels, first, multi = _weld(P, r, collapsed, pairs)
     block = np.empty((2, len(first), 3))      # positions and normals in one allocation
-    positions = block[0]
-    for c in range(3):
-        positions[:, c] = np.take(S[c].reshape(-1), first)
-    vnormal = _welded_normals(labels, first, nrm, out=block[1])
+    positions, vnormal = block
+    _grid_vertices(patches, r, labels, first, multi, positions, vnormal)
 
     if direct and not quads:
         c = _uniform_connectivity(P, r, labels, len(first), reverse)

@@ -604,7 +604,7 @@ def test_direct_grid_connectivity_equals_from_faces(source, reverse):
     else:
         patches = mk.read_bpt(shared_file(f"teapot/{source}.bpt"))
     for r in (2, 3, 5, 8):
-        labels, first = bz._weld(len(patches), r, *bz._patch_edges(patches))
+        labels, first, _ = bz._weld(len(patches), r, *bz._patch_edges(patches))
         assert bz._uniform_connectivity(len(patches), r, labels, len(first), reverse) \
             is not None                            # the direct path is the one taken
         direct = mk.tessellate(patches, resolution=r, reverse=reverse)
@@ -616,14 +616,14 @@ def test_direct_grid_connectivity_equals_from_faces(source, reverse):
 def test_direct_grid_connectivity_refuses_what_from_faces_refuses():
     # the teapot at resolution 1: the rim's two one-cell patches share an edge 4 times
     patches = mk.read_bpt(TEAPOT)
-    labels, first = bz._weld(len(patches), 1, *bz._patch_edges(patches))
+    labels, first, _ = bz._weld(len(patches), 1, *bz._patch_edges(patches))
     assert bz._uniform_connectivity(len(patches), 1, labels, len(first), False) is None
     with pytest.raises(mk.NonManifoldError, match="shared by 4 faces"):
         mk.tessellate(patches, resolution=1)
     # inconsistently oriented glued patches
     quad = quad_patches()[0]
     pair = bz._as_patches([quad, (quad + [1, 0, 0])[:, ::-1]])
-    labels, first = bz._weld(2, 3, *bz._patch_edges(pair))
+    labels, first, _ = bz._weld(2, 3, *bz._patch_edges(pair))
     assert bz._uniform_connectivity(2, 3, labels, len(first), False) is None
 
 

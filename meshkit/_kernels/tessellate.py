@@ -29,142 +29,431 @@ def grid_slot_twin(r, c, i, j):
 
 
 @njit(cache=True)
-def grid_corners(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse,
-                 newc, twin, tail, sample, face_patch, corner_he):
-    """Corners of the kept slot triangles (``tri_ok``) and their numbering.
+def _find(parent, x):
+    """Root of x (path halving); roots are the lowest sample of their class."""
+    while parent[x] != x:
+        parent[x] = parent[parent[x]]
+        x = parent[x]
+    return x
 
-    Writes, per output corner (face after face, three each): ``twin`` (output corner or -1),
-    ``tail`` (welded vertex), ``sample`` (patch-local grid sample), and ``corner_he`` (its
-    halfedge, numbered like ``meshkit._kernels.build.assemble`` numbers the same face list:
-    edges in order of their first corner); per face ``face_patch``. ``newc`` is scratch (one
-    entry per slot corner). With ``reverse`` each triangle's corners are reversed (output
-    corner m is slot corner 2 - m's vertex). Returns the number of edges.
+
+@njit(cache=True)
+def _union(parent, a, b):
+    ra = _find(parent, a)
+    rb = _find(parent, b)
+    if ra < rb:
+        parent[rb] = ra
+    elif rb < ra:
+        parent[ra] = rb
+
+
+@njit(cache=True)
+def _number_classes(parent, first, multi):
+    """Turn the union-find forest ``parent`` ((n,) int32, every parent lower than its child)
+    into labels in place: classes numbered in order of their lowest sample. ``first`` gets
+    that sample per label, ``multi`` 1 for labels with more than one sample. Returns the
+    number of labels."""
+    nl = 0
+    for s in range(parent.size):
+        p = parent[s]
+        if p == s:
+            parent[s] = nl
+            first[nl] = s
+            multi[nl] = 0
+            nl += 1
+        else:                        # p < s: already relabelled with its class's label
+            lab = parent[p]
+            parent[s] = lab
+            multi[lab] = 1
+    return nl
+
+
+@njit(cache=True)
+def weld_pairs(rows, cols, labels, first, multi):
+    """Connected classes of the samples 0 .. labels.size - 1 glued by the pairs
+    (rows[k], cols[k]).
+
+    Parameters
+    ----------
+    rows, cols : (k,) int64
+        Glued sample pairs.
+    labels : (n,) int32, output
+        Label of each sample; labels are numbered in order of their lowest sample.
+    first : (n,) int64, output
+        ``first[:n_labels]``: the lowest sample of each label.
+    multi : (n,) uint8, output
+        ``multi[:n_labels]``: 1 for labels of more than one sample.
+
+    Returns
+    -------
+    int : the number of labels.
+    """
+    for s in range(labels.size):
+        labels[s] = s
+    for k in range(rows.size):
+        _union(labels, rows[k], cols[k])
+    return _number_classes(labels, first, multi)
+
+
+@njit(cache=True)
+def _side_sample(p, side, k, r):
+    """Sample (grid index p (r+1)^2 + i (r+1) + j) number k along side ``side`` of patch p
+    (sides 0: u = 0, 1: u = 1, 2: v = 0, 3: v = 1; k runs with the edge parameter)."""
+    R = r + 1
+    if side == 0:
+        i, j = 0, k
+    elif side == 1:
+        i, j = r, k
+    elif side == 2:
+        i, j = k, 0
+    else:
+        i, j = k, r
+    return p * R * R + i * R + j
+
+
+@njit(cache=True)
+def weld_grid(r, collapsed, pairs, labels, first, multi):
+    """:func:`weld_pairs` for the (r + 1) x (r + 1) sample grids of the patches: the samples
+    of each collapsed side ((k, 2) int64 rows (patch, side)) are one class, and the sides
+    glued by ``pairs`` ((k, 5) int64 rows (p, side_p, q, side_q, reversed)) share their
+    samples in edge-parameter order (reversed: q's backwards)."""
+    for s in range(labels.size):
+        labels[s] = s
+    for k in range(collapsed.shape[0]):
+        a = _side_sample(collapsed[k, 0], collapsed[k, 1], 0, r)
+        for t in range(1, r + 1):
+            _union(labels, a, _side_sample(collapsed[k, 0], collapsed[k, 1], t, r))
+    for k in range(pairs.shape[0]):
+        for t in range(r + 1):
+            a = _side_sample(pairs[k, 0], pairs[k, 1], t, r)
+            b = _side_sample(pairs[k, 2], pairs[k, 3], r - t if pairs[k, 4] else t, r)
+            _union(labels, a, b)
+    return _number_classes(labels, first, multi)
+
+
+@njit(cache=True, inline="always")
+def _patch_tables(net, bu, dbu, T, Tu):
+    """T = B(u) P and Tu = B'(u) P per coordinate: (r+1, n+1, 3) each, for one (m+1, n+1, 3)
+    control net and the (r+1, m+1) basis matrices."""
+    for i in range(bu.shape[0]):
+        for l in range(net.shape[1]):
+            for d in range(3):
+                a = 0.0
+                b = 0.0
+                for q in range(net.shape[0]):
+                    a += bu[i, q] * net[q, l, d]
+                    b += dbu[i, q] * net[q, l, d]
+                T[i, l, d] = a
+                Tu[i, l, d] = b
+
+
+@njit(cache=True, inline="always")
+def _grid_point(T, Tu, bv, dbv, i, j):
+    """S, dS/du, dS/dv at grid sample (i, j): S = T[i] B(v_j), Su = Tu[i] B(v_j),
+    Sv = T[i] B'(v_j)."""
+    sx = sy = sz = ux = uy = uz = vx = vy = vz = 0.0
+    for l in range(T.shape[1]):
+        b = bv[j, l]
+        db = dbv[j, l]
+        sx += T[i, l, 0] * b
+        sy += T[i, l, 1] * b
+        sz += T[i, l, 2] * b
+        ux += Tu[i, l, 0] * b
+        uy += Tu[i, l, 1] * b
+        uz += Tu[i, l, 2] * b
+        vx += T[i, l, 0] * db
+        vy += T[i, l, 1] * db
+        vz += T[i, l, 2] * db
+    return sx, sy, sz, ux, uy, uz, vx, vy, vz
+
+
+@njit(cache=True)
+def grid_samples(nets, bu, dbu, bv, dbv, S, Su, Sv):
+    """S, dS/du, dS/dv ((G, r+1, r+1, 3) float64 outputs) on the grid of G nets
+    ((G, m+1, n+1, 3)), the products :func:`grid_eval` uses."""
+    R = bu.shape[0]
+    T = np.empty((R, nets.shape[2], 3))
+    Tu = np.empty((R, nets.shape[2], 3))
+    for k in range(nets.shape[0]):
+        _patch_tables(nets[k], bu, dbu, T, Tu)
+        for i in range(R):
+            for j in range(R):
+                sx, sy, sz, ux, uy, uz, vx, vy, vz = _grid_point(T, Tu, bv, dbv, i, j)
+                S[k, i, j, 0] = sx
+                S[k, i, j, 1] = sy
+                S[k, i, j, 2] = sz
+                Su[k, i, j, 0] = ux
+                Su[k, i, j, 1] = uy
+                Su[k, i, j, 2] = uz
+                Sv[k, i, j, 0] = vx
+                Sv[k, i, j, 1] = vy
+                Sv[k, i, j, 2] = vz
+
+
+@njit(cache=True)
+def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, normals, still):
+    """Positions and summed unit normals of the welded vertices from the grids of G patches
+    of one degree (m, n), in one pass over the samples.
+
+    Parameters
+    ----------
+    nets : (G, m+1, n+1, 3) float64
+        Control nets of the patches ``idx`` ((G,) int64).
+    bu, dbu, bv, dbv : (r+1, m+1), (r+1, m+1), (r+1, n+1), (r+1, n+1) float64
+        Bernstein basis matrices and their derivatives at the grid parameters.
+    labels : (P (r+1)^2,) int32; first : (n_labels,) int64; multi : (n_labels,) uint8
+        From :func:`weld_grid`.
+    positions, normals : (n_labels, 3) float64, outputs
+        A label's position is its first sample's point. A label of one sample gets that
+        sample's unit normal; ``normals`` of labels with ``multi`` must come in zeroed and get
+        the sum of their samples' unit normals (the caller normalizes them).
+    still : (P (r+1)^2,) int64, output
+        Samples whose normal needs the moved-point fallback (they contribute nothing here).
+
+    Notes
+    -----
+    The normal is dS/du x dS/dv. Where its length is <= 1e-10 s^2 (s: the largest extent of
+    the patch's control net along an axis), one partial vanishes (a collapsed edge): the limit
+    normal dS/du x d2S/dudv (if |dS/dv| <= |dS/du|, sign + below u = 1/2) or d2S/dudv x dS/dv
+    (sign + below v = 1/2) is used, as in ``meshkit.bezier._normals``; if that is tiny too,
+    the sample is listed in ``still``.
+
+    Returns
+    -------
+    int : the number of samples in ``still``.
+    """
+    R = bu.shape[0]
+    r = R - 1
+    g = R * R
+    n1 = nets.shape[2]
+    T = np.empty((R, n1, 3))
+    Tu = np.empty((R, n1, 3))
+    ns = 0
+    for k in range(nets.shape[0]):
+        net = nets[k]
+        p = idx[k]
+        scale = 0.0
+        for d in range(3):
+            lo = net[0, 0, d]
+            hi = lo
+            for a in range(net.shape[0]):
+                for b in range(n1):
+                    lo = min(lo, net[a, b, d])
+                    hi = max(hi, net[a, b, d])
+            scale = max(scale, hi - lo)
+        if scale == 0.0:
+            scale = 1.0
+        tiny = 1e-10 * (scale * scale)
+        _patch_tables(net, bu, dbu, T, Tu)
+        for i in range(R):
+            for j in range(R):
+                s = p * g + i * R + j
+                sx, sy, sz, ux, uy, uz, vx, vy, vz = _grid_point(T, Tu, bv, dbv, i, j)
+                nx = uy * vz - uz * vy
+                ny = uz * vx - ux * vz
+                nz = ux * vy - uy * vx
+                ln = np.sqrt(nx * nx + ny * ny + nz * nz)
+                ok = True
+                if ln <= tiny:
+                    # collapsed edge: the limit normal from the mixed derivative
+                    wx = wy = wz = 0.0
+                    for l in range(n1):
+                        db = dbv[j, l]
+                        wx += Tu[i, l, 0] * db
+                        wy += Tu[i, l, 1] * db
+                        wz += Tu[i, l, 2] * db
+                    lu = np.sqrt(ux * ux + uy * uy + uz * uz)
+                    lv = np.sqrt(vx * vx + vy * vy + vz * vz)
+                    if lv <= lu:
+                        sg = 1.0 if 2 * i < r else -1.0
+                        nx = sg * (uy * wz - uz * wy)
+                        ny = sg * (uz * wx - ux * wz)
+                        nz = sg * (ux * wy - uy * wx)
+                    else:
+                        sg = 1.0 if 2 * j < r else -1.0
+                        nx = sg * (wy * vz - wz * vy)
+                        ny = sg * (wz * vx - wx * vz)
+                        nz = sg * (wx * vy - wy * vx)
+                    ln = np.sqrt(nx * nx + ny * ny + nz * nz)
+                    if ln <= tiny:
+                        still[ns] = s
+                        ns += 1
+                        ok = False
+                if ok:
+                    nx /= ln
+                    ny /= ln
+                    nz /= ln
+                else:
+                    nx = ny = nz = 0.0
+                lab = labels[s]
+                if first[lab] == s:
+                    positions[lab, 0] = sx
+                    positions[lab, 1] = sy
+                    positions[lab, 2] = sz
+                if multi[lab]:
+                    normals[lab, 0] += nx
+                    normals[lab, 1] += ny
+                    normals[lab, 2] += nz
+                else:
+                    normals[lab, 0] = nx
+                    normals[lab, 1] = ny
+                    normals[lab, 2] = nz
+    return ns
+
+
+@njit(cache=True)
+def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, face_of, n_out,
+                   he_next, he_prev, he_tail, he_face, v_he, f_he, face_patch, uv):
+    """The half-edge arrays of the kept slot triangles (``tri_ok``), in one pass over them.
+
+    Faces are numbered in slot order, edges in order of their first corner (face after face,
+    three corners each), as ``meshkit._kernels.build.assemble`` numbers the same face list;
+    boundary halfedges are the twins of the corners without a twin. Twins inside a patch are
+    arithmetic (:func:`grid_slot_twin`); ``fix_slot`` (sorted) / ``fix_twin`` override them
+    for the side corners (-1: boundary). With ``reverse`` each triangle's corners are
+    reversed. Writes ``uv`` ((n_halfedges, 2)): the grid parameters (i / r, j / r) of each face
+    corner, zero on boundary halfedges; ``face_patch`` per face. ``face_of`` ((n_slots,) int32)
+    and ``n_out`` ((n_vertices,) int32) are scratch.
+
+    Returns
+    -------
+    status, n_edges : int
+        status 0; 1 when a twin refers to a dropped triangle; 2 when a vertex has more than
+        one outgoing boundary halfedge; 3 when the faces around a vertex on a patch's border
+        cells form several fans (the arrays are then incomplete).
     """
     R = r + 1
     g = R * R
     nc_patch = 6 * r * r
-    ns = n_patches * nc_patch
-    nt = ns // 3
-    # grid offsets of the vertex of each slot corner; the slot corner whose vertex a reversed
-    # output corner starts from; the output position of a reversed slot corner
+    nt_patch = 2 * r * r
     di = np.array([0, 1, 1, 0, 1, 0])
     dj = np.array([0, 0, 1, 0, 1, 1])
     rev_c = np.array([1, 2, 0, 4, 5, 3])
     rev_m = np.array([1, 0, 2])
     nf = 0
-    for t in range(nt):
+    for t in range(n_patches * nt_patch):
         if tri_ok[t]:
-            for m in range(3):
-                newc[3 * t + m] = 3 * nf + (rev_m[m] if reverse else m)
+            face_of[t] = nf
             nf += 1
         else:
-            for m in range(3):
-                newc[3 * t + m] = -1
+            face_of[t] = -1
+    for v in range(v_he.size):
+        v_he[v] = -1
+        n_out[v] = 0
+    inv_r = np.empty(R)
+    for i in range(R):
+        inv_r[i] = i / r
+    nfix = fix_slot.size
+    ov = np.empty(3, np.int64)
+    hs = np.empty(3, np.int64)
+    ptr = 0
+    e = 0
     for p in range(n_patches):
-        base = p * nc_patch
         for i in range(r):
             for j in range(r):
-                for c in range(6):
-                    n = newc[base + 6 * (i * r + j) + c]
-                    if n < 0:
+                for tt in range(2):
+                    t = p * nt_patch + 2 * (i * r + j) + tt
+                    ov[0] = ov[1] = ov[2] = -2
+                    while ptr < nfix and fix_slot[ptr] < 3 * t + 3:
+                        ov[fix_slot[ptr] - 3 * t] = fix_twin[ptr]
+                        ptr += 1
+                    f = face_of[t]
+                    if f < 0:
                         continue
-                    tw = grid_slot_twin(r, c, i, j)
-                    twin[n] = newc[base + tw] if tw >= 0 else -1
-                    cc = rev_c[c] if reverse else c
-                    q = (i + di[cc]) * R + j + dj[cc]
-                    tail[n] = labels[p * g + q]
-                    sample[n] = q
-                    if c == 0 or c == 3:
-                        face_patch[n // 3] = p
-    for k in range(fix_slot.size):
-        t = fix_twin[k]
-        twin[newc[fix_slot[k]]] = newc[t] if t >= 0 else -1
-    e = 0
-    for n in range(3 * nf):
-        t = twin[n]
-        if t == -1:
-            corner_he[n] = 2 * e
-            e += 1
-        elif n < t:
-            corner_he[n] = 2 * e
-            corner_he[t] = 2 * e + 1
-            e += 1
-    return e
-
-
-@njit(cache=True)
-def grid_assemble(tail, sample, twin, corner_he, r, he_next, he_prev, he_tail, he_face, v_he,
-                  f_he, uv):
-    """Write the half-edge arrays of the triangles from :func:`grid_corners` (as
-    ``meshkit._kernels.build.assemble`` does), and ``uv`` ((n_halfedges, 2)): the grid
-    parameters (i / r, j / r) of each face corner, zero on boundary halfedges. ``v_he`` comes
-    in filled with -1.
-
-    Returns 0, or the number of vertices with more than one outgoing boundary halfedge (the
-    arrays are then incomplete).
-    """
-    R = r + 1
-    nc = tail.size
-    grid_u = np.empty(R * R, np.float64)
-    grid_v = np.empty(R * R, np.float64)
-    for q in range(R * R):
-        grid_u[q] = (q // R) / r
-        grid_v[q] = (q % R) / r
-    n_unpaired = 0
-    for f in range(nc // 3):
-        a = 3 * f
-        h0 = corner_he[a]
-        h1 = corner_he[a + 1]
-        h2 = corner_he[a + 2]
-        f_he[f] = h0
-        he_tail[h0] = tail[a]
-        he_tail[h1] = tail[a + 1]
-        he_tail[h2] = tail[a + 2]
-        he_face[h0] = f
-        he_face[h1] = f
-        he_face[h2] = f
-        he_next[h0] = h1
-        he_next[h1] = h2
-        he_next[h2] = h0
-        he_prev[h0] = h2
-        he_prev[h1] = h0
-        he_prev[h2] = h1
-        v_he[tail[a]] = h0
-        v_he[tail[a + 1]] = h1
-        v_he[tail[a + 2]] = h2
-        for k in range(3):
-            h = corner_he[a + k]
-            q = sample[a + k]
-            uv[h, 0] = grid_u[q]
-            uv[h, 1] = grid_v[q]
-            if twin[a + k] == -1:
-                n_unpaired += 1
-    if n_unpaired == 0:
-        return 0
-    n_bnd = np.zeros(v_he.size, np.int32)
-    for n in range(nc):
-        if twin[n] == -1:
-            bh = corner_he[n] ^ 1
-            t = tail[n + 1] if n % 3 != 2 else tail[n - 2]
-            he_tail[bh] = t
-            he_face[bh] = -1
-            uv[bh, 0] = 0.0
-            uv[bh, 1] = 0.0
-            v_he[t] = bh
-            n_bnd[t] += 1
-    status = 0
-    for v in range(v_he.size):
-        if n_bnd[v] > 1:
-            status += 1
-    if status:
-        return status
-    for n in range(nc):
-        if twin[n] == -1:
-            bh = corner_he[n] ^ 1
-            nb = v_he[tail[n]]
-            he_next[bh] = nb
-            he_prev[nb] = bh
-    return 0
+                    for m in range(3):
+                        cm = rev_m[m] if reverse else m
+                        tw = ov[cm]
+                        if tw == -2:
+                            lt = grid_slot_twin(r, 3 * tt + cm, i, j)
+                            tw = p * nc_patch + lt if lt >= 0 else -1
+                        n = 3 * f + m
+                        if tw < 0:
+                            hs[m] = 2 * e
+                            e += 1
+                            continue
+                        ft = face_of[tw // 3]
+                        if ft < 0:
+                            return 1, e
+                        pos = rev_m[tw % 3] if reverse else tw % 3
+                        if n < 3 * ft + pos:
+                            hs[m] = 2 * e
+                            e += 1
+                        else:
+                            h = f_he[ft]
+                            for _ in range(pos):
+                                h = he_next[h]
+                            hs[m] = h ^ 1
+                    f_he[f] = hs[0]
+                    face_patch[f] = p
+                    for m in range(3):
+                        h = hs[m]
+                        c = 3 * tt + (rev_m[m] if reverse else m)
+                        cc = rev_c[c] if reverse else c
+                        a = i + di[cc]
+                        b = j + dj[cc]
+                        v = labels[p * g + a * R + b]
+                        he_tail[h] = v
+                        he_face[h] = f
+                        he_next[h] = hs[(m + 1) % 3]
+                        he_prev[h] = hs[(m + 2) % 3]
+                        v_he[v] = h
+                        uv[h, 0] = inv_r[a]
+                        uv[h, 1] = inv_r[b]
+                        if a <= 1 or a >= r - 1 or b <= 1 or b >= r - 1:
+                            n_out[v] += 1
+    # boundary halfedges: the twins of the corners without one (all listed in fix_twin)
+    for k in range(nfix):
+        if fix_twin[k] != -1:
+            continue
+        s = fix_slot[k]
+        pos = rev_m[s % 3] if reverse else s % 3
+        h = f_he[face_of[s // 3]]
+        for _ in range(pos):
+            h = he_next[h]
+        bh = h ^ 1
+        head = he_tail[he_next[h]]
+        he_tail[bh] = head
+        he_face[bh] = -1
+        uv[bh, 0] = 0.0
+        uv[bh, 1] = 0.0
+        if he_face[v_he[head]] == -1:
+            return 2, e
+        v_he[head] = bh
+        n_out[head] += 1
+    for k in range(nfix):
+        if fix_twin[k] != -1:
+            continue
+        s = fix_slot[k]
+        pos = rev_m[s % 3] if reverse else s % 3
+        h = f_he[face_of[s // 3]]
+        for _ in range(pos):
+            h = he_next[h]
+        bh = h ^ 1
+        nb = v_he[he_tail[h]]
+        he_next[bh] = nb
+        he_prev[nb] = bh
+    # one fan per vertex: only vertices with a sample on the border rows (two outermost rows
+    # and columns of samples) can have more (inside, every vertex has its patch's six
+    # triangles); their outgoing halfedges were counted above
+    for p in range(n_patches):
+        for a in range(R):
+            for b in range(R):
+                if not (a <= 1 or a >= r - 1 or b <= 1 or b >= r - 1):
+                    continue
+                v = labels[p * g + a * R + b]
+                h0 = v_he[v]
+                if h0 < 0:
+                    continue
+                cnt = 0
+                h = h0
+                while True:
+                    cnt += 1
+                    h = he_next[h ^ 1]
+                    if h == h0 or cnt > n_out[v]:
+                        break
+                if cnt != n_out[v]:
+                    return 3, e
+    return 0, e
 
 
 @njit(cache=True)
