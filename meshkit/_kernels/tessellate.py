@@ -319,8 +319,8 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, fa
     -------
     status, n_edges : int
         status 0; 1 when a twin refers to a dropped triangle; 2 when a vertex has more than
-        one outgoing boundary halfedge; 3 when the faces around a vertex on a patch's border
-        cells form several fans (the arrays are then incomplete).
+        one outgoing boundary halfedge; 3 when the faces around a vertex on a patch side form
+        several fans (the arrays are then incomplete).
     """
     R = r + 1
     g = R * R
@@ -346,11 +346,121 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, fa
     nfix = fix_slot.size
     ov = np.empty(3, np.int64)
     hs = np.empty(3, np.int64)
+    hc = np.empty(6, np.int64)           # halfedge of each slot corner of the current cell
+    row_c1 = np.empty(r, np.int64)       # per column: slot corner 1 of the cell above
+    prev_c4 = 0                          # slot corner 4 of the cell on the left
     ptr = 0
     e = 0
     for p in range(n_patches):
+        base = p * g
         for i in range(r):
             for j in range(r):
+                if 1 <= i <= r - 2 and 1 <= j <= r - 2:
+                    # inner cell: both triangles kept, twins arithmetic (the side cells'
+                    # corners facing inner cells keep theirs: grid_side_match), new edges at
+                    # slot corners 1, 2, 4 (in that order in both orientations)
+                    if prev_c4 < 0 or row_c1[j] < 0:
+                        return 1, e
+                    f = face_of[p * nt_patch + 2 * (i * r + j)]
+                    h0 = prev_c4 ^ 1
+                    h1 = 2 * e
+                    h2 = 2 * e + 2
+                    h3 = 2 * e + 3
+                    h4 = 2 * e + 4
+                    h5 = row_c1[j] ^ 1
+                    e += 3
+                    a = base + i * R + j
+                    va = labels[a]
+                    vb = labels[a + R]
+                    vc = labels[a + R + 1]
+                    vd = labels[a + 1]
+                    ui0 = inv_r[i]
+                    ui1 = inv_r[i + 1]
+                    vj0 = inv_r[j]
+                    vj1 = inv_r[j + 1]
+                    if reverse:
+                        # faces (c, b, a) and (d, c, a): slot corners 1, 0, 2 and 4, 3, 5
+                        f_he[f] = h1
+                        f_he[f + 1] = h4
+                        he_next[h1] = h0
+                        he_next[h0] = h2
+                        he_next[h2] = h1
+                        he_prev[h1] = h2
+                        he_prev[h0] = h1
+                        he_prev[h2] = h0
+                        he_next[h4] = h3
+                        he_next[h3] = h5
+                        he_next[h5] = h4
+                        he_prev[h4] = h5
+                        he_prev[h3] = h4
+                        he_prev[h5] = h3
+                        he_tail[h0] = vb
+                        he_tail[h1] = vc
+                        he_tail[h2] = va
+                        he_tail[h3] = vc
+                        he_tail[h4] = vd
+                        he_tail[h5] = va
+                        uv[h0, 0] = ui1
+                        uv[h0, 1] = vj0
+                        uv[h1, 0] = ui1
+                        uv[h1, 1] = vj1
+                        uv[h2, 0] = ui0
+                        uv[h2, 1] = vj0
+                        uv[h3, 0] = ui1
+                        uv[h3, 1] = vj1
+                        uv[h4, 0] = ui0
+                        uv[h4, 1] = vj1
+                        uv[h5, 0] = ui0
+                        uv[h5, 1] = vj0
+                        v_he[va] = h5
+                    else:
+                        # faces (a, b, c) and (a, c, d): slot corners 0, 1, 2 and 3, 4, 5
+                        f_he[f] = h0
+                        f_he[f + 1] = h3
+                        he_next[h0] = h1
+                        he_next[h1] = h2
+                        he_next[h2] = h0
+                        he_prev[h0] = h2
+                        he_prev[h1] = h0
+                        he_prev[h2] = h1
+                        he_next[h3] = h4
+                        he_next[h4] = h5
+                        he_next[h5] = h3
+                        he_prev[h3] = h5
+                        he_prev[h4] = h3
+                        he_prev[h5] = h4
+                        he_tail[h0] = va
+                        he_tail[h1] = vb
+                        he_tail[h2] = vc
+                        he_tail[h3] = va
+                        he_tail[h4] = vc
+                        he_tail[h5] = vd
+                        uv[h0, 0] = ui0
+                        uv[h0, 1] = vj0
+                        uv[h1, 0] = ui1
+                        uv[h1, 1] = vj0
+                        uv[h2, 0] = ui1
+                        uv[h2, 1] = vj1
+                        uv[h3, 0] = ui0
+                        uv[h3, 1] = vj0
+                        uv[h4, 0] = ui1
+                        uv[h4, 1] = vj1
+                        uv[h5, 0] = ui0
+                        uv[h5, 1] = vj1
+                        v_he[va] = h3
+                    he_face[h0] = f
+                    he_face[h1] = f
+                    he_face[h2] = f
+                    he_face[h3] = f + 1
+                    he_face[h4] = f + 1
+                    he_face[h5] = f + 1
+                    face_patch[f] = p
+                    face_patch[f + 1] = p
+                    prev_c4 = h4
+                    row_c1[j] = h1
+                    continue
+                # a cell on or next to the patch sides: corner by corner, twins looked up
+                # through the faces already written (f_he, he_next)
                 for tt in range(2):
                     t = p * nt_patch + 2 * (i * r + j) + tt
                     ov[0] = ov[1] = ov[2] = -2
@@ -359,6 +469,10 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, fa
                         ptr += 1
                     f = face_of[t]
                     if f < 0:
+                        if tt == 0:
+                            row_c1[j] = -1
+                        else:
+                            prev_c4 = -1
                         continue
                     for m in range(3):
                         cm = rev_m[m] if reverse else m
@@ -388,10 +502,11 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, fa
                     for m in range(3):
                         h = hs[m]
                         c = 3 * tt + (rev_m[m] if reverse else m)
+                        hc[c] = h
                         cc = rev_c[c] if reverse else c
                         a = i + di[cc]
                         b = j + dj[cc]
-                        v = labels[p * g + a * R + b]
+                        v = labels[base + a * R + b]
                         he_tail[h] = v
                         he_face[h] = f
                         he_next[h] = hs[(m + 1) % 3]
@@ -399,8 +514,12 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, fa
                         v_he[v] = h
                         uv[h, 0] = inv_r[a]
                         uv[h, 1] = inv_r[b]
-                        if a <= 1 or a >= r - 1 or b <= 1 or b >= r - 1:
+                        if a == 0 or a == r or b == 0 or b == r:
                             n_out[v] += 1
+                    if tt == 0:
+                        row_c1[j] = hc[1]
+                    else:
+                        prev_c4 = hc[4]
     # boundary halfedges: the twins of the corners without one (all listed in fix_twin)
     for k in range(nfix):
         if fix_twin[k] != -1:
@@ -432,17 +551,20 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, fa
         nb = v_he[he_tail[h]]
         he_next[bh] = nb
         he_prev[nb] = bh
-    # one fan per vertex: only vertices with a sample on the border rows (two outermost rows
-    # and columns of samples) can have more (inside, every vertex has its patch's six
-    # triangles); their outgoing halfedges were counted above
+    # one fan per vertex. Only the vertices with a sample on a patch side need the test: any
+    # other vertex belongs to one patch, unwelded; its faces are the grid triangles around
+    # it minus dropped ones, whose two edges at the vertex were paired (grid_side_match) or
+    # left as boundary (two boundary fans are refused above). Their outgoing halfedges were
+    # counted above.
     for p in range(n_patches):
         for a in range(R):
-            for b in range(R):
-                if not (a <= 1 or a >= r - 1 or b <= 1 or b >= r - 1):
-                    continue
+            side = a == 0 or a == r
+            b = 0
+            while b < R:
                 v = labels[p * g + a * R + b]
+                b = b + 1 if side or b == r else r
                 h0 = v_he[v]
-                if h0 < 0:
+                if h0 < 0 or n_out[v] < 0:
                     continue
                 cnt = 0
                 h = h0
@@ -453,6 +575,7 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, fa
                         break
                 if cnt != n_out[v]:
                     return 3, e
+                n_out[v] = -1                     # checked
     return 0, e
 
 
