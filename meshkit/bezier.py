@@ -633,9 +633,14 @@ def _patch_edges(patches):
     """
     collapsed = set()
     groups = {}
+    same = np.empty((len(patches), 4), np.bool_)       # side rows whose points are all equal
+    for idx in _degree_groups(patches).values():
+        nets = np.stack([patches[k].control_net for k in idx])
+        for side, row in enumerate((nets[:, 0], nets[:, -1], nets[:, :, 0], nets[:, :, -1])):
+            same[idx, side] = (row == row[:, :1]).all(axis=(1, 2))
     for p, patch in enumerate(patches):
         for side, row in enumerate(_edge_rows(patch.control_net)):
-            if np.all(row == row[0]):
+            if same[p, side]:
                 collapsed.add((p, side))
                 continue
             fwd = row.tobytes()
@@ -654,17 +659,21 @@ def _patch_edges(patches):
     return collapsed, pairs
 
 
-def _area_less(patch):
-    """True when all control points of the patch lie on one line (or are one point), so the
-    surface, inside their convex hull, has no area. Collinear within 1e-12 of the net's
-    extent."""
-    pts = patch.control_net.reshape(-1, 3)
-    d = pts - pts[0]
-    ext = np.abs(d).max()
-    if ext == 0:
-        return True
-    sv = np.linalg.svd(d / ext, compute_uv=False)
-    return bool(sv[1] <= 1e-12 * sv[0])
+def _area_less(patches):
+    """Per patch, True when all its control points lie on one line (or are one point), so the
+    surface, inside their convex hull, has no area: (P,) bool. Collinear within 1e-12 of the
+    net's extent (singular values of the centred points, one batched SVD per net size)."""
+    out = np.empty(len(patches), np.bool_)
+    by_size = {}
+    for k, p in enumerate(patches):
+        by_size.setdefault(p.control_net.shape[:2], []).append(k)
+    for idx in by_size.values():
+        pts = np.stack([patches[k].control_net.reshape(-1, 3) for k in idx])
+        d = pts - pts[:, :1]
+        ext = np.abs(d).max(axis=(1, 2))
+        sv = np.linalg.svd(d / np.where(ext > 0, ext, 1.0)[:, None, None], compute_uv=False)
+        out[idx] = (ext == 0) | (sv[:, 1] <= 1e-12 * sv[:, 0])
+    return out
 
 
 def control_diagonal(patches):
@@ -744,7 +753,7 @@ def tessellate(patches, *, resolution=16, tolerance=None, quads=False, reverse=F
     tolerance (docs/bezier.md).
     """
     patches = _as_patches(patches)
-    keep = np.flatnonzero([not _area_less(p) for p in patches])
+    keep = np.flatnonzero(~_area_less(patches))
     if len(keep) == 0:
         raise InvalidInputError(f"tessellate: all {len(patches)} patches are degenerate (their "
                                 f"control points are collinear: the surface has no area)")
@@ -948,7 +957,7 @@ def _uniform_connectivity(P, r, labels, n_vertices, reverse):
     labels = np.ascontiguousarray(labels, np.int32)
     K, tl, hl, key, arith, special = kt.grid_side_corners(labels, P, r, n_vertices, tri_ok)
     status, fix_slot, fix_twin = kt.grid_side_match(r, K, tl, hl, key, arith, special,
-                                                    np.argsort(key))
+                                                    kt.edge_order(tl, hl, n_vertices))
     if status:
         return None           # an edge used more than twice or twice in one direction
     order = np.argsort(fix_slot)

@@ -459,8 +459,10 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, fa
                     prev_c4 = h4
                     row_c1[j] = h1
                     continue
-                # a cell on or next to the patch sides: corner by corner, twins looked up
-                # through the faces already written (f_he, he_next)
+                # a cell on a patch side: corner by corner; the arithmetic twins (kept,
+                # grid_side_match) of slot corners 0, 5, 3 come before them (left cell,
+                # cell above, slot corner 2), those of 1, 2, 4 after; the other twins are
+                # looked up through the faces already written (f_he, he_next)
                 for tt in range(2):
                     t = p * nt_patch + 2 * (i * r + j) + tt
                     ov[0] = ov[1] = ov[2] = -2
@@ -469,19 +471,24 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, fa
                         ptr += 1
                     f = face_of[t]
                     if f < 0:
-                        if tt == 0:
-                            row_c1[j] = -1
-                        else:
-                            prev_c4 = -1
+                        hc[3 * tt + 1] = -1
+                        hc[3 * tt + 2] = -1
                         continue
                     for m in range(3):
                         cm = rev_m[m] if reverse else m
+                        c = 3 * tt + cm
                         tw = ov[cm]
                         if tw == -2:
-                            lt = grid_slot_twin(r, 3 * tt + cm, i, j)
-                            tw = p * nc_patch + lt if lt >= 0 else -1
-                        n = 3 * f + m
-                        if tw < 0:
+                            if c == 0 or c == 5 or c == 3:
+                                h = prev_c4 if c == 0 else row_c1[j] if c == 5 else hc[2]
+                                if h < 0:
+                                    return 1, e
+                                hs[m] = h ^ 1
+                            else:
+                                hs[m] = 2 * e
+                                e += 1
+                            continue
+                        if tw == -1:
                             hs[m] = 2 * e
                             e += 1
                             continue
@@ -489,7 +496,7 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, fa
                         if ft < 0:
                             return 1, e
                         pos = rev_m[tw % 3] if reverse else tw % 3
-                        if n < 3 * ft + pos:
+                        if 3 * f + m < 3 * ft + pos:
                             hs[m] = 2 * e
                             e += 1
                         else:
@@ -516,10 +523,8 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, fa
                         uv[h, 1] = inv_r[b]
                         if a == 0 or a == r or b == 0 or b == r:
                             n_out[v] += 1
-                    if tt == 0:
-                        row_c1[j] = hc[1]
-                    else:
-                        prev_c4 = hc[4]
+                row_c1[j] = hc[1]
+                prev_c4 = hc[4]
     # boundary halfedges: the twins of the corners without one (all listed in fix_twin)
     for k in range(nfix):
         if fix_twin[k] != -1:
@@ -641,8 +646,51 @@ def grid_side_corners(labels, n_patches, r, n_vertices, tri_ok):
 
 
 @njit(cache=True)
+def edge_order(tl, hl, n_vertices):
+    """A permutation of the corners ((k,) tail and head labels, int64) that puts the corners
+    of each undirected edge next to each other, for :func:`grid_side_match`: counting sort by
+    the lower end, then by the higher end within each lower end. (k,) int64."""
+    nk = tl.size
+    start = np.zeros(n_vertices + 1, np.int32)
+    for k in range(nk):
+        start[min(tl[k], hl[k]) + 1] += 1
+    for v in range(n_vertices):
+        start[v + 1] += start[v]
+    fill = start[:-1].copy()
+    order = np.empty(nk, np.int64)
+    for k in range(nk):
+        lo = min(tl[k], hl[k])
+        order[fill[lo]] = k
+        fill[lo] += 1
+    for v in range(n_vertices):
+        a = start[v]
+        b = start[v + 1]
+        if b - a < 2:
+            continue
+        if b - a <= 16:                      # insertion sort by the higher end
+            for x in range(a + 1, b):
+                y = order[x]
+                hy = max(tl[y], hl[y])
+                z = x - 1
+                while z >= a and max(tl[order[z]], hl[order[z]]) > hy:
+                    order[z + 1] = order[z]
+                    z -= 1
+                order[z + 1] = y
+            continue
+        hi = np.empty(b - a, np.int64)
+        for x in range(a, b):
+            hi[x - a] = max(tl[order[x]], hl[order[x]])
+        o = np.argsort(hi, kind="mergesort")
+        seg = order[a:b].copy()
+        for x in range(b - a):
+            order[a + x] = seg[o[x]]
+    return order
+
+
+@njit(cache=True)
 def grid_side_match(r, K, tl, hl, key, arith, special, order):
-    """Group the corners from :func:`grid_side_corners` by edge (``order`` sorts ``key``).
+    """Group the corners from :func:`grid_side_corners` by edge (``order`` puts equal ``key``
+    next to each other: :func:`edge_order`).
 
     A corner alone is a boundary edge (special) or an edge towards the inner cells (its
     arithmetic twin is kept and outside the side cells); two corners are an edge used once in
