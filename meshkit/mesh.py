@@ -37,6 +37,8 @@ _KNOWN = {
 def _check_known(kind, name, arr):
     """No NaN or inf enters a mesh through positions; sharpness is a number >= 0 (inf allowed)."""
     if name == "position":
+        if np.isfinite(arr).all():         # one flat pass (a reduction along axis -1 is slow)
+            return
         ok = np.isfinite(arr).all(axis=-1) if arr.ndim > 1 else np.isfinite(arr)
         if not ok.all():
             i = int(np.flatnonzero(~ok)[0])
