@@ -833,8 +833,7 @@ def _grid_vertices(patches, r, labels, first, multi, positions, normals):
     :meth:`BezierSurface.normal`); welded labels are then normalized."""
     from ._kernels import tessellate as kt
 
-    welded = np.flatnonzero(multi)
-    normals[welded] = 0.0
+    kt.welded_rows(normals, multi, False)
     still = np.empty(len(labels), np.int64)          # only the first few entries are written
     lists = []
     for idx in _degree_groups(patches).values():
@@ -859,10 +858,7 @@ def _grid_vertices(patches, r, labels, first, multi, positions, normals):
             one = multi[lab] == 0
             normals[lab[one]] = fix[one]
             np.add.at(normals, lab[~one], fix[~one])
-    if len(welded):
-        w = normals[welded]
-        ln = np.sqrt((w * w).sum(axis=1))
-        normals[welded] = w / np.where(ln > 0, ln, 1.0)[:, None]
+    kt.welded_rows(normals, multi, True)
 
 
 def _side_samples(side, r):
@@ -955,13 +951,12 @@ def _uniform_connectivity(P, r, labels, n_vertices, reverse):
 
     tri_ok = np.ones(P * 2 * r * r, np.bool_)
     labels = np.ascontiguousarray(labels, np.int32)
-    K, tl, hl, key, arith, special = kt.grid_side_corners(labels, P, r, n_vertices, tri_ok)
-    status, fix_slot, fix_twin = kt.grid_side_match(r, K, tl, hl, key, arith, special,
-                                                    kt.edge_order(tl, hl, n_vertices))
+    K, tl, hl, key, arith, special, arith_side = kt.grid_side_corners(labels, P, r,
+                                                                      n_vertices, tri_ok)
+    status, fix_slot, fix_twin = kt.grid_side_match(K, tl, hl, key, arith, special,
+                                                    arith_side)
     if status:
         return None           # an edge used more than twice or twice in one direction
-    order = np.argsort(fix_slot)
-    fix_slot, fix_twin = fix_slot[order], fix_twin[order]
 
     nf = int(np.count_nonzero(tri_ok))
     nh = 3 * nf + int(np.count_nonzero(fix_twin < 0))       # face and boundary halfedges

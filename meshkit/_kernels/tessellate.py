@@ -228,6 +228,19 @@ def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, norm
     n1 = nets.shape[2]
     T = np.empty((R, n1, 3))
     Tu = np.empty((R, n1, 3))
+    bvT = np.ascontiguousarray(bv.T)
+    dbvT = np.ascontiguousarray(dbv.T)
+    # one grid row (fixed i) at a time: S, Su, Sv along j, accumulated over l in the same
+    # order as _grid_point, in loops over j that vectorize
+    sx = np.empty(R)
+    sy = np.empty(R)
+    sz = np.empty(R)
+    ux = np.empty(R)
+    uy = np.empty(R)
+    uz = np.empty(R)
+    vx = np.empty(R)
+    vy = np.empty(R)
+    vz = np.empty(R)
     ns = 0
     for k in range(nets.shape[0]):
         net = nets[k]
@@ -247,33 +260,53 @@ def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, norm
         _patch_tables(net, bu, dbu, T, Tu)
         for i in range(R):
             for j in range(R):
+                sx[j] = sy[j] = sz[j] = ux[j] = uy[j] = uz[j] = vx[j] = vy[j] = vz[j] = 0.0
+            for l in range(n1):
+                t0 = T[i, l, 0]
+                t1 = T[i, l, 1]
+                t2 = T[i, l, 2]
+                w0 = Tu[i, l, 0]
+                w1 = Tu[i, l, 1]
+                w2 = Tu[i, l, 2]
+                b = bvT[l]
+                db = dbvT[l]
+                for j in range(R):
+                    sx[j] += t0 * b[j]
+                    sy[j] += t1 * b[j]
+                    sz[j] += t2 * b[j]
+                    ux[j] += w0 * b[j]
+                    uy[j] += w1 * b[j]
+                    uz[j] += w2 * b[j]
+                    vx[j] += t0 * db[j]
+                    vy[j] += t1 * db[j]
+                    vz[j] += t2 * db[j]
+            for j in range(R):
                 s = p * g + i * R + j
-                sx, sy, sz, ux, uy, uz, vx, vy, vz = _grid_point(T, Tu, bv, dbv, i, j)
-                nx = uy * vz - uz * vy
-                ny = uz * vx - ux * vz
-                nz = ux * vy - uy * vx
+                nx = uy[j] * vz[j] - uz[j] * vy[j]
+                ny = uz[j] * vx[j] - ux[j] * vz[j]
+                nz = ux[j] * vy[j] - uy[j] * vx[j]
                 ln = np.sqrt(nx * nx + ny * ny + nz * nz)
                 ok = True
                 if ln <= tiny:
                     # collapsed edge: the limit normal from the mixed derivative
                     wx = wy = wz = 0.0
                     for l in range(n1):
-                        db = dbv[j, l]
-                        wx += Tu[i, l, 0] * db
-                        wy += Tu[i, l, 1] * db
-                        wz += Tu[i, l, 2] * db
-                    lu = np.sqrt(ux * ux + uy * uy + uz * uz)
-                    lv = np.sqrt(vx * vx + vy * vy + vz * vz)
+                        dd = dbv[j, l]
+                        wx += Tu[i, l, 0] * dd
+                        wy += Tu[i, l, 1] * dd
+                        wz += Tu[i, l, 2] * dd
+                    lu = np.sqrt(ux[j] * ux[j] + uy[j] * uy[j] + uz[j] * uz[j])
+                    lv = np.sqrt(vx[j] * vx[j] + vy[j] * vy[j] + vz[j] * vz[j])
                     if lv <= lu:
                         sg = 1.0 if 2 * i < r else -1.0
-                        nx = sg * (uy * wz - uz * wy)
-                        ny = sg * (uz * wx - ux * wz)
-                        nz = sg * (ux * wy - uy * wx)
+                        nx = sg * (uy[j] * wz - uz[j] * wy)
+                        ny = sg * (uz[j] * wx - ux[j] * wz)
+                        nz = sg * (ux[j] * wy - uy[j] * wx)
                     else:
                         sg = 1.0 if 2 * j < r else -1.0
-                        nx = sg * (wy * vz - wz * vy)
-                        ny = sg * (wz * vx - wx * vz)
-                        nz = sg * (wx * vy - wy * vx)
+                        nx = sg * (wy * vz[j] - wz * vy[j])
+                        ny = sg * (wz * vx[j] - wx * vz[j])
+                        nz = sg * (wx * vy[j] - wy * vx[j])
                     ln = np.sqrt(nx * nx + ny * ny + nz * nz)
                     if ln <= tiny:
                         still[ns] = s
@@ -287,9 +320,9 @@ def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, norm
                     nx = ny = nz = 0.0
                 lab = labels[s]
                 if first[lab] == s:
-                    positions[lab, 0] = sx
-                    positions[lab, 1] = sy
-                    positions[lab, 2] = sz
+                    positions[lab, 0] = sx[j]
+                    positions[lab, 1] = sy[j]
+                    positions[lab, 2] = sz[j]
                 if multi[lab]:
                     normals[lab, 0] += nx
                     normals[lab, 1] += ny
@@ -299,6 +332,26 @@ def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, norm
                     normals[lab, 1] = ny
                     normals[lab, 2] = nz
     return ns
+
+
+@njit(cache=True)
+def welded_rows(normals, multi, normalize):
+    """Rows of ``normals`` ((n_labels, 3) float64) of the labels with ``multi`` set: zeroed,
+    or (``normalize``) scaled to unit length (zero rows stay zero)."""
+    for v in range(multi.size):
+        if not multi[v]:
+            continue
+        if not normalize:
+            normals[v, 0] = normals[v, 1] = normals[v, 2] = 0.0
+            continue
+        x = normals[v, 0]
+        y = normals[v, 1]
+        z = normals[v, 2]
+        ln = np.sqrt(x * x + y * y + z * z)
+        if ln > 0:
+            normals[v, 0] = x / ln
+            normals[v, 1] = y / ln
+            normals[v, 2] = z / ln
 
 
 @njit(cache=True)
@@ -599,98 +652,63 @@ def grid_side_corners(labels, n_patches, r, n_vertices, tri_ok):
         undirected edge, their arithmetic twin (-1 across a side).
     special : bool array
         The arithmetic twin is across a side or was dropped.
+    arith_side : bool array
+        The arithmetic twin is in a side cell.
     """
     R = r + 1
     g = R * R
     nc_patch = 6 * r * r
     di = np.array([0, 1, 1, 0, 1, 0])
     dj = np.array([0, 0, 1, 0, 1, 1])
+    # cell offsets of the arithmetic twin of each slot corner
+    ti = np.array([0, 1, 0, 0, 0, -1])
+    tj = np.array([-1, 0, 0, 0, 1, 0])
     n_side = 4 * r - 4 if r > 1 else 1
     K = np.empty(n_patches * n_side * 6, np.int64)
     tl = np.empty(K.size, np.int64)
     hl = np.empty(K.size, np.int64)
+    arith = np.empty(K.size, np.int64)
+    arith_side = np.empty(K.size, np.bool_)
     nk = 0
     lab = np.empty(3, np.int64)
     for p in range(n_patches):
         for i in range(r):
-            for j in range(r):
-                if not (i == 0 or i == r - 1 or j == 0 or j == r - 1):
-                    continue
+            edge_row = i == 0 or i == r - 1
+            j = 0
+            while j < r:
+                jj = j
+                j = j + 1 if edge_row or j == r - 1 else r - 1
                 for h in range(2):
                     for m in range(3):
                         c = 3 * h + m
-                        lab[m] = labels[p * g + (i + di[c]) * R + j + dj[c]]
-                    s0 = p * nc_patch + 6 * (i * r + j) + 3 * h
+                        lab[m] = labels[p * g + (i + di[c]) * R + jj + dj[c]]
+                    s0 = p * nc_patch + 6 * (i * r + jj) + 3 * h
                     if lab[0] == lab[1] or lab[1] == lab[2] or lab[2] == lab[0]:
                         tri_ok[s0 // 3] = False
                         continue
                     for m in range(3):
+                        c = 3 * h + m
                         K[nk] = s0 + m
                         tl[nk] = lab[m]
                         hl[nk] = lab[(m + 1) % 3]
+                        tw = grid_slot_twin(r, c, i, jj)
+                        arith[nk] = p * nc_patch + tw if tw >= 0 else -1
+                        a = i + ti[c]
+                        b = jj + tj[c]
+                        arith_side[nk] = a == 0 or a == r - 1 or b == 0 or b == r - 1
                         nk += 1
     key = np.empty(nk, np.int64)
-    for k in range(nk):
-        key[k] = min(tl[k], hl[k]) * n_vertices + max(tl[k], hl[k])
-    arith = np.empty(nk, np.int64)
     special = np.empty(nk, np.bool_)
     for k in range(nk):
-        s = K[k]
-        base = s - s % nc_patch
-        loc = s % nc_patch
-        cell = loc // 6
-        tw = grid_slot_twin(r, loc % 6, cell // r, cell % r)
-        arith[k] = base + tw if tw >= 0 else -1
-        special[k] = tw < 0 or not tri_ok[(base + tw) // 3]
-    return K[:nk], tl[:nk], hl[:nk], key, arith, special
+        key[k] = min(tl[k], hl[k]) * n_vertices + max(tl[k], hl[k])
+        special[k] = arith[k] < 0 or not tri_ok[arith[k] // 3]
+    return K[:nk], tl[:nk], hl[:nk], key, arith[:nk], special, arith_side[:nk]
 
 
 @njit(cache=True)
-def edge_order(tl, hl, n_vertices):
-    """A permutation of the corners ((k,) tail and head labels, int64) that puts the corners
-    of each undirected edge next to each other, for :func:`grid_side_match`: counting sort by
-    the lower end, then by the higher end within each lower end. (k,) int64."""
-    nk = tl.size
-    start = np.zeros(n_vertices + 1, np.int32)
-    for k in range(nk):
-        start[min(tl[k], hl[k]) + 1] += 1
-    for v in range(n_vertices):
-        start[v + 1] += start[v]
-    fill = start[:-1].copy()
-    order = np.empty(nk, np.int64)
-    for k in range(nk):
-        lo = min(tl[k], hl[k])
-        order[fill[lo]] = k
-        fill[lo] += 1
-    for v in range(n_vertices):
-        a = start[v]
-        b = start[v + 1]
-        if b - a < 2:
-            continue
-        if b - a <= 16:                      # insertion sort by the higher end
-            for x in range(a + 1, b):
-                y = order[x]
-                hy = max(tl[y], hl[y])
-                z = x - 1
-                while z >= a and max(tl[order[z]], hl[order[z]]) > hy:
-                    order[z + 1] = order[z]
-                    z -= 1
-                order[z + 1] = y
-            continue
-        hi = np.empty(b - a, np.int64)
-        for x in range(a, b):
-            hi[x - a] = max(tl[order[x]], hl[order[x]])
-        o = np.argsort(hi, kind="mergesort")
-        seg = order[a:b].copy()
-        for x in range(b - a):
-            order[a + x] = seg[o[x]]
-    return order
-
-
-@njit(cache=True)
-def grid_side_match(r, K, tl, hl, key, arith, special, order):
-    """Group the corners from :func:`grid_side_corners` by edge (``order`` puts equal ``key``
-    next to each other: :func:`edge_order`).
+def grid_side_match(K, tl, hl, key, arith, special, arith_side):
+    """Group the corners from :func:`grid_side_corners` by edge (``key``, through an
+    open-addressing hash table).
 
     A corner alone is a boundary edge (special) or an edge towards the inner cells (its
     arithmetic twin is kept and outside the side cells); two corners are an edge used once in
@@ -702,43 +720,47 @@ def grid_side_match(r, K, tl, hl, key, arith, special, order):
         0, or 1 when some edge is used by more than two faces, twice in one direction, or
         otherwise not as the arithmetic pairing says (the caller falls back to from_faces).
     fix_slot, fix_twin : int64 arrays
-        Corners whose twin differs from the arithmetic one, and that twin (-1: boundary).
+        Corners whose twin differs from the arithmetic one (in the order of ``K``), and that
+        twin (-1: boundary).
     """
-    nc_patch = 6 * r * r
     nk = K.size
+    cap = 16
+    while cap < 2 * nk:
+        cap *= 2
+    table = np.full(cap, -1, np.int64)
+    partner = np.full(nk, -1, np.int64)
     fix_slot = np.empty(nk, np.int64)
     fix_twin = np.empty(nk, np.int64)
+    for k in range(nk):
+        x = key[k] * 2654435761
+        x = (x ^ (x >> 29)) & (cap - 1)
+        while table[x] >= 0 and key[table[x]] != key[k]:
+            x = (x + 1) & (cap - 1)
+        o = table[x]
+        if o < 0:
+            table[x] = k
+        elif partner[o] >= 0:
+            return 1, fix_slot[:0], fix_twin[:0]          # a third corner on one edge
+        else:
+            partner[o] = k
+            partner[k] = o
     nfix = 0
-    a = 0
-    while a < nk:
-        b = a + 1
-        while b < nk and key[order[b]] == key[order[a]]:
-            b += 1
-        if b - a > 2:
-            return 1, fix_slot[:0], fix_twin[:0]
-        x = order[a]
-        if b - a == 1:
+    for x in range(nk):
+        y = partner[x]
+        if y < 0:
             if special[x]:
                 fix_slot[nfix] = K[x]
                 fix_twin[nfix] = -1
                 nfix += 1
-            else:
-                t = arith[x] % nc_patch // 6
-                ti = t // r
-                tj = t % r
-                if ti == 0 or ti == r - 1 or tj == 0 or tj == r - 1:
-                    return 1, fix_slot[:0], fix_twin[:0]
+            elif arith_side[x]:
+                return 1, fix_slot[:0], fix_twin[:0]
         else:
-            y = order[a + 1]
             if tl[x] != hl[y] or special[x] != special[y]:
                 return 1, fix_slot[:0], fix_twin[:0]
             if special[x]:
                 fix_slot[nfix] = K[x]
                 fix_twin[nfix] = K[y]
-                fix_slot[nfix + 1] = K[y]
-                fix_twin[nfix + 1] = K[x]
-                nfix += 2
+                nfix += 1
             elif arith[x] != K[y]:
                 return 1, fix_slot[:0], fix_twin[:0]
-        a = b
     return 0, fix_slot[:nfix].copy(), fix_twin[:nfix].copy()
