@@ -644,7 +644,7 @@ def _patch_edges(patches):
                 collapsed.add((p, side))
                 continue
             fwd = row.tobytes()
-            rev = row[::-1].copy().tobytes()
+            rev = row[::-1].tobytes()
             key, flip = (fwd, False) if fwd <= rev else (rev, True)
             groups.setdefault(key, []).append(((p, side), flip))
     pairs = []
@@ -668,11 +668,20 @@ def _area_less(patches):
     for k, p in enumerate(patches):
         by_size.setdefault(p.control_net.shape[:2], []).append(k)
     for idx in by_size.values():
+        idx = np.asarray(idx)
         pts = np.stack([patches[k].control_net.reshape(-1, 3) for k in idx])
         d = pts - pts[:, :1]
         ext = np.abs(d).max(axis=(1, 2))
-        sv = np.linalg.svd(d / np.where(ext > 0, ext, 1.0)[:, None, None], compute_uv=False)
-        out[idx] = (ext == 0) | (sv[:, 1] <= 1e-12 * sv[:, 0])
+        # screen: for any two rows, |d_a x d_b| <= s1 s2 and s1^2 <= 3 k ext^2, so a cross
+        # product above 1e-12 * 3 k ext^2 (rounding: ~1e-15 ext^2) proves s2 > 1e-12 s1
+        far = d[np.arange(len(idx)), np.abs(d).max(axis=2).argmax(axis=1)]
+        area = np.sqrt((np.cross(d, far[:, None]) ** 2).sum(axis=2)).max(axis=1)
+        out[idx] = False
+        unsure = np.flatnonzero(area <= 1e-12 * 3 * d.shape[1] * ext * ext)
+        if len(unsure):
+            du, eu = d[unsure], ext[unsure]
+            sv = np.linalg.svd(du / np.where(eu > 0, eu, 1.0)[:, None, None], compute_uv=False)
+            out[idx[unsure]] = (eu == 0) | (sv[:, 1] <= 1e-12 * sv[:, 0])
     return out
 
 
@@ -970,10 +979,9 @@ def _uniform_connectivity(P, r, labels, n_vertices, reverse):
     v_he = ints[4 * nh:4 * nh + n_vertices]
     f_he = ints[4 * nh + n_vertices:4 * nh + n_vertices + nf]
     face_patch = ints[4 * nh + n_vertices + nf:4 * nh + n_vertices + 2 * nf]
-    face_of = np.empty(len(tri_ok), np.int32)
     n_out = np.empty(n_vertices, np.int32)
     status, n_edges = kt.grid_halfedges(labels, P, r, tri_ok, fix_slot, fix_twin,
-                                        bool(reverse), face_of, n_out, he_next, he_prev,
+                                        bool(reverse), n_out, he_next, he_prev,
                                         he_tail, he_face, v_he, f_he, face_patch, uv)
     if status or 2 * n_edges != nh:
         return None          # a vertex with two boundary fans, or faces in several fans

@@ -355,7 +355,7 @@ def welded_rows(normals, multi, normalize):
 
 
 @njit(cache=True)
-def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, face_of, n_out,
+def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, n_out,
                    he_next, he_prev, he_tail, he_face, v_he, f_he, face_patch, uv):
     """The half-edge arrays of the kept slot triangles (``tri_ok``), in one pass over them.
 
@@ -365,8 +365,8 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, fa
     arithmetic (:func:`grid_slot_twin`); ``fix_slot`` (sorted) / ``fix_twin`` override them
     for the side corners (-1: boundary). With ``reverse`` each triangle's corners are
     reversed. Writes ``uv`` ((n_halfedges, 2)): the grid parameters (i / r, j / r) of each face
-    corner, zero on boundary halfedges; ``face_patch`` per face. ``face_of`` ((n_slots,) int32)
-    and ``n_out`` ((n_vertices,) int32) are scratch.
+    corner, zero on boundary halfedges; ``face_patch`` per face. ``n_out`` ((n_vertices,)
+    int32) is scratch.
 
     Returns
     -------
@@ -383,13 +383,18 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, fa
     dj = np.array([0, 0, 1, 0, 1, 1])
     rev_c = np.array([1, 2, 0, 4, 5, 3])
     rev_m = np.array([1, 0, 2])
-    nf = 0
-    for t in range(n_patches * nt_patch):
-        if tri_ok[t]:
-            face_of[t] = nf
-            nf += 1
-        else:
-            face_of[t] = -1
+    # the face of a kept slot triangle t is t minus the dropped ones before it (few: next to
+    # collapsed sides)
+    n_drop = 0
+    for t in range(tri_ok.size):
+        n_drop += not tri_ok[t]
+    dropped = np.empty(n_drop, np.int64)
+    n_drop = 0
+    for t in range(tri_ok.size):
+        if not tri_ok[t]:
+            dropped[n_drop] = t
+            n_drop += 1
+    nf = 0                              # faces so far
     for v in range(v_he.size):
         v_he[v] = -1
         n_out[v] = 0
@@ -414,7 +419,8 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, fa
                     # slot corners 1, 2, 4 (in that order in both orientations)
                     if prev_c4 < 0 or row_c1[j] < 0:
                         return 1, e
-                    f = face_of[p * nt_patch + 2 * (i * r + j)]
+                    f = nf
+                    nf += 2
                     h0 = prev_c4 ^ 1
                     h1 = 2 * e
                     h2 = 2 * e + 2
@@ -522,11 +528,12 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, fa
                     while ptr < nfix and fix_slot[ptr] < 3 * t + 3:
                         ov[fix_slot[ptr] - 3 * t] = fix_twin[ptr]
                         ptr += 1
-                    f = face_of[t]
-                    if f < 0:
+                    if not tri_ok[t]:
                         hc[3 * tt + 1] = -1
                         hc[3 * tt + 2] = -1
                         continue
+                    f = nf
+                    nf += 1
                     for m in range(3):
                         cm = rev_m[m] if reverse else m
                         c = 3 * tt + cm
@@ -545,9 +552,10 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, fa
                             hs[m] = 2 * e
                             e += 1
                             continue
-                        ft = face_of[tw // 3]
-                        if ft < 0:
+                        ft = tw // 3
+                        if not tri_ok[ft]:
                             return 1, e
+                        ft -= np.searchsorted(dropped, ft)
                         pos = rev_m[tw % 3] if reverse else tw % 3
                         if 3 * f + m < 3 * ft + pos:
                             hs[m] = 2 * e
@@ -584,7 +592,7 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, fa
             continue
         s = fix_slot[k]
         pos = rev_m[s % 3] if reverse else s % 3
-        h = f_he[face_of[s // 3]]
+        h = f_he[s // 3 - np.searchsorted(dropped, s // 3)]
         for _ in range(pos):
             h = he_next[h]
         bh = h ^ 1
@@ -602,7 +610,7 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, fa
             continue
         s = fix_slot[k]
         pos = rev_m[s % 3] if reverse else s % 3
-        h = f_he[face_of[s // 3]]
+        h = f_he[s // 3 - np.searchsorted(dropped, s // 3)]
         for _ in range(pos):
             h = he_next[h]
         bh = h ^ 1
