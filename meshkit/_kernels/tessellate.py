@@ -242,6 +242,12 @@ def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, norm
     vy = np.empty(R)
     vz = np.empty(R)
     ns = 0
+    # all patches in order: the samples come in order, so a label's first sample is the one
+    # where the label appears first (labels are numbered in that order)
+    in_order = idx.size * g == labels.size
+    for k in range(idx.size):
+        in_order = in_order and idx[k] == k
+    next_lab = 0
     for k in range(nets.shape[0]):
         net = nets[k]
         p = idx[k]
@@ -319,7 +325,8 @@ def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, norm
                 else:
                     nx = ny = nz = 0.0
                 lab = labels[s]
-                if first[lab] == s:
+                if (lab == next_lab) if in_order else (first[lab] == s):
+                    next_lab += 1
                     positions[lab, 0] = sx[j]
                     positions[lab, 1] = sy[j]
                     positions[lab, 2] = sz[j]
