@@ -11,10 +11,11 @@
   (``resolution``) or adaptive (``tolerance``), crack-free across patches.
 
 Evaluation is vectorized numpy (many parameters at once): small dense arithmetic that numpy's
-array operations already do at full speed. The one exception is the uniform tessellation's
-half-edge arrays, written by numba kernels (:mod:`meshkit._kernels.tessellate`) straight from
-the grid arithmetic: scattered writes over ~800k halfedges, which numpy would do in dozens of
-passes.
+array operations already do at full speed. The exception is the uniform tessellation, done by
+numba kernels (:mod:`meshkit._kernels.tessellate`): grid points, derivatives and normals
+evaluated straight into the welded vertices, and the half-edge arrays written from the grid
+arithmetic in one pass. Numpy would make a dozen full-size temporaries on the way, and at
+resolution 64 the time goes into memory traffic (measured: docs/bezier.md).
 """
 
 import math

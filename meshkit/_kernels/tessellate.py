@@ -1,11 +1,16 @@
-"""Half-edge connectivity of welded uniform triangle grids (meshkit.bezier's uniform path).
+"""Uniform tessellation kernels (meshkit.bezier's uniform path): welding, grid evaluation and
+the half-edge connectivity of welded triangle grids.
 
 Every patch is an r x r grid of cells over its (r + 1)^2 samples (sample (i, j) at i (r + 1) + j
 of the patch's block); cell (i, j) holds the slot triangles T0 = (a, a + R, a + R + 1) and
 T1 = (a, a + R + 1, a + 1) (R = r + 1, a = i R + j), slot corners 6 (i r + j) + 0..5 of the
-patch's block. ``labels`` maps samples to welded vertices. The twins of slot corners inside a
-patch are arithmetic; the caller supplies the twins it matched for the corners along the patch
-sides (``fix_slot``, ``fix_twin``; -1 = boundary).
+patch's block. ``labels`` maps samples to welded vertices (:func:`weld_grid`). The twins of slot
+corners inside a patch are arithmetic; the corners of the cells along the patch sides are
+paired by their welded end vertices (:func:`grid_side_corners`, :func:`grid_side_match`:
+``fix_slot``, ``fix_twin``; -1 = boundary). :func:`grid_eval` evaluates points and normals
+straight into the welded vertices and :func:`grid_halfedges` writes the half-edge arrays in one
+pass: each output byte is written once, with no per-sample or per-corner temporaries (the
+output, ~35 MB at r = 64 on the teapot, is what the time goes into).
 """
 
 import numpy as np
