@@ -536,14 +536,18 @@ def _flatness(nets):
 
 
 def _normals(patch, u, v, su, sv):
+    # derivatives in units of the net's extent: the threshold 1e-10 scale^2 becomes 1e-10 and
+    # the squared lengths neither underflow nor overflow for coordinates of 1e-100 or 1e100
+    scale = np.ptp(patch.control_net.reshape(-1, 3), axis=0).max() or 1.0
+    su = su / scale
+    sv = sv / scale
     nrm = np.cross(su, sv)
     ln = np.linalg.norm(nrm, axis=-1)
-    scale = np.ptp(patch.control_net.reshape(-1, 3), axis=0).max() or 1.0
-    tiny = 1e-10 * scale * scale
+    tiny = 1e-10
     bad = ln <= tiny
     if np.any(bad):
         ub, vb = u[bad], v[bad]
-        suv = patch.derivative(1, 1).evaluate(ub, vb)
+        suv = patch.derivative(1, 1).evaluate(ub, vb) / scale
         lu = np.linalg.norm(su[bad], axis=-1)
         lv = np.linalg.norm(sv[bad], axis=-1)
         # sv vanishes on a collapsed u = const edge: sv ~ (u - u0) suv
@@ -556,7 +560,7 @@ def _normals(patch, u, v, su, sv):
             uu = ub[still] + 1e-6 * np.sign(0.5 - ub[still])
             vv = vb[still] + 1e-6 * np.sign(0.5 - vb[still])
             _, a, b = patch.derivatives(uu, vv)
-            fix[still] = np.cross(a, b)
+            fix[still] = np.cross(a / scale, b / scale)
             fl[still] = np.linalg.norm(fix[still], axis=-1)
         nrm[bad] = fix
         ln[bad] = fl
@@ -673,16 +677,16 @@ def _area_less(patches):
         pts = np.stack([patches[k].control_net.reshape(-1, 3) for k in idx])
         d = pts - pts[:, :1]
         ext = np.abs(d).max(axis=(1, 2))
-        # screen: for any two rows, |d_a x d_b| <= s1 s2 and s1^2 <= 3 k ext^2, so a cross
-        # product above 1e-12 * 3 k ext^2 (rounding: ~1e-15 ext^2) proves s2 > 1e-12 s1
+        d /= np.where(ext > 0, ext, 1.0)[:, None, None]
+        # screen: for any two rows, |d_a x d_b| <= s1 s2 and s1^2 <= 3 k (the rows are within
+        # 1 of 0), so a cross product above 1e-12 * 3 k (rounding: ~1e-15) proves s2 > 1e-12 s1
         far = d[np.arange(len(idx)), np.abs(d).max(axis=2).argmax(axis=1)]
         area = np.sqrt((np.cross(d, far[:, None]) ** 2).sum(axis=2)).max(axis=1)
         out[idx] = False
-        unsure = np.flatnonzero(area <= 1e-12 * 3 * d.shape[1] * ext * ext)
+        unsure = np.flatnonzero(area <= 1e-12 * 3 * d.shape[1])
         if len(unsure):
-            du, eu = d[unsure], ext[unsure]
-            sv = np.linalg.svd(du / np.where(eu > 0, eu, 1.0)[:, None, None], compute_uv=False)
-            out[idx[unsure]] = (eu == 0) | (sv[:, 1] <= 1e-12 * sv[:, 0])
+            sv = np.linalg.svd(d[unsure], compute_uv=False)
+            out[idx[unsure]] = (ext[unsure] == 0) | (sv[:, 1] <= 1e-12 * sv[:, 0])
     return out
 
 
@@ -861,7 +865,8 @@ def _grid_vertices(patches, r, labels, first, multi, positions, normals):
             u, v = t[s % g // (r + 1)], t[s % (r + 1)]
             _, a, b = patches[k].derivatives(u + 1e-6 * np.sign(0.5 - u),
                                              v + 1e-6 * np.sign(0.5 - v))
-            fix = np.cross(a, b)
+            scale = np.ptp(patches[k].control_net.reshape(-1, 3), axis=0).max() or 1.0
+            fix = np.cross(a / scale, b / scale)
             fl = np.linalg.norm(fix, axis=-1)
             fix /= np.where(fl > 0, fl, 1.0)[:, None]
             lab = labels[s]

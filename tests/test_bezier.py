@@ -287,6 +287,24 @@ def test_normals_with_the_degenerate_fallback():
                                atol=1e-15)
 
 
+@pytest.mark.parametrize("scale", [1e-100, 1e100])
+def test_normals_are_unit_at_extreme_coordinate_scales(scale):
+    """The derivatives are taken in units of the net's extent: squared lengths of 1e-400 or
+    1e400 would otherwise underflow to 0 / overflow to inf and leave zero normals."""
+    patches = mk.read_bpt(TEAPOT)
+    big = [mk.BezierSurface(p.control_net * scale) for p in patches]
+    u, v = RNG.uniform(0, 1, 20), RNG.uniform(0, 1, 20)
+    for p, q in ((patches[5], big[5]), (patches[20], big[20])):
+        np.testing.assert_allclose(q.normal(u, v), p.normal(u, v), atol=1e-12)
+        np.testing.assert_allclose(q.normal(np.zeros(3), np.linspace(0, 1, 3)),
+                                   p.normal(np.zeros(3), np.linspace(0, 1, 3)), atol=1e-12)
+    for kw in (dict(resolution=6), dict(resolution=6, quads=True), dict(tolerance=1e-2)):
+        ref = mk.tessellate(patches, **kw).vertex_data["normal"]
+        out = mk.tessellate(big, **kw).vertex_data["normal"]
+        np.testing.assert_allclose(out, ref, atol=1e-12)
+        np.testing.assert_allclose(np.einsum("ij,ij->i", ref, ref), 1.0, atol=1e-12)
+
+
 def test_geomdl_agrees_on_the_teapot_patches():
     geomdl = pytest.importorskip("geomdl")
     from geomdl import BSpline

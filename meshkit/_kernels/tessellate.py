@@ -217,8 +217,9 @@ def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, norm
 
     Notes
     -----
-    The normal is dS/du x dS/dv. Where its length is <= 1e-10 s^2 (s: the largest extent of
-    the patch's control net along an axis), one partial vanishes (a collapsed edge): the limit
+    The normal is dS/du x dS/dv (computed on the derivatives divided by s, the largest extent
+    of the patch's control net along an axis). Where its length is <= 1e-10 s^2, one partial
+    vanishes (a collapsed edge): the limit
     normal dS/du x d2S/dudv (if |dS/dv| <= |dS/du|, sign + below u = 1/2) or d2S/dudv x dS/dv
     (sign + below v = 1/2) is used, as in ``meshkit.bezier._normals``; if that is tiny too,
     the sample is listed in ``still``.
@@ -267,7 +268,10 @@ def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, norm
             scale = max(scale, hi - lo)
         if scale == 0.0:
             scale = 1.0
-        tiny = 1e-10 * (scale * scale)
+        # derivatives in units of the net's extent: the threshold is scale-free and the
+        # squared lengths neither underflow nor overflow for coordinates of 1e-100 or 1e100
+        inv_s = 1.0 / scale
+        tiny = 1e-10
         _patch_tables(net, bu, dbu, T, Tu)
         for i in range(R):
             for j in range(R):
@@ -293,9 +297,15 @@ def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, norm
                     vz[j] += t2 * db[j]
             for j in range(R):
                 s = p * g + i * R + j
-                nx = uy[j] * vz[j] - uz[j] * vy[j]
-                ny = uz[j] * vx[j] - ux[j] * vz[j]
-                nz = ux[j] * vy[j] - uy[j] * vx[j]
+                ax = ux[j] * inv_s
+                ay = uy[j] * inv_s
+                az = uz[j] * inv_s
+                bx = vx[j] * inv_s
+                by = vy[j] * inv_s
+                bz = vz[j] * inv_s
+                nx = ay * bz - az * by
+                ny = az * bx - ax * bz
+                nz = ax * by - ay * bx
                 ln = np.sqrt(nx * nx + ny * ny + nz * nz)
                 ok = True
                 if ln <= tiny:
@@ -306,18 +316,21 @@ def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, norm
                         wx += Tu[i, l, 0] * dd
                         wy += Tu[i, l, 1] * dd
                         wz += Tu[i, l, 2] * dd
-                    lu = np.sqrt(ux[j] * ux[j] + uy[j] * uy[j] + uz[j] * uz[j])
-                    lv = np.sqrt(vx[j] * vx[j] + vy[j] * vy[j] + vz[j] * vz[j])
+                    wx *= inv_s
+                    wy *= inv_s
+                    wz *= inv_s
+                    lu = np.sqrt(ax * ax + ay * ay + az * az)
+                    lv = np.sqrt(bx * bx + by * by + bz * bz)
                     if lv <= lu:
                         sg = 1.0 if 2 * i < r else -1.0
-                        nx = sg * (uy[j] * wz - uz[j] * wy)
-                        ny = sg * (uz[j] * wx - ux[j] * wz)
-                        nz = sg * (ux[j] * wy - uy[j] * wx)
+                        nx = sg * (ay * wz - az * wy)
+                        ny = sg * (az * wx - ax * wz)
+                        nz = sg * (ax * wy - ay * wx)
                     else:
                         sg = 1.0 if 2 * j < r else -1.0
-                        nx = sg * (wy * vz[j] - wz * vy[j])
-                        ny = sg * (wz * vx[j] - wx * vz[j])
-                        nz = sg * (wx * vy[j] - wy * vx[j])
+                        nx = sg * (wy * bz - wz * by)
+                        ny = sg * (wz * bx - wx * bz)
+                        nz = sg * (wx * by - wy * bx)
                     ln = np.sqrt(nx * nx + ny * ny + nz * nz)
                     if ln <= tiny:
                         still[ns] = s
@@ -747,8 +760,8 @@ def grid_side_match(K, tl, hl, key, arith, special, arith_side):
     cap = 16
     while cap < 2 * nk:
         cap *= 2
-    table = np.full(cap, -1, np.int64)
-    partner = np.full(nk, -1, np.int64)
+    table = np.full(cap, -1, np.int32)
+    partner = np.full(nk, -1, np.int32)
     fix_slot = np.empty(nk, np.int64)
     fix_twin = np.empty(nk, np.int64)
     for k in range(nk):
