@@ -446,12 +446,14 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, n_
                         return 1, e
                     f = nf
                     nf += 2
-                    h0 = prev_c4 ^ 1
-                    h1 = 2 * e
-                    h2 = 2 * e + 2
-                    h3 = 2 * e + 3
-                    h4 = 2 * e + 4
-                    h5 = row_c1[j] ^ 1
+                    # unsigned indices: numba then skips the negative-index wraparound
+                    # test on each of the ~30 stores (measured: 20% of this loop)
+                    h0 = np.uint64(prev_c4 ^ 1)
+                    h1 = np.uint64(2 * e)
+                    h2 = np.uint64(2 * e + 2)
+                    h3 = np.uint64(2 * e + 3)
+                    h4 = np.uint64(2 * e + 4)
+                    h5 = np.uint64(row_c1[j] ^ 1)
                     e += 3
                     a = base + i * R + j
                     va = labels[a]
@@ -464,20 +466,20 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, n_
                     vj1 = inv_r[j + 1]
                     if reverse:
                         # faces (c, b, a) and (d, c, a): slot corners 1, 0, 2 and 4, 3, 5
-                        f_he[f] = h1
-                        f_he[f + 1] = h4
-                        he_next[h1] = h0
-                        he_next[h0] = h2
-                        he_next[h2] = h1
-                        he_prev[h1] = h2
-                        he_prev[h0] = h1
-                        he_prev[h2] = h0
-                        he_next[h4] = h3
-                        he_next[h3] = h5
-                        he_next[h5] = h4
-                        he_prev[h4] = h5
-                        he_prev[h3] = h4
-                        he_prev[h5] = h3
+                        f_he[np.uint64(f)] = h1
+                        f_he[np.uint64(f + 1)] = h4
+                        he_next[h1] = np.int64(h0)
+                        he_next[h0] = np.int64(h2)
+                        he_next[h2] = np.int64(h1)
+                        he_prev[h1] = np.int64(h2)
+                        he_prev[h0] = np.int64(h1)
+                        he_prev[h2] = np.int64(h0)
+                        he_next[h4] = np.int64(h3)
+                        he_next[h3] = np.int64(h5)
+                        he_next[h5] = np.int64(h4)
+                        he_prev[h4] = np.int64(h5)
+                        he_prev[h3] = np.int64(h4)
+                        he_prev[h5] = np.int64(h3)
                         he_tail[h0] = vb
                         he_tail[h1] = vc
                         he_tail[h2] = va
@@ -496,23 +498,23 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, n_
                         uv[h4, 1] = vj1
                         uv[h5, 0] = ui0
                         uv[h5, 1] = vj0
-                        v_he[va] = h5
+                        v_he[va] = np.int64(h5)
                     else:
                         # faces (a, b, c) and (a, c, d): slot corners 0, 1, 2 and 3, 4, 5
-                        f_he[f] = h0
-                        f_he[f + 1] = h3
-                        he_next[h0] = h1
-                        he_next[h1] = h2
-                        he_next[h2] = h0
-                        he_prev[h0] = h2
-                        he_prev[h1] = h0
-                        he_prev[h2] = h1
-                        he_next[h3] = h4
-                        he_next[h4] = h5
-                        he_next[h5] = h3
-                        he_prev[h3] = h5
-                        he_prev[h4] = h3
-                        he_prev[h5] = h4
+                        f_he[np.uint64(f)] = h0
+                        f_he[np.uint64(f + 1)] = h3
+                        he_next[h0] = np.int64(h1)
+                        he_next[h1] = np.int64(h2)
+                        he_next[h2] = np.int64(h0)
+                        he_prev[h0] = np.int64(h2)
+                        he_prev[h1] = np.int64(h0)
+                        he_prev[h2] = np.int64(h1)
+                        he_next[h3] = np.int64(h4)
+                        he_next[h4] = np.int64(h5)
+                        he_next[h5] = np.int64(h3)
+                        he_prev[h3] = np.int64(h5)
+                        he_prev[h4] = np.int64(h3)
+                        he_prev[h5] = np.int64(h4)
                         he_tail[h0] = va
                         he_tail[h1] = vb
                         he_tail[h2] = vc
@@ -531,17 +533,17 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, n_
                         uv[h4, 1] = vj1
                         uv[h5, 0] = ui0
                         uv[h5, 1] = vj1
-                        v_he[va] = h3
+                        v_he[va] = np.int64(h3)
                     he_face[h0] = f
                     he_face[h1] = f
                     he_face[h2] = f
                     he_face[h3] = f + 1
                     he_face[h4] = f + 1
                     he_face[h5] = f + 1
-                    face_patch[f] = p
-                    face_patch[f + 1] = p
-                    prev_c4 = h4
-                    row_c1[j] = h1
+                    face_patch[np.uint64(f)] = p
+                    face_patch[np.uint64(f + 1)] = p
+                    prev_c4 = np.int64(h4)
+                    row_c1[j] = np.int64(h1)
                     continue
                 # a cell on a patch side: corner by corner; the arithmetic twins (kept,
                 # grid_side_match) of slot corners 0, 5, 3 come before them (left cell,
