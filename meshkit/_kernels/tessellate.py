@@ -682,7 +682,7 @@ def grid_side_corners(labels, n_patches, r, n_vertices, tri_ok):
 
     Returns
     -------
-    K, tl, hl, key, arith : int64 arrays
+    K, tl, hl, key, arith : int64, int32, int32, int64, int64 arrays
         The kept side-cell slot corners, their tail and head labels, the key of their
         undirected edge, their arithmetic twin (-1 across a side).
     special : bool array
@@ -700,8 +700,8 @@ def grid_side_corners(labels, n_patches, r, n_vertices, tri_ok):
     tj = np.array([-1, 0, 0, 0, 1, 0])
     n_side = 4 * r - 4 if r > 1 else 1
     K = np.empty(n_patches * n_side * 6, np.int64)
-    tl = np.empty(K.size, np.int64)
-    hl = np.empty(K.size, np.int64)
+    tl = np.empty(K.size, np.int32)
+    hl = np.empty(K.size, np.int32)
     arith = np.empty(K.size, np.int64)
     arith_side = np.empty(K.size, np.bool_)
     nk = 0
@@ -735,7 +735,7 @@ def grid_side_corners(labels, n_patches, r, n_vertices, tri_ok):
     key = np.empty(nk, np.int64)
     special = np.empty(nk, np.bool_)
     for k in range(nk):
-        key[k] = min(tl[k], hl[k]) * n_vertices + max(tl[k], hl[k])
+        key[k] = np.int64(min(tl[k], hl[k])) * n_vertices + max(tl[k], hl[k])
         special[k] = arith[k] < 0 or not tri_ok[arith[k] // 3]
     return K[:nk], tl[:nk], hl[:nk], key, arith[:nk], special, arith_side[:nk]
 
