@@ -847,10 +847,12 @@ def _grid_vertices(patches, r, labels, first, multi, positions, normals):
     :meth:`BezierSurface.normal`); welded labels are then normalized."""
     from ._kernels import tessellate as kt
 
-    kt.welded_rows(normals, multi, False)
+    groups = _degree_groups(patches)
+    if len(groups) > 1:
+        kt.welded_rows(normals, multi, False)       # sums over patches of several groups
     still = np.empty(len(labels), np.int64)          # only the first few entries are written
     lists = []
-    for idx in _degree_groups(patches).values():
+    for idx in groups.values():
         nets, bu, dbu, bv, dbv = _grid_bases(patches, idx, r)
         ns = kt.grid_eval(nets, np.asarray(idx, np.int64), bu, dbu, bv, dbv, labels, first,
                           multi, positions, normals, still)

@@ -210,8 +210,9 @@ def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, norm
         From :func:`weld_grid`.
     positions, normals : (n_labels, 3) float64, outputs
         A label's position is its first sample's point. A label of one sample gets that
-        sample's unit normal; ``normals`` of labels with ``multi`` must come in zeroed and get
-        the sum of their samples' unit normals (the caller normalizes them).
+        sample's unit normal; labels with ``multi`` get the sum of their samples' unit normals
+        (the caller normalizes them); their rows must come in zeroed unless ``idx`` is all
+        patches in order (then the first sample of each label comes first).
     still : (P (r+1)^2,) int64, output
         Samples whose normal needs the moved-point fallback (they contribute nothing here).
 
@@ -343,19 +344,20 @@ def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, norm
                 else:
                     nx = ny = nz = 0.0
                 lab = labels[s]
-                if (lab == next_lab) if in_order else (first[lab] == s):
+                is_first = (lab == next_lab) if in_order else (first[lab] == s)
+                if is_first:
                     next_lab += 1
                     positions[lab, 0] = sx[j]
                     positions[lab, 1] = sy[j]
                     positions[lab, 2] = sz[j]
-                if multi[lab]:
-                    normals[lab, 0] += nx
-                    normals[lab, 1] += ny
-                    normals[lab, 2] += nz
-                else:
+                if (is_first and in_order) or not multi[lab]:
                     normals[lab, 0] = nx
                     normals[lab, 1] = ny
                     normals[lab, 2] = nz
+                else:
+                    normals[lab, 0] += nx
+                    normals[lab, 1] += ny
+                    normals[lab, 2] += nz
     return ns
 
 
