@@ -878,13 +878,6 @@ def _grid_vertices(patches, r, labels, first, multi, positions, normals):
     kt.welded_rows(normals, multi, True)
 
 
-def _side_samples(side, r):
-    """Grid indices (i, j) of the r + 1 samples along a patch side, in edge-parameter order."""
-    k = np.arange(r + 1)
-    z = np.zeros(r + 1, np.int64)
-    return [(z, k), (z + r, k), (k, z), (k, z + r)][side]
-
-
 def _weld(n_patches, r, collapsed, pairs):
     """Labels (n_patches * (r+1)^2,) int32 of welded grid samples, the first sample of each
     label ((n_labels,) int64; labels are numbered in order of their first sample) and whether

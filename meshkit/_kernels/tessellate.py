@@ -153,46 +153,54 @@ def _patch_tables(net, bu, dbu, T, Tu):
 
 
 @njit(cache=True, inline="always")
-def _grid_point(T, Tu, bv, dbv, i, j):
-    """S, dS/du, dS/dv at grid sample (i, j): S = T[i] B(v_j), Su = Tu[i] B(v_j),
-    Sv = T[i] B'(v_j)."""
-    sx = sy = sz = ux = uy = uz = vx = vy = vz = 0.0
-    for l in range(T.shape[1]):
-        b = bv[j, l]
-        db = dbv[j, l]
-        sx += T[i, l, 0] * b
-        sy += T[i, l, 1] * b
-        sz += T[i, l, 2] * b
-        ux += Tu[i, l, 0] * b
-        uy += Tu[i, l, 1] * b
-        uz += Tu[i, l, 2] * b
-        vx += T[i, l, 0] * db
-        vy += T[i, l, 1] * db
-        vz += T[i, l, 2] * db
-    return sx, sy, sz, ux, uy, uz, vx, vy, vz
+def _grid_row(T, Tu, bvT, dbvT, i, sx, sy, sz, ux, uy, uz, vx, vy, vz):
+    """S, dS/du, dS/dv along grid row i ((r+1,) outputs per coordinate): S = T[i] B(v)^T,
+    Su = Tu[i] B(v)^T, Sv = T[i] B'(v)^T, summed over the control columns in order, in loops
+    over the row that vectorize. ``bvT``, ``dbvT``: (n+1, r+1) transposed basis matrices."""
+    R = bvT.shape[1]
+    for j in range(R):
+        sx[j] = sy[j] = sz[j] = ux[j] = uy[j] = uz[j] = vx[j] = vy[j] = vz[j] = 0.0
+    for l in range(bvT.shape[0]):
+        t0 = T[i, l, 0]
+        t1 = T[i, l, 1]
+        t2 = T[i, l, 2]
+        w0 = Tu[i, l, 0]
+        w1 = Tu[i, l, 1]
+        w2 = Tu[i, l, 2]
+        b = bvT[l]
+        db = dbvT[l]
+        for j in range(R):
+            sx[j] += t0 * b[j]
+            sy[j] += t1 * b[j]
+            sz[j] += t2 * b[j]
+            ux[j] += w0 * b[j]
+            uy[j] += w1 * b[j]
+            uz[j] += w2 * b[j]
+            vx[j] += t0 * db[j]
+            vy[j] += t1 * db[j]
+            vz[j] += t2 * db[j]
 
 
 @njit(cache=True)
 def grid_samples(nets, bu, dbu, bv, dbv, S, Su, Sv):
     """S, dS/du, dS/dv ((G, r+1, r+1, 3) float64 outputs) on the grid of G nets
-    ((G, m+1, n+1, 3)), the products :func:`grid_eval` uses."""
+    ((G, m+1, n+1, 3)), by the products :func:`grid_eval` uses."""
     R = bu.shape[0]
     T = np.empty((R, nets.shape[2], 3))
     Tu = np.empty((R, nets.shape[2], 3))
+    bvT = np.ascontiguousarray(bv.T)
+    dbvT = np.ascontiguousarray(dbv.T)
+    rows = np.empty((9, R))
     for k in range(nets.shape[0]):
         _patch_tables(nets[k], bu, dbu, T, Tu)
         for i in range(R):
+            _grid_row(T, Tu, bvT, dbvT, i, rows[0], rows[1], rows[2], rows[3], rows[4],
+                      rows[5], rows[6], rows[7], rows[8])
             for j in range(R):
-                sx, sy, sz, ux, uy, uz, vx, vy, vz = _grid_point(T, Tu, bv, dbv, i, j)
-                S[k, i, j, 0] = sx
-                S[k, i, j, 1] = sy
-                S[k, i, j, 2] = sz
-                Su[k, i, j, 0] = ux
-                Su[k, i, j, 1] = uy
-                Su[k, i, j, 2] = uz
-                Sv[k, i, j, 0] = vx
-                Sv[k, i, j, 1] = vy
-                Sv[k, i, j, 2] = vz
+                for d in range(3):
+                    S[k, i, j, d] = rows[d, j]
+                    Su[k, i, j, d] = rows[3 + d, j]
+                    Sv[k, i, j, d] = rows[6 + d, j]
 
 
 @njit(cache=True)
@@ -237,8 +245,7 @@ def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, norm
     Tu = np.empty((R, n1, 3))
     bvT = np.ascontiguousarray(bv.T)
     dbvT = np.ascontiguousarray(dbv.T)
-    # one grid row (fixed i) at a time: S, Su, Sv along j, accumulated over l in the same
-    # order as _grid_point, in loops over j that vectorize
+    # one grid row (fixed i) at a time: S, Su, Sv along j (_grid_row)
     sx = np.empty(R)
     sy = np.empty(R)
     sz = np.empty(R)
@@ -275,27 +282,7 @@ def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, norm
         tiny = 1e-10
         _patch_tables(net, bu, dbu, T, Tu)
         for i in range(R):
-            for j in range(R):
-                sx[j] = sy[j] = sz[j] = ux[j] = uy[j] = uz[j] = vx[j] = vy[j] = vz[j] = 0.0
-            for l in range(n1):
-                t0 = T[i, l, 0]
-                t1 = T[i, l, 1]
-                t2 = T[i, l, 2]
-                w0 = Tu[i, l, 0]
-                w1 = Tu[i, l, 1]
-                w2 = Tu[i, l, 2]
-                b = bvT[l]
-                db = dbvT[l]
-                for j in range(R):
-                    sx[j] += t0 * b[j]
-                    sy[j] += t1 * b[j]
-                    sz[j] += t2 * b[j]
-                    ux[j] += w0 * b[j]
-                    uy[j] += w1 * b[j]
-                    uz[j] += w2 * b[j]
-                    vx[j] += t0 * db[j]
-                    vy[j] += t1 * db[j]
-                    vz[j] += t2 * db[j]
+            _grid_row(T, Tu, bvT, dbvT, i, sx, sy, sz, ux, uy, uz, vx, vy, vz)
             for j in range(R):
                 s = p * g + i * R + j
                 ax = ux[j] * inv_s
