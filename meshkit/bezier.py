@@ -1105,22 +1105,20 @@ _ERROR_SAMPLES = np.linspace(0.0, 1.0, 9)               # 9 x 9 samples per cell
 
 
 def _cell_error(nets):
-    """Largest distance, over a 9 x 9 grid of parameters (sides included), between each (sub-)patch and its two
-    triangles (c00, c10, c11), (c00, c11, c01) at the same parameters: (K,) float."""
+    """Largest distance, over a 9 x 9 grid of parameters (sides included), between each
+    (sub-)patch and its two triangles (c00, c10, c11), (c00, c11, c01) at the same parameters:
+    (K,) float (:func:`meshkit._kernels.tessellate.cell_error`: the surface by Bernstein
+    matrices B(s) P B(s)^T)."""
+    from ._kernels import tessellate as kt
+
+    nets = np.ascontiguousarray(nets, np.float64)
     m, n = nets.shape[1] - 1, nets.shape[2] - 1
     s = _ERROR_SAMPLES
     bs, _ = _basis(m, s)
     bt, _ = _basis(n, s)
-    S = np.einsum("ai,kijd,bj->kabd", bs, nets, bt, optimize=True)
-    c00, c10 = nets[:, None, None, 0, 0], nets[:, None, None, -1, 0]
-    c01, c11 = nets[:, None, None, 0, -1], nets[:, None, None, -1, -1]
-    u = s[None, :, None, None]
-    v = s[None, None, :, None]
-    low = c00 + u * (c10 - c00) + v * (c11 - c10)            # v <= u
-    high = c00 + v * (c01 - c00) + u * (c11 - c01)           # v > u
-    T = np.where(v <= u, low, high)
-    d = S - T
-    return np.sqrt((d * d).sum(axis=-1)).reshape(len(nets), -1).max(axis=1)
+    out = np.empty(len(nets))
+    kt.cell_error(nets, bs, bt, s, out)
+    return out
 
 
 def _adaptive_leaves(patch, tol, budget=None):

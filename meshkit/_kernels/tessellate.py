@@ -788,3 +788,45 @@ def grid_side_match(K, tl, hl, key, arith, special, arith_side):
             elif arith[x] != K[y]:
                 return 1, fix_slot[:0], fix_twin[:0]
     return 0, fix_slot[:nfix].copy(), fix_twin[:nfix].copy()
+
+
+@njit(cache=True)
+def cell_error(nets, bs, bt, s, out):
+    """Largest distance, over the grid s x s of parameters, between each (sub-)patch
+    ((K, m+1, n+1, 3) nets) and its two triangles (c00, c10, c11), (c00, c11, c01) at the same
+    parameters: ``out`` (K,) float64. ``bs``, ``bt``: (len(s), m+1), (len(s), n+1) Bernstein
+    matrices at the parameters s."""
+    ns = s.size
+    m1 = nets.shape[1]
+    n1 = nets.shape[2]
+    T = np.empty((ns, n1, 3))
+    for k in range(nets.shape[0]):
+        net = nets[k]
+        for a in range(ns):                       # T = B(s) P
+            for l in range(n1):
+                for d in range(3):
+                    acc = 0.0
+                    for q in range(m1):
+                        acc += bs[a, q] * net[q, l, d]
+                    T[a, l, d] = acc
+        worst = 0.0
+        for a in range(ns):
+            u = s[a]
+            for b in range(ns):
+                v = s[b]
+                dd = 0.0
+                for d in range(3):
+                    x = 0.0
+                    for l in range(n1):
+                        x += T[a, l, d] * bt[b, l]
+                    c00 = net[0, 0, d]
+                    c10 = net[m1 - 1, 0, d]
+                    c01 = net[0, n1 - 1, d]
+                    c11 = net[m1 - 1, n1 - 1, d]
+                    if v <= u:
+                        y = c00 + u * (c10 - c00) + v * (c11 - c10)
+                    else:
+                        y = c00 + v * (c01 - c00) + u * (c11 - c01)
+                    dd += (x - y) * (x - y)
+                worst = max(worst, np.sqrt(dd))
+        out[k] = worst
