@@ -11,10 +11,11 @@
   (``resolution``) or adaptive (``tolerance``), crack-free across patches.
 
 Evaluation is vectorized numpy (many parameters at once): small dense arithmetic that numpy's
-array operations already do at full speed. The one exception is the uniform tessellation's
-half-edge arrays, written by numba kernels (:mod:`meshkit._kernels.tessellate`) straight from
-the grid arithmetic: scattered writes over ~800k halfedges, which numpy would do in dozens of
-passes.
+array operations already do at full speed. The exception is the uniform tessellation, done by
+numba kernels (:mod:`meshkit._kernels.tessellate`): grid points, derivatives and normals
+evaluated straight into the welded vertices, and the half-edge arrays written from the grid
+arithmetic in one pass. Numpy would make a dozen full-size temporaries on the way, and at
+resolution 64 the time goes into memory traffic (measured: docs/bezier.md).
 """
 
 import math
@@ -535,14 +536,18 @@ def _flatness(nets):
 
 
 def _normals(patch, u, v, su, sv):
+    # derivatives in units of the net's extent: the threshold 1e-10 scale^2 becomes 1e-10 and
+    # the squared lengths neither underflow nor overflow for coordinates of 1e-100 or 1e100
+    scale = np.ptp(patch.control_net.reshape(-1, 3), axis=0).max() or 1.0
+    su = su / scale
+    sv = sv / scale
     nrm = np.cross(su, sv)
     ln = np.linalg.norm(nrm, axis=-1)
-    scale = np.ptp(patch.control_net.reshape(-1, 3), axis=0).max() or 1.0
-    tiny = 1e-10 * scale * scale
+    tiny = 1e-10
     bad = ln <= tiny
     if np.any(bad):
         ub, vb = u[bad], v[bad]
-        suv = patch.derivative(1, 1).evaluate(ub, vb)
+        suv = patch.derivative(1, 1).evaluate(ub, vb) / scale
         lu = np.linalg.norm(su[bad], axis=-1)
         lv = np.linalg.norm(sv[bad], axis=-1)
         # sv vanishes on a collapsed u = const edge: sv ~ (u - u0) suv
@@ -555,7 +560,7 @@ def _normals(patch, u, v, su, sv):
             uu = ub[still] + 1e-6 * np.sign(0.5 - ub[still])
             vv = vb[still] + 1e-6 * np.sign(0.5 - vb[still])
             _, a, b = patch.derivatives(uu, vv)
-            fix[still] = np.cross(a, b)
+            fix[still] = np.cross(a / scale, b / scale)
             fl[still] = np.linalg.norm(fix[still], axis=-1)
         nrm[bad] = fix
         ln[bad] = fl
@@ -633,13 +638,18 @@ def _patch_edges(patches):
     """
     collapsed = set()
     groups = {}
+    same = np.empty((len(patches), 4), np.bool_)       # side rows whose points are all equal
+    for idx in _degree_groups(patches).values():
+        nets = np.stack([patches[k].control_net for k in idx])
+        for side, row in enumerate((nets[:, 0], nets[:, -1], nets[:, :, 0], nets[:, :, -1])):
+            same[idx, side] = (row == row[:, :1]).all(axis=(1, 2))
     for p, patch in enumerate(patches):
         for side, row in enumerate(_edge_rows(patch.control_net)):
-            if np.all(row == row[0]):
+            if same[p, side]:
                 collapsed.add((p, side))
                 continue
             fwd = row.tobytes()
-            rev = row[::-1].copy().tobytes()
+            rev = row[::-1].tobytes()
             key, flip = (fwd, False) if fwd <= rev else (rev, True)
             groups.setdefault(key, []).append(((p, side), flip))
     pairs = []
@@ -654,17 +664,30 @@ def _patch_edges(patches):
     return collapsed, pairs
 
 
-def _area_less(patch):
-    """True when all control points of the patch lie on one line (or are one point), so the
-    surface, inside their convex hull, has no area. Collinear within 1e-12 of the net's
-    extent."""
-    pts = patch.control_net.reshape(-1, 3)
-    d = pts - pts[0]
-    ext = np.abs(d).max()
-    if ext == 0:
-        return True
-    sv = np.linalg.svd(d / ext, compute_uv=False)
-    return bool(sv[1] <= 1e-12 * sv[0])
+def _area_less(patches):
+    """Per patch, True when all its control points lie on one line (or are one point), so the
+    surface, inside their convex hull, has no area: (P,) bool. Collinear within 1e-12 of the
+    net's extent (singular values of the centred points, one batched SVD per net size)."""
+    out = np.empty(len(patches), np.bool_)
+    by_size = {}
+    for k, p in enumerate(patches):
+        by_size.setdefault(p.control_net.shape[:2], []).append(k)
+    for idx in by_size.values():
+        idx = np.asarray(idx)
+        pts = np.stack([patches[k].control_net.reshape(-1, 3) for k in idx])
+        d = pts - pts[:, :1]
+        ext = np.abs(d).max(axis=(1, 2))
+        d /= np.where(ext > 0, ext, 1.0)[:, None, None]
+        # screen: for any two rows, |d_a x d_b| <= s1 s2 and s1^2 <= 3 k (the rows are within
+        # 1 of 0), so a cross product above 1e-12 * 3 k (rounding: ~1e-15) proves s2 > 1e-12 s1
+        far = d[np.arange(len(idx)), np.abs(d).max(axis=2).argmax(axis=1)]
+        area = np.sqrt((np.cross(d, far[:, None]) ** 2).sum(axis=2)).max(axis=1)
+        out[idx] = False
+        unsure = np.flatnonzero(area <= 1e-12 * 3 * d.shape[1])
+        if len(unsure):
+            sv = np.linalg.svd(d[unsure], compute_uv=False)
+            out[idx[unsure]] = (ext[unsure] == 0) | (sv[:, 1] <= 1e-12 * sv[:, 0])
+    return out
 
 
 def control_diagonal(patches):
@@ -744,7 +767,7 @@ def tessellate(patches, *, resolution=16, tolerance=None, quads=False, reverse=F
     tolerance (docs/bezier.md).
     """
     patches = _as_patches(patches)
-    keep = np.flatnonzero([not _area_less(p) for p in patches])
+    keep = np.flatnonzero(~_area_less(patches))
     if len(keep) == 0:
         raise InvalidInputError(f"tessellate: all {len(patches)} patches are degenerate (their "
                                 f"control points are collinear: the surface has no area)")
@@ -777,127 +800,118 @@ def tessellate(patches, *, resolution=16, tolerance=None, quads=False, reverse=F
 _MAX_SAMPLES = 50_000_000
 
 
-def _grid_components(patches, r):
-    """Positions, du and dv on the (r + 1) x (r + 1) grid of every patch, one coordinate per
-    leading row: three (3, P, r+1, r+1) float arrays.
-
-    Bernstein-matrix products per degree group: T = [B(u); B'(u)] P (per patch and coordinate),
-    then S = T B(v)^T, dS/du = T' B(v)^T, dS/dv = T B'(v)^T. The basis matrices come from
-    :func:`_basis` (de Casteljau's recursion on the unit control points)."""
-    t = np.linspace(0.0, 1.0, r + 1)
-    R = r + 1
-    P = len(patches)
+def _degree_groups(patches):
+    """{(m, n): [patch indices]} in order of first appearance."""
     by_degree = {}
     for k, p in enumerate(patches):
         by_degree.setdefault(p.degree, []).append(k)
-    out = np.empty((3, 3, P, R, R))        # one block: S, Su, Sv (large blocks page in faster)
-    S, Su, Sv = out
-    single = len(by_degree) == 1
-    for (m, n), idx in by_degree.items():
-        nets = np.stack([patches[k].control_net for k in idx])          # (G, m+1, n+1, 3)
-        nets = np.ascontiguousarray(np.moveaxis(nets, 3, 0))             # (3, G, m+1, n+1)
-        bu, dbu = _basis(m, t)                                           # (r+1, m+1)
-        bv, dbv = _basis(n, t)
-        T = np.matmul(np.concatenate([bu, dbu]), nets)                   # (3, G, 2(r+1), n+1)
-        if single:
-            np.matmul(T[:, :, :R], bv.T, out=S)
-            np.matmul(T[:, :, R:], bv.T, out=Su)
-            np.matmul(T[:, :, :R], dbv.T, out=Sv)
-        else:
-            S[:, idx], Su[:, idx] = T[:, :, :R] @ bv.T, T[:, :, R:] @ bv.T
-            Sv[:, idx] = T[:, :, :R] @ dbv.T
-    return S, Su, Sv
+    return by_degree
+
+
+def _grid_bases(patches, idx, r):
+    """Control nets ((G, m+1, n+1, 3)) of the patches ``idx`` (one degree (m, n)) and the
+    Bernstein matrices B(u), B'(u), B(v), B'(v) at the r + 1 grid parameters (from
+    :func:`_basis`: de Casteljau's recursion on the unit control points)."""
+    t = np.linspace(0.0, 1.0, r + 1)
+    m, n = patches[idx[0]].degree
+    nets = np.stack([patches[k].control_net for k in idx])
+    bu, dbu = _basis(m, t)
+    bv, dbv = _basis(n, t)
+    return nets, bu, dbu, bv, dbv
 
 
 def _grid_samples(patches, r):
-    """:func:`_grid_components` as (P, r+1, r+1, 3) arrays: S, dS/du, dS/dv."""
-    return tuple(np.moveaxis(a, 0, -1) for a in _grid_components(patches, r))
+    """S, dS/du, dS/dv on the (r + 1) x (r + 1) grid of every patch: three (P, r+1, r+1, 3)
+    float arrays, from the Bernstein-matrix products the uniform tessellation evaluates
+    (:func:`meshkit._kernels.tessellate.grid_samples`): T = B(u) P, T' = B'(u) P per patch,
+    then S = T B(v)^T, dS/du = T' B(v)^T, dS/dv = T B'(v)^T."""
+    from ._kernels import tessellate as kt
+
+    R = r + 1
+    out = np.empty((3, len(patches), R, R, 3))
+    for idx in _degree_groups(patches).values():
+        nets, bu, dbu, bv, dbv = _grid_bases(patches, idx, r)
+        part = np.empty((3, len(idx), R, R, 3))
+        kt.grid_samples(nets, bu, dbu, bv, dbv, *part)
+        out[:, idx] = part
+    return tuple(out)
 
 
-def _side_samples(side, r):
-    """Grid indices (i, j) of the r + 1 samples along a patch side, in edge-parameter order."""
-    k = np.arange(r + 1)
-    z = np.zeros(r + 1, np.int64)
-    return [(z, k), (z + r, k), (k, z), (k, z + r)][side]
+def _grid_vertices(patches, r, labels, first, multi, positions, normals):
+    """Positions and unit normals ((n_labels, 3) outputs) of the welded grid vertices.
+
+    The grids are evaluated and the sample normals (dS/du x dS/dv, the limit normal at
+    collapsed edges) summed per label in one kernel pass
+    (:func:`meshkit._kernels.tessellate.grid_eval`); the few samples where the limit normal
+    vanishes too get the normal at a point moved 1e-6 towards the patch centre (as
+    :meth:`BezierSurface.normal`); welded labels are then normalized."""
+    from ._kernels import tessellate as kt
+
+    groups = _degree_groups(patches)
+    if len(groups) > 1:
+        kt.welded_rows(normals, multi, False)       # sums over patches of several groups
+    still = np.empty(len(labels), np.int64)          # only the first few entries are written
+    lists = []
+    for idx in groups.values():
+        nets, bu, dbu, bv, dbv = _grid_bases(patches, idx, r)
+        ns = kt.grid_eval(nets, np.asarray(idx, np.int64), bu, dbu, bv, dbv, labels, first,
+                          multi, positions, normals, still)
+        lists.append(still[:ns].copy())
+    still = np.concatenate(lists)
+    if len(still):
+        t = np.linspace(0.0, 1.0, r + 1)
+        g = (r + 1) ** 2
+        owner = still // g
+        for k in np.unique(owner):
+            s = still[owner == k]
+            u, v = t[s % g // (r + 1)], t[s % (r + 1)]
+            _, a, b = patches[k].derivatives(u + 1e-6 * np.sign(0.5 - u),
+                                             v + 1e-6 * np.sign(0.5 - v))
+            scale = np.ptp(patches[k].control_net.reshape(-1, 3), axis=0).max() or 1.0
+            fix = np.cross(a / scale, b / scale)
+            fl = np.linalg.norm(fix, axis=-1)
+            fix /= np.where(fl > 0, fl, 1.0)[:, None]
+            lab = labels[s]
+            one = multi[lab] == 0
+            normals[lab[one]] = fix[one]
+            np.add.at(normals, lab[~one], fix[~one])
+    kt.welded_rows(normals, multi, True)
 
 
 def _weld(n_patches, r, collapsed, pairs):
-    """Labels (n_patches * (r+1)^2,) int32 of welded grid samples and the first sample of each
-    label ((n_labels,) int64), labels numbered in order of their first sample.
+    """Labels (n_patches * (r+1)^2,) int32 of welded grid samples, the first sample of each
+    label ((n_labels,) int64; labels are numbered in order of their first sample) and whether
+    a label has more than one sample ((n_labels,) uint8).
 
-    Only samples on glued or collapsed patch sides take part: their connected components come
-    from scipy on that small graph; every other sample is its own vertex."""
-    g = (r + 1) ** 2
-    n = n_patches * g
-    rows, cols = [], []
-    for p, side in collapsed:
-        i, j = _side_samples(side, r)
-        ids = p * g + i * (r + 1) + j
-        rows.append(ids)
-        cols.append(np.full_like(ids, ids[0]))
-    for (p, sp), (q, sq), rev in pairs:
-        i, j = _side_samples(sp, r)
-        a = p * g + i * (r + 1) + j
-        i, j = _side_samples(sq, r)
-        b = q * g + i * (r + 1) + j
-        rows.append(a)
-        cols.append(b[::-1] if rev else b)
-    return _weld_pairs(n, rows, cols)
+    Only samples on glued or collapsed patch sides are joined (union-find over those sides,
+    :func:`meshkit._kernels.tessellate.weld_grid`); every other sample is its own vertex."""
+    from ._kernels import tessellate as kt
+
+    n = n_patches * (r + 1) ** 2
+    coll = np.array(sorted(collapsed), np.int64).reshape(-1, 2)
+    glue = np.array([(p, sp, q, sq, rev) for (p, sp), (q, sq), rev in pairs],
+                    np.int64).reshape(-1, 5)
+    labels = np.empty(n, np.int32)
+    first = np.empty(n, np.int64)
+    multi = np.empty(n, np.uint8)
+    nl = kt.weld_grid(r, coll, glue, labels, first, multi)
+    return labels, first[:nl], multi[:nl]
 
 
 def _weld_pairs(n, rows, cols):
     """Labels ((n,) int32) of the connected classes of n samples glued by the pairs
     (rows[k], cols[k]) (lists of int arrays), numbered in order of their lowest sample, and
-    that first sample of each label ((n_labels,) int64). Components come from scipy on the
-    graph of the glued samples only."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
+    that first sample of each label ((n_labels,) int64); union-find in
+    :func:`meshkit._kernels.tessellate.weld_pairs`."""
+    from ._kernels import tessellate as kt
 
-    rep = np.arange(n, dtype=np.int64)
-    if rows:
-        rows = np.concatenate(rows)
-        cols = np.concatenate(cols)
-        nodes, inv = np.unique(np.concatenate([rows, cols]), return_inverse=True)
-        k = len(rows)
-        graph = coo_matrix((np.ones(k, np.int8), (inv[:k], inv[k:])),
-                           shape=(len(nodes), len(nodes)))
-        n_comp, comp = connected_components(graph, directed=False)
-        low = np.full(n_comp, n, np.int64)
-        np.minimum.at(low, comp, nodes)
-        rep[nodes] = low[comp]                 # the lowest sample of each welded class
-    is_first = rep == np.arange(n)
-    new_id = np.cumsum(is_first, dtype=np.int64) - 1
-    return new_id[rep].astype(np.int32), np.flatnonzero(is_first)
-
-
-def _all_normals(patches, U, V, Su, Sv):
-    """_normals for the (3, P, r+1, r+1) derivative grids of all patches, (3, P, r+1, r+1);
-    the degenerate-point fallback runs only at the points that need it."""
-    ax, ay, az = Su
-    bx, by, bz = Sv
-    nrm = np.empty_like(Su)
-    tmp = np.empty_like(ax)
-    for out, (a1, b1, a2, b2) in zip(nrm, ((ay, bz, az, by), (az, bx, ax, bz),
-                                           (ax, by, ay, bx))):
-        np.multiply(a1, b1, out=out)
-        np.multiply(a2, b2, out=tmp)
-        out -= tmp
-    ln = np.multiply(nrm[0], nrm[0])
-    for c in (1, 2):
-        np.multiply(nrm[c], nrm[c], out=tmp)
-        ln += tmp
-    np.sqrt(ln, out=ln)
-    scale = np.array([np.ptp(p.control_net.reshape(-1, 3), axis=0).max() or 1.0
-                      for p in patches])
-    bad = ln <= 1e-10 * (scale * scale)[:, None, None]
-    ln[ln == 0] = 1.0
-    nrm /= ln
-    for k in np.flatnonzero(bad.any(axis=(1, 2))):
-        b = bad[k]
-        fix = _normals(patches[k], U[b], V[b], Su[:, k][:, b].T, Sv[:, k][:, b].T)
-        for c in range(3):
-            nrm[c, k][b] = fix[:, c]
-    return nrm
+    rows = np.concatenate(rows).astype(np.int64) if rows else np.empty(0, np.int64)
+    cols = np.concatenate(cols).astype(np.int64) if cols else np.empty(0, np.int64)
+    labels = np.empty(n, np.int32)
+    first = np.empty(n, np.int64)
+    multi = np.empty(n, np.uint8)
+    nl = kt.weld_pairs(rows, cols, labels, first, multi)
+    return labels, first[:nl].copy()
 
 
 def _welded_normals(labels, first, nrm, out=None, normalize_all=False):
@@ -934,7 +948,8 @@ def _uniform_connectivity(P, r, labels, n_vertices, reverse):
     the welding, the collapsed edges and the dropped triangles are) are paired here by their
     welded end vertices, which also finds any edge used more than twice or twice in one
     direction. Everything is numbered exactly as ``Mesh.from_faces`` numbers the same face
-    list. The arrays are written by :mod:`meshkit._kernels.tessellate`.
+    list. The arrays are written in one pass by
+    :func:`meshkit._kernels.tessellate.grid_halfedges`.
 
     Returns
     -------
@@ -942,45 +957,35 @@ def _uniform_connectivity(P, r, labels, n_vertices, reverse):
     welded faces are not an oriented manifold (the caller then goes through
     ``Mesh.from_faces``, which names the problem).
     """
-    from ._kernels import build as kb
     from ._kernels import tessellate as kt
 
     tri_ok = np.ones(P * 2 * r * r, np.bool_)
     labels = np.ascontiguousarray(labels, np.int32)
-    K, tl, hl, key, arith, special = kt.grid_side_corners(labels, P, r, n_vertices, tri_ok)
-    status, fix_slot, fix_twin = kt.grid_side_match(r, K, tl, hl, key, arith, special,
-                                                    np.argsort(key))
+    K, tl, hl, key, arith, special, arith_side = kt.grid_side_corners(labels, P, r,
+                                                                      n_vertices, tri_ok)
+    status, fix_slot, fix_twin = kt.grid_side_match(K, tl, hl, key, arith, special,
+                                                    arith_side)
     if status:
         return None           # an edge used more than twice or twice in one direction
 
-    # outputs and scratch are slices of a few large blocks: numpy advises huge pages for
-    # allocations of 4 MB and more, which makes first touching them several times cheaper
-    # than many separate 3 MB arrays
     nf = int(np.count_nonzero(tri_ok))
-    nc = 3 * nf
-    i32 = np.int32
-    ns = len(tri_ok) * 3
-    scratch = np.empty(ns + 4 * nc, i32)
-    newc = scratch[:ns]
-    twin, tail, sample, corner_he = (scratch[ns + k * nc:ns + (k + 1) * nc] for k in range(4))
-    nh = nc + int(np.count_nonzero(fix_twin < 0))       # face and boundary halfedges
-    block = np.empty(4 * nh + n_vertices + 2 * nf, i32)
-    he_next, he_prev, he_tail, he_face = (block[k * nh:(k + 1) * nh] for k in range(4))
-    v_he = block[4 * nh:4 * nh + n_vertices]
-    f_he = block[4 * nh + n_vertices:4 * nh + n_vertices + nf]
-    face_patch = block[4 * nh + n_vertices + nf:]
-    n_edges = kt.grid_corners(labels, P, r, tri_ok, fix_slot,
-                              fix_twin, bool(reverse), newc, twin, tail, sample, face_patch,
-                              corner_he)
-    if 2 * n_edges != nh:                   # cannot happen: every lone corner is in fix_twin
-        return None
-    v_he.fill(-1)
-    uv = np.empty((nh, 2))
-    if kt.grid_assemble(tail, sample, twin, corner_he, r, he_next, he_prev, he_tail, he_face,
-                        v_he, f_he, uv):
-        return None                                   # a vertex with two boundary fans
-    if kb.count_bad_fans(he_next, he_tail, v_he):
-        return None
+    nh = 3 * nf + int(np.count_nonzero(fix_twin < 0))       # face and boundary halfedges
+    # the outputs are views of one allocation (uv first: 8-byte aligned, then the int32
+    # arrays): every byte of it is written once by the kernel
+    n_int = 4 * nh + n_vertices + 2 * nf
+    block = np.empty(2 * nh + (n_int + 1) // 2)
+    uv = block[:2 * nh].reshape(nh, 2)
+    ints = block[2 * nh:].view(np.int32)
+    he_next, he_prev, he_tail, he_face = (ints[k * nh:(k + 1) * nh] for k in range(4))
+    v_he = ints[4 * nh:4 * nh + n_vertices]
+    f_he = ints[4 * nh + n_vertices:4 * nh + n_vertices + nf]
+    face_patch = ints[4 * nh + n_vertices + nf:4 * nh + n_vertices + 2 * nf]
+    n_out = np.empty(n_vertices, np.int32)
+    status, n_edges = kt.grid_halfedges(labels, P, r, tri_ok, fix_slot, fix_twin,
+                                        bool(reverse), n_out, he_next, he_prev,
+                                        he_tail, he_face, v_he, f_he, face_patch, uv)
+    if status or 2 * n_edges != nh:
+        return None          # a vertex with two boundary fans, or faces in several fans
     return he_next, he_prev, he_tail, he_face, v_he, f_he, uv, face_patch
 
 
@@ -988,17 +993,11 @@ def _tessellate_uniform(patches, r, quads, reverse, direct=True):
     from .mesh import Mesh
 
     P = len(patches)
-    S, Su, Sv = _grid_components(patches, r)
-    t = np.linspace(0.0, 1.0, r + 1)
-    U, V = np.meshgrid(t, t, indexing="ij")
-    nrm = _all_normals(patches, U, V, Su, Sv).reshape(3, -1)
     collapsed, pairs = _patch_edges(patches)
-    labels, first = _weld(P, r, collapsed, pairs)
+    labels, first, multi = _weld(P, r, collapsed, pairs)
     block = np.empty((2, len(first), 3))      # positions and normals in one allocation
-    positions = block[0]
-    for c in range(3):
-        positions[:, c] = np.take(S[c].reshape(-1), first)
-    vnormal = _welded_normals(labels, first, nrm, out=block[1])
+    positions, vnormal = block
+    _grid_vertices(patches, r, labels, first, multi, positions, vnormal)
 
     if direct and not quads:
         c = _uniform_connectivity(P, r, labels, len(first), reverse)
@@ -1106,22 +1105,20 @@ _ERROR_SAMPLES = np.linspace(0.0, 1.0, 9)               # 9 x 9 samples per cell
 
 
 def _cell_error(nets):
-    """Largest distance, over a 9 x 9 grid of parameters (sides included), between each (sub-)patch and its two
-    triangles (c00, c10, c11), (c00, c11, c01) at the same parameters: (K,) float."""
+    """Largest distance, over a 9 x 9 grid of parameters (sides included), between each
+    (sub-)patch and its two triangles (c00, c10, c11), (c00, c11, c01) at the same parameters:
+    (K,) float (:func:`meshkit._kernels.tessellate.cell_error`: the surface by Bernstein
+    matrices B(s) P B(s)^T)."""
+    from ._kernels import tessellate as kt
+
+    nets = np.ascontiguousarray(nets, np.float64)
     m, n = nets.shape[1] - 1, nets.shape[2] - 1
     s = _ERROR_SAMPLES
     bs, _ = _basis(m, s)
     bt, _ = _basis(n, s)
-    S = np.einsum("ai,kijd,bj->kabd", bs, nets, bt, optimize=True)
-    c00, c10 = nets[:, None, None, 0, 0], nets[:, None, None, -1, 0]
-    c01, c11 = nets[:, None, None, 0, -1], nets[:, None, None, -1, -1]
-    u = s[None, :, None, None]
-    v = s[None, None, :, None]
-    low = c00 + u * (c10 - c00) + v * (c11 - c10)            # v <= u
-    high = c00 + v * (c01 - c00) + u * (c11 - c01)           # v > u
-    T = np.where(v <= u, low, high)
-    d = S - T
-    return np.sqrt((d * d).sum(axis=-1)).reshape(len(nets), -1).max(axis=1)
+    out = np.empty(len(nets))
+    kt.cell_error(nets, bs, bt, s, out)
+    return out
 
 
 def _adaptive_leaves(patch, tol, budget=None):
