@@ -67,7 +67,10 @@ class AttributeTable(MutableMapping):
     """
 
     def __init__(self, mesh, kind, capacity):
-        self._mesh = mesh
+        # the mesh's counts array, not the mesh: a table that pointed back at its mesh would
+        # make every Mesh a reference cycle, freed only by the cycle collector (a loop that
+        # builds large meshes would then keep several generations of them alive)
+        self._counts = mesh._counts
         self.kind = kind
         self._capacity = int(capacity)
         self._data = {}
@@ -75,7 +78,7 @@ class AttributeTable(MutableMapping):
     @property
     def size(self):
         """Rows in use (slots, live and dead)."""
-        c = self._mesh._counts
+        c = self._counts
         if self.kind == "corner":
             return 2 * int(c[E_SLOTS])
         return int(c[_SLOT_INDEX[self.kind]])
@@ -344,7 +347,7 @@ class Mesh:
     def copy(self):
         """A deep copy (connectivity, attributes; capacity kept)."""
         m = Mesh()
-        m._counts = self._counts.copy()
+        m._counts[:] = self._counts       # in place: the attribute tables hold this array
         for name in ("_he_next", "_he_prev", "_he_tail", "_he_face", "_v_he", "_f_he",
                      "_v_dead", "_e_dead", "_f_dead"):
             setattr(m, name, getattr(self, name).copy())

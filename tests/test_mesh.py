@@ -186,3 +186,34 @@ def test_copy_is_deep():
     c.positions[0] = 100
     c._he_next[0] = 3
     assert m.positions[0, 0] != 100 and m.is_valid()
+
+
+def test_mesh_is_freed_by_reference_counting_alone():
+    """No reference cycle inside a Mesh (its attribute tables hold the counts array, not the
+    mesh): dropping the last reference frees it at once, without the cycle collector."""
+    import gc
+    import weakref
+
+    from meshkit import shapes
+
+    m = shapes.torus(quads=False)
+    m.corner_data["uv"] = np.zeros((m.n_halfedges, 2))
+    c = m.copy()
+    refs = [weakref.ref(m), weakref.ref(c)]
+    gc.disable()
+    try:
+        del m, c
+        assert [r() for r in refs] == [None, None]
+    finally:
+        gc.enable()
+
+
+def test_attribute_tables_follow_counts_after_copy_and_growth():
+    from meshkit import shapes
+
+    m = shapes.icosphere(1)
+    c = m.copy()
+    c.split_edge(0)                   # a fresh icosphere: every edge is live
+    assert c.vertex_data.size == c.n_vertex_slots == m.n_vertex_slots + 1
+    assert len(c.vertex_data["position"]) == c.n_vertex_slots
+    assert m.vertex_data.size == m.n_vertex_slots
