@@ -11,15 +11,13 @@ Masks (parent vertex v of valence n, neighbours e_i; edge a-b with opposite vert
 ``weights="loop"`` (default) is Loop's 1987 beta(n) = (5/8 - (3/8 + cos(2 pi/n)/4)^2)/n, as
 OpenSubdiv, pmp-library, CGAL, OpenMesh, pymeshlab and trimesh use; ``weights="warren"`` is
 Warren's beta = 3/16 for n = 3 and 3/(8n) otherwise, as libigl (``igl.loop``) and gpytoolbox use.
-The two agree only at valence 3 and 6.
+The two agree only at valence 3 and 6. Only the masks and the triangle wiring are here; the
+rest of a level is :mod:`meshkit.subdivision._refinement`.
 """
 
 import numpy as np
 
-from . import creases as cr
-from ._topology import (INDEX, Parent, assemble, boundary_halves, corner_midpoints, first_half,
-                        scatter_sum, second_half, vertex_and_edge_point_halfedges)
-from .catmull_clark import transfer_edge_and_vertex_data
+from . import _refinement as rf
 
 
 def loop_beta(n, weights="loop"):
@@ -33,44 +31,36 @@ def loop_beta(n, weights="loop"):
     return np.where(n == 6, 1.0 / 16.0, b)
 
 
-class Refinement:
-    """One Loop level (see :class:`meshkit.subdivision.catmull_clark.Refinement`)."""
+class Refinement(rf.Refinement):
+    """One Loop level (see :class:`meshkit.subdivision._refinement.Refinement`)."""
 
     def __init__(self, mesh, boundary, crease_rule, weights):
-        p = self.p = Parent(mesh)
-        s_e, s_v = cr.parent_sharpness(mesh, boundary)
-        child_h = cr.child_edge_sharpness(mesh, s_e, crease_rule)
-        p_rule, c_rule, w = cr.vertex_rules(mesh, s_e, s_v, child_h, crease_rule)
-        self.child_h = child_h
-        self.pe = cr.edge_point_crease_weight(s_e, child_h, crease_rule)
-        tails = p.tail
-        n = np.bincount(tails[p.face >= 0], minlength=p.nv).astype(np.float64)
-        beta = loop_beta(n, weights)
-        smooth_self = np.where(n == 6, 0.625, 1.0 - n * beta)
-        smooth_nbr = beta[tails]
-        s_h = np.repeat(s_e, 2)
-        ps, pn, _ = cr.vertex_mask_weights(mesh, p_rule, s_h > 0, smooth_self, smooth_nbr, None)
-        cs, cn, _ = cr.vertex_mask_weights(mesh, c_rule, child_h > 0, smooth_self, smooth_nbr,
-                                           None)
-        wh = w[tails]
-        self.w_self = w * ps + (1 - w) * cs
-        self.w_nbr = wh * pn + (1 - wh) * cn
-        self.w_self[mesh.v_he[: p.nv] < 0] = 1.0
+        self.weights = weights
+        super().__init__(mesh, boundary, crease_rule)
+
+    # -- masks ------------------------------------------------------------------------------------
+    def smooth_vertex_mask(self, faces_at):
+        n = faces_at
+        beta = loop_beta(n, self.weights)
+        return np.where(n == 6, 0.625, 1.0 - n * beta), beta[self.p.tail], None
 
     def _edge_stencil(self):
         p = self.p
         e2 = 2 * np.arange(p.ne)
-        a, b = p.tail[e2], p.tail[e2 + 1]
+        a, b = p.edge_ends()
         c = p.tail[p.prev[e2]]        # opposite vertex on 2e's side (if a triangle)
         d = p.tail[p.prev[e2 + 1]]
         return a, b, c, d
 
-    def apply(self, x):
-        """Child values (V + E rows) of vertex data x (V rows, float)."""
-        p = self.p
-        x = np.asarray(x, np.float64)
+    def _edge_weights(self):
+        """Edge-point weights of the endpoints and of the opposite vertices (crease blend)."""
+        return rf.edge_point_weights(self.pe, 0.375, 0.125)
+
+    def edge_points(self, x, fp):
         a, b, c, d = self._edge_stencil()
-        wv, wo = self._edge_weights(x.ndim)
+        wv, wo = self._edge_weights()
+        if x.ndim == 2:
+            wv, wo = wv[:, None], wo[:, None]
         ep = np.take(x, a, axis=0)
         ep += np.take(x, b, axis=0)
         ep *= wv
@@ -78,83 +68,35 @@ class Refinement:
         cd += np.take(x, d, axis=0)
         cd *= wo          # boundary edges: pe = 1, so c and d (any vertex) get weight 0
         ep += cd
-        ws = self.w_self if x.ndim == 1 else self.w_self[:, None]
-        vp = ws * x + scatter_sum(p.tail, self.w_nbr, x[p.tip], p.nv)
-        return np.concatenate([vp, ep])
+        return ep
 
-    def _edge_weights(self, ndim=1):
-        """Edge-point weights of the endpoints and of the opposite vertices (crease blend)."""
-        wv = 0.5 * self.pe + 0.375 * (1 - self.pe)
-        wo = 0.125 * (1 - self.pe)
-        return (wv, wo) if ndim == 1 else (wv[:, None], wo[:, None])
-
-    def operator(self):
-        """Sparse S (V + E, V) with child = S @ parent for vertex data."""
+    def edge_operator(self, faces):
         import scipy.sparse as sp
 
         p = self.p
         a, b, c, d = self._edge_stencil()
         e = np.arange(p.ne)
         wv, wo = self._edge_weights()
-        E = sp.csr_matrix((np.concatenate([wv, wv, wo, wo]),
-                           (np.tile(e, 4), np.concatenate([a, b, c, d]))), shape=(p.ne, p.nv))
-        v = np.arange(p.nv)
-        Vm = sp.csr_matrix((np.concatenate([self.w_self, self.w_nbr]),
-                            (np.concatenate([v, p.tail]), np.concatenate([v, p.tip]))),
-                           shape=(p.nv, p.nv))
-        return sp.vstack([Vm, E]).tocsr()
+        return sp.csr_matrix((np.concatenate([wv, wv, wo, wo]),
+                              (np.tile(e, 4), np.concatenate([a, b, c, d]))), shape=(p.ne, p.nv))
 
-    def child(self, cls):
+    # -- face wiring: corner triangle tail(h) -> ep(h) -> ep(prev h), then the centre triangle ----
+    def corner_faces(self):
         p = self.p
-        nv, ne, nf, nc = p.nv, p.ne, p.nf, p.n_corners
-        n_child_h = 2 * (2 * ne + nc)
-        next_ = np.empty(n_child_h, INDEX)
-        tail = np.empty(n_child_h, INDEX)
-        face = np.empty(n_child_h, INDEX)
-        k = np.arange(nc, dtype=INDEX)
-        h = p.corners
-        hp = p.prev[h]
-        kprev = p.corner_of[hp]
-        knext = p.corner_of[p.next[h]]
         f = p.corner_face
-        local = k - p.offsets[f]
-        # corner triangle of corner k: tail(h) -> ep(h) -> ep(prev h) -> tail(h)
-        q0 = first_half(h)
-        q1 = 2 * (2 * ne + k)
-        q2 = second_half(hp)
-        next_[q0], next_[q1], next_[q2] = q1, q2, q0
-        tail[q0] = p.tail[h]
-        tail[q1] = nv + (h >> 1)
-        tail[q2] = nv + (hp >> 1)
-        face[q0] = face[q1] = face[q2] = 4 * f + local
+        local = np.arange(p.n_corners, dtype=rf.INDEX) - p.offsets[f]
+        return 4 * f + local, 4 * p.nf
+
+    def wire_faces(self, c):
+        p = self.p
+        c.next[c.spoke] = c.in_h
         # centre triangle of face f: ep(prev h_k) -> ep(h_k), chained along the face
-        cen = 2 * (2 * ne + k) + 1
-        next_[cen] = 2 * (2 * ne + knext) + 1
-        tail[cen] = nv + (hp >> 1)
-        face[cen] = 4 * f + 3
-        boundary_halves(p, tail, next_, face)
-        v_he = np.empty(nv + ne, INDEX)
-        vertex_and_edge_point_halfedges(p, v_he)
-        f_he = np.empty(4 * nf, INDEX)
-        f_he[4 * f + local] = q0
-        f_he[4 * np.arange(nf) + 3] = cen[p.offsets[:-1]]
-        positions = self.apply(p.mesh.positions)
-        child = assemble(cls, positions, next_, tail, face, v_he, f_he)
-        for name, arr in p.mesh.corner_data.items():
-            vals = arr[p.corners]
-            if not np.issubdtype(vals.dtype, np.floating):
-                continue
-            mid = corner_midpoints(p, vals)
-            out = np.zeros((child.n_halfedge_slots,) + vals.shape[1:])
-            out[q0] = vals
-            out[q1] = mid
-            out[q2] = mid[kprev]
-            out[cen] = mid[kprev]
-            child.corner_data[name] = out
-        transfer_edge_and_vertex_data(self, child, n_new_points=0)
-        for name, arr in p.mesh.face_data.items():
-            child.face_data[name] = np.repeat(arr, 4, axis=0)
-        return child
+        cen = c.spoke + 1
+        c.next[cen] = cen[p.corner_of[p.next[p.corners]]]
+        c.tail[cen] = p.nv + (c.hp >> 1)
+        c.face[cen] = 4 * p.corner_face + 3
+        c.f_he[4 * np.arange(p.nf) + 3] = cen[p.offsets[:-1]]
+        c.corner_values["prev_edge"].append(cen)
 
 
 def refine(mesh, *, boundary="edge_only", crease_rule="uniform", weights="loop"):
