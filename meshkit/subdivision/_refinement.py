@@ -20,6 +20,8 @@ Numbering of the child (parent compact, V vertices, E edges, F faces, C face cor
   halfedge 2(2E + k) leaves the edge point of corner k's halfedge.
 """
 
+from functools import cached_property
+
 import numpy as np
 
 from . import creases as cr
@@ -95,11 +97,13 @@ class Parent:
         self.boundary = np.flatnonzero(self.face < 0)     # boundary halfedges
         self.tip = self.tail.reshape(-1, 2)[:, ::-1].ravel()
 
+    @cached_property
     def edge_ends(self):
         """(E,) int32 twice: the two endpoints of every edge, tail(2e) and tail(2e + 1)."""
         e2 = 2 * np.arange(self.ne)
         return self.tail[e2], self.tail[e2 + 1]
 
+    @cached_property
     def edge_faces(self):
         """(E,) int32 twice: the faces on both sides of every edge, -1 for the boundary."""
         e2 = 2 * np.arange(self.ne)
@@ -127,10 +131,9 @@ class Scaffold:
     ``out_h = first_half(h)`` (vertex -> edge point of h), goes on with ``spoke = 2 (2E + k)``
     (edge point of h -> inward, the even halfedge of the new interior edge 2E + k), and closes
     with ``in_h = second_half(hp)`` (edge point of hp -> vertex). Written here: the tails and
-    faces of those three, ``next[out_h] = spoke``, ``next[in_h] = out_h``,
-    ``f_he[corner_child_face] = out_h``, the child boundary loops, and ``v_he`` of the vertex
-    and edge points. The scheme writes ``next[spoke]``, the odd halfedges ``spoke + 1`` (tail,
-    next, face), ``v_he`` of its face points and the ``f_he`` of its other faces.
+    faces of those three, ``next[out_h] = spoke``, ``next[in_h] = out_h``, the child boundary
+    loops, and ``v_he`` of the vertex and edge points. The scheme writes ``next[spoke]``, the
+    odd halfedges ``spoke + 1`` (tail, next, face), ``v_he`` of its face points and ``f_he``.
 
     ``corner_values`` lists, per kind of point a child halfedge starts at (``"vertex"``,
     ``"edge"`` point of corner k's halfedge, ``"prev_edge"`` point of the previous corner's,
@@ -139,26 +142,25 @@ class Scaffold:
     (:meth:`Refinement.transfer_corner_data`).
     """
 
-    def __init__(self, p, n_face_points, corner_child_face, n_child_faces):
+    def __init__(self, p, k, n_face_points, corner_child_face):
         nv, ne, nc = p.nv, p.ne, p.n_corners
         n_child_h = 2 * (2 * ne + nc)
         self.next = next_ = np.empty(n_child_h, INDEX)
         self.tail = tail = np.empty(n_child_h, INDEX)
         self.face = face = np.empty(n_child_h, INDEX)
-        self.f_he = np.empty(n_child_faces, INDEX)
         self.v_he = np.empty(nv + ne + n_face_points, INDEX)
-        self.k = np.arange(nc, dtype=INDEX)
+        self.f_he = None
+        self.k, self.corner_child_face = k, corner_child_face
         h = p.corners
         self.hp = hp = p.prev[h]
         self.out_h = out_h = first_half(h)
-        self.spoke = spoke = 2 * (2 * ne + self.k)
+        self.spoke = spoke = 2 * (2 * ne + k)
         self.in_h = in_h = second_half(hp)
         next_[out_h], next_[in_h] = spoke, out_h
         tail[out_h] = p.tail[h]
         tail[spoke] = nv + (h >> 1)
         tail[in_h] = nv + (hp >> 1)
         face[out_h] = face[spoke] = face[in_h] = corner_child_face
-        self.f_he[corner_child_face] = out_h
         self._boundary_halves(p)
         self._vertex_and_edge_point_halfedges(p)
         self.corner_values = {"vertex": [out_h], "edge": [spoke], "prev_edge": [in_h],
@@ -235,9 +237,8 @@ class Refinement:
         """Sparse (F, V) face-point rows, or None for a scheme without."""
         return None
 
-    def corner_faces(self):
-        """Child face of each parent corner's corner face (C,), and the number of child
-        faces."""
+    def corner_faces(self, k):
+        """Child face (C,) of the corner face of each parent corner k (C,)."""
         raise NotImplementedError
 
     def wire_faces(self, c):
@@ -301,7 +302,8 @@ class Refinement:
     def child(self, cls):
         """The child mesh (a ``cls``, :class:`meshkit.Mesh`) with its attributes."""
         p = self.p
-        c = Scaffold(p, self.n_face_points, *self.corner_faces())
+        k = np.arange(p.n_corners, dtype=INDEX)
+        c = Scaffold(p, k, self.n_face_points, self.corner_faces(k))
         self.wire_faces(c)
         positions = self.apply(p.mesh.positions)
         prev = np.empty_like(c.next)
@@ -369,7 +371,7 @@ class Refinement:
                 child.vertex_data[name] = self.apply(arr)
             else:
                 # a new point inherits from its first parent vertex
-                extra = [arr[p.edge_ends()[0]]]
+                extra = [arr[p.edge_ends[0]]]
                 if self.n_face_points:
                     extra.append(arr[p.tail[p.corners[p.offsets[:-1]]]])
                 child.vertex_data[name] = np.concatenate([arr] + extra)

@@ -46,8 +46,8 @@ class Refinement(rf.Refinement):
         return p.face_means(x[p.tail[p.corners]])
 
     def edge_points(self, x, fp):
-        a, b = self.p.edge_ends()
-        f1, f2 = self.p.edge_faces()
+        a, b = self.p.edge_ends
+        f1, f2 = self.p.edge_faces
         f1, f2 = np.maximum(f1, 0), np.maximum(f2, 0)
         pe = self.pe if x.ndim == 1 else self.pe[:, None]
         mid = 0.5 * (x[a] + x[b])
@@ -66,8 +66,8 @@ class Refinement(rf.Refinement):
 
         p = self.p
         e = np.arange(p.ne)
-        a, b = p.edge_ends()
-        f1, f2 = p.edge_faces()
+        a, b = p.edge_ends
+        f1, f2 = p.edge_faces
         wv, wf = rf.edge_point_weights(self.pe, 0.25, 0.25)
         ends = sp.csr_matrix((np.concatenate([wv, wv]), (np.concatenate([e, e]),
                                                          np.concatenate([a, b]))),
@@ -79,9 +79,8 @@ class Refinement(rf.Refinement):
         return ends + sides @ faces
 
     # -- face wiring: corner k's quad is vertex -> ep(h) -> face point -> ep(prev h) --------------
-    def corner_faces(self):
-        nc = self.p.n_corners
-        return np.arange(nc, dtype=rf.INDEX), nc
+    def corner_faces(self, k):
+        return k
 
     def wire_faces(self, c):
         p = self.p
@@ -91,6 +90,7 @@ class Refinement(rf.Refinement):
         c.tail[to_ep] = p.nv + p.ne + p.corner_face
         c.face[to_ep] = c.k
         c.v_he[p.nv + p.ne:] = 2 * (2 * p.ne + p.offsets[:-1]) + 1
+        c.f_he = c.out_h                            # child face k: corner k's quad
         c.corner_values["face"].append(to_ep)
 
 

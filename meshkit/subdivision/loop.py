@@ -47,7 +47,7 @@ class Refinement(rf.Refinement):
     def _edge_stencil(self):
         p = self.p
         e2 = 2 * np.arange(p.ne)
-        a, b = p.edge_ends()
+        a, b = p.edge_ends
         c = p.tail[p.prev[e2]]        # opposite vertex on 2e's side (if a triangle)
         d = p.tail[p.prev[e2 + 1]]
         return a, b, c, d
@@ -81,11 +81,9 @@ class Refinement(rf.Refinement):
                               (np.tile(e, 4), np.concatenate([a, b, c, d]))), shape=(p.ne, p.nv))
 
     # -- face wiring: corner triangle tail(h) -> ep(h) -> ep(prev h), then the centre triangle ----
-    def corner_faces(self):
-        p = self.p
-        f = p.corner_face
-        local = np.arange(p.n_corners, dtype=rf.INDEX) - p.offsets[f]
-        return 4 * f + local, 4 * p.nf
+    def corner_faces(self, k):
+        f = self.p.corner_face
+        return 4 * f + (k - self.p.offsets[f])  # child faces 4f, 4f + 1, 4f + 2: corners of f
 
     def wire_faces(self, c):
         p = self.p
@@ -95,6 +93,8 @@ class Refinement(rf.Refinement):
         c.next[cen] = cen[p.corner_of[p.next[p.corners]]]
         c.tail[cen] = p.nv + (c.hp >> 1)
         c.face[cen] = 4 * p.corner_face + 3
+        c.f_he = np.empty(4 * p.nf, rf.INDEX)
+        c.f_he[c.corner_child_face] = c.out_h
         c.f_he[4 * np.arange(p.nf) + 3] = cen[p.offsets[:-1]]
         c.corner_values["prev_edge"].append(cen)
 
