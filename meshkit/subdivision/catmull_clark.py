@@ -50,6 +50,7 @@ class Refinement(rf.Refinement):
         f1, f2 = self.p.edge_faces
         f1, f2 = np.maximum(f1, 0), np.maximum(f2, 0)
         pe = self.pe if x.ndim == 1 else self.pe[:, None]
+        # the mask of edge_operator, summed as crease midpoint and smooth point blended
         mid = 0.5 * (x[a] + x[b])
         smooth = 0.25 * (x[a] + x[b] + fp[f1] + fp[f2])
         return rf.blend(pe, mid, smooth)
