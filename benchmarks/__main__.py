@@ -1,4 +1,4 @@
-"""python -m benchmarks [--quick] [FAMILY ...] | --crossval | --scale [--quick]"""
+"""python -m benchmarks [--quick] [FAMILY ...] | cold [--quick] | --crossval | --scale [--quick]"""
 
 import argparse
 import platform
@@ -13,6 +13,8 @@ FAMILIES = {"core": bench_core, "operators": bench_operators,
             "subdivision": bench_subdivision, "simplify": bench_simplify,
             "remesh": bench_remesh, "tessellate": bench_tessellate, "uv": bench_uv,
             "batch": bench_batch}
+# run only when named (fresh processes on an empty numba cache): benchmarks/bench_cold.py
+SEPARATE = ("cold",)
 
 
 def main(argv=None):
@@ -20,8 +22,9 @@ def main(argv=None):
     p.add_argument("--quick", action="store_true", help="smaller inputs, fewer repeats")
     p.add_argument("--crossval", action="store_true",
                    help="write docs/crossval.md (meshkit.crossval tables) instead")
-    p.add_argument("families", nargs="*", choices=sorted(FAMILIES) + [[]], default=[],
-                   metavar="FAMILY", help=f"subset of {', '.join(FAMILIES)}")
+    p.add_argument("families", nargs="*", choices=sorted(FAMILIES) + list(SEPARATE) + [[]],
+                   default=[], metavar="FAMILY",
+                   help=f"subset of {', '.join(FAMILIES)}; or cold (first-run compile times)")
     p.add_argument("--scale", action="store_true",
                    help="read -> simplify -> write of 1M, 4M and 10M triangles: time and peak "
                         "memory per triangle (benchmarks/bench_scale.py)")
@@ -31,7 +34,8 @@ def main(argv=None):
 
         bench_crossval.write()
         return 0
-    names = args.families or list(FAMILIES)
+    cold = "cold" in args.families
+    names = [n for n in args.families if n != "cold"] or ([] if cold else list(FAMILIES))
     import numba
     import numpy
 
@@ -43,6 +47,13 @@ def main(argv=None):
         from . import bench_scale
 
         return bench_scale.main(args.quick)
+    if cold:
+        from . import bench_cold
+
+        bench_cold.main(args.quick)
+        if not names:
+            return 0
+        print()
     groups = []
     for name in names:
         groups.extend(FAMILIES[name].groups(args.quick))
