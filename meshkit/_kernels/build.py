@@ -22,7 +22,9 @@ def face_corners(corners, face_start, n_vertices, nxt, prv, flags):
     """
     n_faces = face_start.size - 1
     n_bad = 0
-    seen = np.full(n_vertices, -1, np.int64)
+    seen = np.empty(n_vertices, np.int64)
+    for v in range(n_vertices):
+        seen[v] = -1
     for f in range(n_faces):
         a = face_start[f]
         b = face_start[f + 1]
@@ -55,7 +57,9 @@ def clean_faces(corners, face_start, n_vertices):
     Returns (new_corners, new_face_start, kept_corner_index, kept_face_index).
     """
     n_faces = face_start.size - 1
-    seen = np.full(n_vertices, -1, np.int64)
+    seen = np.empty(n_vertices, np.int64)
+    for v in range(n_vertices):
+        seen[v] = -1
     out = np.empty(corners.size, np.int32)
     kept_c = np.empty(corners.size, np.int64)
     starts = np.empty(n_faces + 1, np.int64)
@@ -101,14 +105,17 @@ def pair_halfedges(corners, nxt, n_vertices, twin, problems):
     an edge land in the same small, contiguous bucket. Returns the number of problems found.
     """
     nc = corners.size
-    start = np.zeros(n_vertices + 1, np.int32)
+    start = np.empty(n_vertices + 1, np.int32)
+    for v in range(n_vertices + 1):
+        start[v] = 0
     for i in range(nc):
         u = corners[i]
         v = corners[nxt[i]]
         start[min(u, v) + 1] += 1
+    pos = np.empty(n_vertices, np.int32)
     for v in range(n_vertices):
+        pos[v] = start[v]
         start[v + 1] += start[v]
-    pos = start[:-1].copy()
     order = np.empty(nc, np.int32)
     other = np.empty(nc, np.int32)   # the higher vertex w, or -w - 1 for the w -> lower direction
     for i in range(nc):
@@ -168,7 +175,11 @@ def vertex_fans(corners, prv, twin, n_vertices, fan_vertex):
     n_vertices + 1, ... written to ``fan_vertex``. Returns the origin vertex of every new index.
     """
     nc = corners.size
-    parent = np.arange(nc).astype(np.int32)
+    parent = np.empty(nc, np.int32)
+    root_vertex = np.empty(nc, np.int32)
+    for i in range(nc):
+        parent[i] = i
+        root_vertex[i] = -1
     for i in range(nc):
         j = twin[prv[i]]
         if j != -1:
@@ -179,8 +190,9 @@ def vertex_fans(corners, prv, twin, n_vertices, fan_vertex):
                     parent[r2] = r1
                 else:
                     parent[r1] = r2
-    root_vertex = np.full(nc, -1, np.int32)
-    claimed = np.zeros(n_vertices, np.bool_)
+    claimed = np.empty(n_vertices, np.bool_)
+    for v in range(n_vertices):
+        claimed[v] = False
     extra = np.empty(nc, np.int32)
     n_extra = 0
     for i in range(nc):
@@ -241,7 +253,9 @@ def assemble(tail, face_start, twin, n_vertices,
             h = nh
     if n_unpaired == 0:
         return 0
-    n_bnd = np.zeros(n_vertices, np.int32)
+    n_bnd = np.empty(n_vertices, np.int32)
+    for v in range(n_vertices):
+        n_bnd[v] = 0
     for f in range(n_faces):
         a = face_start[f]
         b = face_start[f + 1]
@@ -253,9 +267,12 @@ def assemble(tail, face_start, twin, n_vertices,
                 he_face[bh] = -1
                 v_he[t] = bh
                 n_bnd[t] += 1
+    n_multi = 0
     for v in range(n_vertices):
         if n_bnd[v] > 1:
-            return np.count_nonzero(n_bnd > 1)
+            n_multi += 1
+    if n_multi:
+        return n_multi
     for i in range(nc):
         if twin[i] == -1:
             bh = corner_he[i] ^ 1
@@ -269,7 +286,9 @@ def assemble(tail, face_start, twin, n_vertices,
 def count_bad_fans(he_next, he_tail, v_he):
     """Vertices whose rotation from v_he does not visit all their outgoing halfedges (their
     faces form several fans). Returns the number of such vertices."""
-    n_out = np.zeros(v_he.size, np.int32)
+    n_out = np.empty(v_he.size, np.int32)
+    for v in range(v_he.size):
+        n_out[v] = 0
     for h in range(he_tail.size):
         n_out[he_tail[h]] += 1
     n_bad = 0

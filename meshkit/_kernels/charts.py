@@ -17,7 +17,9 @@ def uv_islands(he_next, he_face, e_dead, u, v, tol, face_pos, labels, seam):
     whose UVs differ by more than tol, or are NaN). Returns the number of islands.
     """
     n = labels.size
-    parent = np.arange(n)
+    parent = np.empty(n, np.int64)
+    for i in range(n):
+        parent[i] = i
     for e in range(e_dead.size):
         seam[e] = False
         if e_dead[e]:

@@ -53,9 +53,10 @@ def boundary_loops(he_next, he_face, e_dead):
     """Every boundary loop as CSR (offsets, halfedges), each loop starting at its lowest
     halfedge, loops ordered by that halfedge."""
     nh = he_face.size
-    seen = np.zeros(nh, np.bool_)
+    seen = np.empty(nh, np.bool_)
     total = 0
     for h in range(nh):
+        seen[h] = False
         if not e_dead[h >> 1] and he_face[h] < 0:
             total += 1
     halfedges = np.empty(total, np.int32)
@@ -84,7 +85,11 @@ def vertex_components(he_tail, e_dead, v_dead):
     """Connected-component label per vertex (-1 for dead vertices), labels 0..n-1 in order of
     the lowest vertex. Returns (labels, n_components)."""
     nv = v_dead.size
-    parent = np.arange(nv).astype(np.int32)
+    parent = np.empty(nv, np.int32)
+    labels = np.empty(nv, np.int32)
+    for v in range(nv):
+        parent[v] = v
+        labels[v] = -1
     ne = e_dead.size
     for e in range(ne):
         if e_dead[e]:
@@ -102,7 +107,6 @@ def vertex_components(he_tail, e_dead, v_dead):
                 parent[b] = a
             else:
                 parent[a] = b
-    labels = np.full(nv, -1, np.int32)
     n = 0
     for v in range(nv):
         if v_dead[v]:
