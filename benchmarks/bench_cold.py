@@ -150,9 +150,37 @@ def usage_block(text):
 
 # --------------------------------------------------------------------------- child process
 
+def use_this_checkout():
+    """Make ``meshkit`` and ``meshkit_cli`` import from this checkout (ROOT/meshkit, ROOT/cli).
+
+    An editable install maps them with an import hook that Python consults only after
+    ``sys.path``, so a non-editable copy of meshkit in another site-packages on the path (such
+    as the system one under a venv made with system site packages) would win; ``meshkit_cli``
+    has no folder of that name here to put first on the path, so it is loaded from cli/."""
+    import importlib.util
+
+    if sys.path[:1] != [str(ROOT)]:
+        sys.path.insert(0, str(ROOT))
+    cli = sys.modules.get("meshkit_cli")
+    if cli is None or os.path.dirname(cli.__file__) != str(ROOT / "cli"):
+        spec = importlib.util.spec_from_file_location(
+            "meshkit_cli", ROOT / "cli" / "__init__.py",
+            submodule_search_locations=[str(ROOT / "cli")])
+        module = importlib.util.module_from_spec(spec)
+        sys.modules["meshkit_cli"] = module
+        spec.loader.exec_module(module)
+
+
+def _code_paths():
+    """Where the meshkit packages imported so far come from."""
+    return {name: sys.modules[name].__file__ for name in ("meshkit", "meshkit_cli")
+            if name in sys.modules}
+
+
 def _child(argv):
     """``python -m benchmarks.bench_cold RESULT.json (cli ARGS... | script FILE |
     warm NAME)``: run one job with compile events recorded; write the results as JSON."""
+    use_this_checkout()
     t_start = time.perf_counter()
     result_path, mode, rest = argv[0], argv[1], argv[2:]
     out = {}
@@ -194,6 +222,7 @@ def _child(argv):
         else:
             raise SystemExit(f"unknown mode {mode!r}")
     out["in_process_s"] = time.perf_counter() - t_start
+    out["code"] = _code_paths()
     out["compile"] = rec.as_dict()
     with open(result_path, "w") as fh:
         json.dump(out, fh)
@@ -218,6 +247,10 @@ def _run_child(args, cache_dir, tmp):
             data = json.load(fh)
     if r.returncode != 0 or data.get("rc", 0) not in (0, None):
         data.setdefault("error", (r.stderr.strip().splitlines() or ["?"])[-1])
+    foreign = {k: v for k, v in data.get("code", {}).items()
+               if not os.path.abspath(v).startswith(str(ROOT) + os.sep)}
+    if foreign:
+        data.setdefault("error", f"ran code from outside {ROOT}: {foreign}")
     return wall, start, data
 
 

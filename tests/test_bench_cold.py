@@ -111,6 +111,8 @@ def test_child_process_records_compiles_on_an_empty_cache(tmp_path):
     assert "error" not in data, data
     assert data["rc"] == 0 and wall > 0 and start > 0
     assert "meshkit._kernels.query.bounds" in data["compile"]["kernels"]
+    assert data["code"] == {"meshkit": str(ROOT / "meshkit" / "__init__.py"),
+                            "meshkit_cli": str(ROOT / "cli" / "__init__.py")}
     assert data["compile"]["total"] > 0
     assert any(cache.rglob("*.nbi")), "the child did not use NUMBA_CACHE_DIR"
     # second process on the filled cache: loaded, nothing compiled
@@ -139,3 +141,15 @@ def test_every_kernel_verb_is_measured_or_named_as_not_run():
         assert args[0] == name and target == (20 if name == "simplify" else 15)
         for a in args[1:]:
             assert not a.startswith("data/") or (ROOT / a).is_file(), a
+
+
+def test_child_runs_this_checkouts_cli(tmp_path):
+    """meshkit_cli is this checkout's cli/ even where another copy of meshkit is installed on
+    sys.path (which an editable install's import hook would not override)."""
+    os.makedirs(tmp_path / "cache")
+    _, _, data = bench_cold._run_child(["cli", "--version"], str(tmp_path / "cache"),
+                                       str(tmp_path))
+    assert "error" not in data, data
+    assert data["rc"] == 0 and data["compile"] == {"total": 0.0, "kernels": {}}
+    assert data["code"] == {"meshkit": str(ROOT / "meshkit" / "__init__.py"),
+                            "meshkit_cli": str(ROOT / "cli" / "__init__.py")}
