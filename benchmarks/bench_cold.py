@@ -10,8 +10,8 @@ temporary directory, the state of a machine where meshkit has never run:
   kernels that cost most;
 - README.md's ``## Usage`` python block, run as one script;
 - the warm first call: a second process on the cache the first one filled, timed from process
-  start to the end of the first simplify / subdivide / remesh call (import and read reported
-  apart).
+  start to the end of the first simplify / subdivide / remesh call (importing numba and meshkit,
+  and reading the mesh, reported apart).
 
 Compile seconds come from numba's event API (``numba.core.event``, ``"numba:compile"`` events,
 one per dispatcher and signature compiled; cache loads raise none). A kernel's compile includes
