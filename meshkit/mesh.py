@@ -945,6 +945,7 @@ class Mesh:
             If the collapse would break the mesh (see :meth:`can_collapse_edge`: link
             condition, boundary rules); the mesh is then unchanged.
         """
+        from ._kernels import features as kf
         from ._kernels import topology as kt
 
         self._check_halfedge(h)
@@ -959,20 +960,14 @@ class Mesh:
                 f"a boundary rule fails (the endpoints share another neighbour, the edge joins "
                 f"two boundary vertices through the interior, or a face would degenerate)")
         corner_updates = self._collapse_corner_values(h)
-        pre_edges = (int(self._he_next[h]) >> 1, int(self._he_prev[h]) >> 1,
-                     int(self._he_prev[h ^ 1]) >> 1, int(self._he_next[h ^ 1]) >> 1)
+        keep1, keep2 = int(self._he_next[h]) >> 1, int(self._he_prev[h ^ 1]) >> 1
         out = np.full(5, -1, np.int64)
         kt.collapse_edge(*self._op_args(), int(h), out)
-        _, gone1, gone2, _, _ = (int(x) for x in out)
-        if "crease" in self.edge_data:
-            cr = self.edge_data._data["crease"]
-            if gone1 >= 0:  # edge of prev(h) merged into the edge of next(h)
-                cr[pre_edges[0]] = max(cr[pre_edges[0]], cr[pre_edges[1]])
-            if gone2 >= 0:  # edge of next(twin) merged into the edge of prev(twin)
-                cr[pre_edges[2]] = max(cr[pre_edges[2]], cr[pre_edges[3]])
-        if "corner" in self.vertex_data:
-            vc = self.vertex_data._data["corner"]
-            vc[b] = max(vc[a], vc[b])
+        # the after-collapse rule of the bulk kernels (features.collapse_attributes): merged
+        # edges keep the larger crease, the survivor the larger vertex sharpness
+        none = np.zeros(1)
+        kf.collapse_attributes(np.zeros(1, np.uint8), self.edge_data._data.get("crease", none),
+                               self.vertex_data._data.get("corner", none), out, a, keep1, keep2)
         for name, (idx, vals) in corner_updates.items():
             self.corner_data._data[name][idx] = vals
         if position is not None:

@@ -60,25 +60,18 @@ def _normals(pos, tris):
 
 
 def _feature_edges(mesh, preserve_boundary, preserve_creases, feature_angle):
-    ne = mesh.n_edges
-    hf = mesh.he_face.reshape(-1, 2)
-    boundary = (hf < 0).any(axis=1)
-    feat = np.zeros(ne, np.uint8)
-    if preserve_boundary:
-        feat[boundary] = 1
-    if preserve_creases and "crease" in mesh.edge_data:
-        feat[np.asarray(mesh.edge_data["crease"]) > 0] = 1
-    if feature_angle is not None:
-        from . import geometry
+    from ._kernels import features as kf
 
-        n = geometry.face_normals(mesh)
-        inner = ~boundary
-        f0, f1 = hf[inner, 0], hf[inner, 1]
-        cosang = np.einsum("ij,ij->i", n[f0], n[f1])
-        sharp = np.zeros(ne, bool)
-        sharp[np.flatnonzero(inner)] = cosang < np.cos(np.radians(feature_angle))
-        feat[sharp] = 1
-    return feat
+    crease = None
+    if preserve_creases and "crease" in mesh.edge_data:
+        crease = np.asarray(mesh.edge_data["crease"])
+    normals = cos_sharp = None
+    if feature_angle is not None:
+        normals = geometry.face_normals(mesh)
+        cos_sharp = np.cos(np.radians(feature_angle))
+    flags = kf.feature_edge_flags(mesh.he_face, mesh.he_next, boundary=preserve_boundary,
+                                  crease=crease, face_normals=normals, cos_sharp=cos_sharp)
+    return (flags != 0).astype(np.uint8)
 
 
 def _mean_edge_length(mesh):
@@ -273,6 +266,8 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
     of L overall (not with ``adaptive``), so the mean edge length lands on L (within 3% on the
     tested meshes): the split and collapse thresholds alone settle 2-15% under it.
     """
+    from ._kernels import features as kf
+    from ._kernels import flips as kfl
     from ._kernels import remesh as kr
 
     t_start = time.perf_counter()
@@ -342,20 +337,22 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
                 vd.raw("vclass"), vd.raw("sharp"))
 
     pos, size, feat, crease_a, vclass, sharp_a = arrays()
-    kr.vertex_classes(m._he_next, m._he_tail, m._v_he, m._v_dead, pos, feat, sharp_a, cos_kink,
+    kf.vertex_classes(m._he_next, m._he_tail, m._v_he, m._v_dead, pos, feat, sharp_a, cos_kink,
                       vclass)
-    sharp_a |= vclass == kr.CORNER      # input corners stay corners
+    sharp_a |= vclass == kf.CORNER      # input corners stay corners
     n_corners = int(np.count_nonzero(sharp_a[:nv]))
     out = np.zeros(8, np.int64)
     buf = np.zeros(16)
     ibuf = np.zeros(4, np.int64)
+    no_uv = np.zeros((1, 2))              # the Delaunay flips carry no corner UVs here
+    no_queue = np.zeros(1, np.uint8)      # one pass per call: no queue
 
     def project_now():
         pos, size, feat, _, vclass, _ = arrays()
         live = np.flatnonzero(~m._v_dead[:m.n_vertex_slots] & (m._v_he[:m.n_vertex_slots] >= 0))
         cls = vclass[live]
-        smooth = live[cls == kr.SMOOTH]
-        line = live[cls == kr.LINE]
+        smooth = live[cls == kf.SMOOTH]
+        line = live[cls == kf.LINE]
         if len(smooth):
             _, fi, c = tree.squared_distance(v0, f0, np.ascontiguousarray(pos[smooth]))
             pos[smooth] = c
@@ -426,13 +423,13 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
         bnd = np.zeros(m.n_vertex_slots, np.int64)
         kr.valences(m._he_next, m._he_tail, m._v_he, m._v_dead, m._he_face, pos, val, bnd)
         for _ in range(_FLIP_SWEEPS):
-            nf = int(kr.flip_valence(*m._op_args(), pos, feat, val, bnd, buf, ibuf))
+            nf = int(kfl.valence_flips(*m._op_args(), pos, feat, val, bnd, buf, ibuf))
             stats["flips"] += nf
             if nf == 0:
                 break
         # clusters of irregular vertices that flips cannot resolve: collapse them away
         if valence_collapses():
-            stats["flips"] += int(kr.flip_valence(*m._op_args(), pos, feat, val, bnd, buf,
+            stats["flips"] += int(kfl.valence_flips(*m._op_args(), pos, feat, val, bnd, buf,
                                                    ibuf))
         # 4. tangential smoothing, 5. projection
         smooth_and_project()
@@ -453,17 +450,19 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
             bnd = np.zeros(m.n_vertex_slots, np.int64)
             kr.valences(m._he_next, m._he_tail, m._v_he, m._v_dead, m._he_face, pos, val, bnd)
             valence_collapses()
-            stats["flips"] += int(kr.flip_valence(*m._op_args(), pos, feat, val, bnd, buf,
+            stats["flips"] += int(kfl.valence_flips(*m._op_args(), pos, feat, val, bnd, buf,
                                                    ibuf))
             smooth_and_project()
         pos, size, feat, crease_a, vclass, _ = arrays()
         cos_flat = float(np.cos(np.radians(_FLAT_DEGREES)))
         for _ in range(3):
-            if kr.flip_angles(*m._op_args(), pos, feat, cos_flat, -1.0, buf, ibuf) == 0:
+            if kfl.delaunay_flips(*m._op_args(), pos, feat, no_uv, False, cos_flat, -1.0, 1e-12,
+                                  kfl.ORIENT_SUM, 1, buf, ibuf, no_queue) == 0:
                 break
         # triangles still below the minimum angle: flip them across creases up to 60 degrees
-        kr.flip_angles(*m._op_args(), pos, feat, 0.5, float(np.cos(np.radians(_MIN_ANGLE))),
-                       buf, ibuf)
+        kfl.delaunay_flips(*m._op_args(), pos, feat, no_uv, False, 0.5,
+                           float(np.cos(np.radians(_MIN_ANGLE))), 1e-12, kfl.ORIENT_SUM, 1, buf,
+                           ibuf, no_queue)
         smooth_and_project()
     m.compact()
     feature_out = np.asarray(m.edge_data["feature"]).astype(np.float64)

@@ -240,7 +240,8 @@ class _State:
 
     def __init__(self, mesh, preserve_boundary, boundary_weight, preserve_creases,
                  preserve_seams, max_error):
-        from ._kernels import qem
+        from ._kernels import features as kf
+        from ._kernels import quadric as kq
 
         self.mesh = mesh
         nv, ne = mesh.n_vertices, mesh.n_edges
@@ -255,32 +256,23 @@ class _State:
         self.max_error = -1.0 if max_error is None else float(max_error) / self.scale ** 2
         Q = self.vdata[:, 3:14]
         self.fnormal = np.empty((mesh.n_faces, 3))
-        qem.setup_vertex_data(mesh._he_next, mesh._he_tail, mesh._f_he, mesh.f_dead, p,
+        kq.setup_vertex_data(mesh._he_next, mesh._he_tail, mesh._f_he, mesh.f_dead, p,
                               self.center, self.scale, _REGULARIZATION, self.pos, Q,
                               self.fnormal)
-        feat = np.zeros(ne, np.uint8)
         hf = mesh.he_face.reshape(-1, 2)
         boundary = (hf[:, 0] < 0) | (hf[:, 1] < 0)
-        if preserve_boundary:
-            feat[boundary] |= qem.BOUNDARY
         self.crease = np.zeros(1)   # placeholder without a crease attribute (kernel skips it)
         if "crease" in mesh.edge_data:
             self.crease = np.array(mesh.edge_data["crease"], np.float64)
-            if preserve_creases:
-                feat[self.crease > 0] |= qem.CREASE
         self.has_uv = "uv" in mesh.corner_data
         self.uv = (np.ascontiguousarray(mesh.corner_data["uv"]) if self.has_uv
                    else np.zeros((1, 2)))
-        if self.has_uv and preserve_seams:
-            uv = self.uv
-            h = np.arange(0, 2 * ne, 2)
-            t = h + 1
-            inner = ~boundary
-            nxt = mesh.he_next
-            same = (np.all(uv[h] == uv[nxt[t]], axis=1) & np.all(uv[t] == uv[nxt[h]], axis=1))
-            feat[inner & ~same] |= qem.SEAM
+        feat = kf.feature_edge_flags(
+            mesh.he_face, mesh.he_next, boundary=preserve_boundary,
+            crease=self.crease if preserve_creases and "crease" in mesh.edge_data else None,
+            uv=self.uv if self.has_uv and preserve_seams else None)
         # constraint planes through feature edges, perpendicular to their faces
-        constrained = (boundary & preserve_boundary) | ((feat & qem.CREASE) != 0)
+        constrained = (boundary & preserve_boundary) | ((feat & kf.CREASE) != 0)
         if constrained.any():
             self._add_constraints(Q, np.flatnonzero(constrained), boundary_weight)
         self.Q = Q
@@ -291,10 +283,10 @@ class _State:
             self.sharp_vertex[:] = mesh.vertex_data["corner"] > 0
         self.vclass = np.zeros(nv, np.int8)
         if feat.any() or self.sharp_vertex.any():
-            qem.vertex_classes(mesh._he_next, mesh._v_he, mesh.v_dead, feat, self.sharp_vertex,
-                               self.vclass)
+            kf.vertex_classes(mesh._he_next, mesh._he_tail, mesh._v_he, mesh.v_dead, self.pos,
+                              feat, self.sharp_vertex, kf.NO_KINK, self.vclass)
         else:   # no feature anywhere: every vertex is smooth, isolated ones are corners
-            self.vclass[mesh._v_he[:nv] < 0] = qem.CORNER
+            self.vclass[mesh._v_he[:nv] < 0] = kf.CORNER
         # per edge, one 64-byte row: cost, target xyz, halfedge, dropped, deferred, spare
         self.plan = np.zeros((ne, 8))
         self.valid = np.empty(ne, np.bool_)
@@ -333,12 +325,12 @@ class _State:
             _scatter(Q, b, cq)
 
     def run(self, target, placement, cos_max, min_quality, progress):
-        from ._kernels import qem
+        from ._kernels import flips, heap, qem
 
         m = self.mesh
         qem.init_costs(m._he_tail, m._e_dead[:m.n_edge_slots], self.pos, self.Q, self.vclass,
                        self.feat, placement, self.max_error, self.plan, self.valid)
-        qem.heapify(self.heap, self.hpos, self.hsize, self.plan, self.valid)
+        heap.heapify(self.heap, self.hpos, self.hsize, self.plan[:, qem.PLAN_COST], self.valid)
         budget = max(1000, m.n_faces // 50)
         stopped = "target"
         last_reinsert_faces = -1
@@ -370,11 +362,10 @@ class _State:
                                "no valid collapse left")
                     break
         # slivers left in flat regions: flip them into better triangles (the surface is the same)
-        self.n_flips = qem.flat_flips(m._he_next, m._he_prev, m._he_tail, m._he_face, m._v_he,
-                                      m._f_he, m._v_dead, m._e_dead, m._f_dead, m._counts,
-                                      self.pos, self.feat, self.uv, self.has_uv, _COS_FLAT, 5,
-                                      self.scratch_f, self.scratch_i[:4],
-                                      np.zeros(m._e_dead.size, np.uint8))
+        self.n_flips = flips.delaunay_flips(
+            *m._op_args(), self.pos, self.feat, self.uv, self.has_uv, _COS_FLAT, -1.0, 1e-9,
+            flips.ORIENT_EACH, 5, self.scratch_f, self.scratch_i[:4],
+            np.zeros(m._e_dead.size, np.uint8))
         m._touch()
         return stopped
 

@@ -269,6 +269,7 @@ def test_valence_collapses_lower_the_valence_deviation():
     than the bound."""
     from scipy.spatial import Delaunay
 
+    from meshkit._kernels import features as kf
     from meshkit._kernels import remesh as kr
 
     rng = np.random.default_rng(3)
@@ -286,7 +287,7 @@ def test_valence_collapses_lower_the_valence_deviation():
     feat[(m.he_face.reshape(-1, 2) < 0).any(axis=1)] = 1
     crease = np.zeros(m.n_edge_slots)
     vclass = np.zeros(n, np.int8)
-    kr.vertex_classes(m._he_next, m._he_tail, m._v_he, m._v_dead, pos, feat,
+    kf.vertex_classes(m._he_next, m._he_tail, m._v_he, m._v_dead, pos, feat,
                       np.zeros(n, np.bool_), np.cos(np.radians(35.0)), vclass)
     val = np.zeros(n, np.int64)
     target = np.zeros(n, np.int64)

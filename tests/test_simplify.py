@@ -339,7 +339,7 @@ def test_heap_pops_in_key_order_under_updates_and_removals():
     # bin being the float32 key rounded down to 1 or 1.5 times a power of two
     from numba import njit
 
-    from meshkit._kernels import qem
+    from meshkit._kernels import heap as kh
     from meshkit.simplify import _heap_array
 
     @njit
@@ -347,12 +347,12 @@ def test_heap_pops_in_key_order_under_updates_and_removals():
         n = 0
         for k in range(ops.size):
             if ops[k] == 0:
-                qem._heap_set(heap, hpos, hsize, edges[k], keys[k])
+                kh.heap_set(heap, hpos, hsize, edges[k], keys[k])
             elif ops[k] == 1:
-                qem._heap_remove(heap, hpos, hsize, edges[k])
+                kh.heap_remove(heap, hpos, hsize, edges[k])
             elif hsize[0] > 0:
-                e = qem._node_edge(heap[0])
-                qem._heap_remove(heap, hpos, hsize, e)
+                e = kh.node_edge(heap[0])
+                kh.heap_remove(heap, hpos, hsize, e)
                 popped[n] = e
                 n += 1
         return n
@@ -383,7 +383,7 @@ def test_heap_pops_in_key_order_under_updates_and_removals():
     assert n == len(expect) > 4000
     np.testing.assert_array_equal(popped[:n], expect)
     assert hsize[0] == len(live)
-    assert sorted(qem._node_edge(heap[:hsize[0]])) == sorted(live)
+    assert sorted(kh.node_edge(heap[:hsize[0]])) == sorted(live)
     assert all(hpos[e] >= 0 for e in live) and np.count_nonzero(hpos >= 0) == len(live)
 
 

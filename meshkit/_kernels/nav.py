@@ -1,11 +1,11 @@
-"""Inline navigation helpers: the one vocabulary every kernel uses.
+"""Inline helpers every kernel module shares (the only definitions of these ideas).
 
-Halfedges come in pairs: ``twin(h) = h ^ 1``, ``edge(h) = h >> 1``, ``halfedge(e, i) = 2 e + i``.
-Rotations follow pmp-library's names for counter-clockwise oriented faces: ``ccw_rotated(h)`` is the
-next outgoing halfedge of the same tail vertex counter-clockwise, ``cw_rotated(h)`` clockwise.
-
-``prefetch(arr, i)`` is here too: the hint latency-bound loops (the simplification loop) use to
-start loading an element they will need a little later.
+Kernels write the pair arithmetic directly (docs/conventions.md): the twin of halfedge h is
+``h ^ 1``, its edge ``h >> 1``, the halfedges of edge e are ``2 e`` and ``2 e + 1``, and the next
+outgoing halfedge of tail(h) clockwise is ``he_next[h ^ 1]``. Here: loop links
+(:func:`link`), the boundary-vertex test (:func:`is_boundary_vertex`), union-find
+(:func:`find_root`), and ``prefetch(arr, i)``, the hint latency-bound loops (the simplification
+loop) use to start loading an element they will need a little later.
 """
 
 from llvmlite import ir
@@ -15,49 +15,9 @@ from numba.extending import intrinsic
 
 
 @njit(inline="always")
-def twin(h):
-    return h ^ 1
-
-
-@njit(inline="always")
-def edge_of(h):
-    return h >> 1
-
-
-@njit(inline="always")
-def halfedge_of(e, i):
-    return 2 * e + i
-
-
-@njit(inline="always")
-def tip(he_tail, h):
-    return he_tail[h ^ 1]
-
-
-@njit(inline="always")
-def cw_rotated(he_next, h):
-    """Next outgoing halfedge of tail(h), clockwise (h must be outgoing)."""
-    return he_next[h ^ 1]
-
-
-@njit(inline="always")
-def ccw_rotated(he_prev, h):
-    """Next outgoing halfedge of tail(h), counter-clockwise."""
-    return he_prev[h] ^ 1
-
-
-@njit(inline="always")
-def is_boundary_halfedge(he_face, h):
-    return he_face[h] < 0
-
-
-@njit(inline="always")
-def is_boundary_edge(he_face, e):
-    return he_face[2 * e] < 0 or he_face[2 * e + 1] < 0
-
-
-@njit(inline="always")
 def is_boundary_vertex(he_face, v_he, v):
+    """True if v's outgoing halfedge is a boundary halfedge (a boundary vertex points at its
+    boundary halfedge, docs/conventions.md)."""
     h = v_he[v]
     return h >= 0 and he_face[h] < 0
 

@@ -17,22 +17,12 @@ from numba import njit
 
 from . import NOALLOC
 from . import topology as tk
-from .qem import _cross_at as _cross, _flippable_quad, _min_angle_cos
+from .features import CORNER, LINE, SMOOTH, merge_collapsed_edges
+from .flips import flippable_quad
+from .geom import dist2, tri_normal
 
-SMOOTH, LINE, CORNER = 0, 1, 2
 OK = tk.OK
 OUT_OF_CAPACITY = tk.OUT_OF_CAPACITY
-# valence flips may bend the surface by this much (cos 20 degrees)
-_COS_BEND = 0.9396926207859084
-
-
-@njit(inline="always")
-def _dist2(pos, a, b):
-    dx = pos[a, 0] - pos[b, 0]
-    dy = pos[a, 1] - pos[b, 1]
-    dz = pos[a, 2] - pos[b, 2]
-    return dx * dx + dy * dy + dz * dz
-
 
 @njit(**NOALLOC)
 def split_long(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
@@ -46,7 +36,7 @@ def split_long(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f
             a = he_tail[2 * e]
             b = he_tail[2 * e + 1]
             t = ratio * 0.5 * (size[a] + size[b])
-            if _dist2(pos, a, b) > t * t:
+            if dist2(pos, a, b) > t * t:
                 st = tk.split_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead,
                                    e_dead, f_dead, counts, e, out)
                 if st == OUT_OF_CAPACITY:
@@ -71,19 +61,6 @@ def split_long(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f
 
 
 @njit(inline="always")
-def _tri_normal(pos, px, py, pz, u, w):
-    """Unnormalized normal (p_u - p) x (p_w - p) of the triangle (p, u, w), p = (px, py, pz)
-    a point that need not be a vertex (a vertex's position, or where it would move)."""
-    ax = pos[u, 0] - px
-    ay = pos[u, 1] - py
-    az = pos[u, 2] - pz
-    bx = pos[w, 0] - px
-    by = pos[w, 1] - py
-    bz = pos[w, 2] - pz
-    return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
-
-
-@njit(inline="always")
 def _move_ok(he_next, he_tail, he_face, v_he, pos, size, v, other, x, y, z, hi_ratio):
     """Checks of moving vertex v to (x, y, z) as it merges with its neighbour ``other``: no
     edge to another neighbour longer than hi_ratio times its target (``size[v]`` stands for
@@ -105,8 +82,8 @@ def _move_ok(he_next, he_tail, he_face, v_he, pos, size, v, other, x, y, z, hi_r
             k = he_tail[he_next[he_next[g]]]
             if w != other and k != other:
                 # normal of (v, w, k) before and with v at (x, y, z)
-                n0x, n0y, n0z = _tri_normal(pos, pos[v, 0], pos[v, 1], pos[v, 2], w, k)
-                n1x, n1y, n1z = _tri_normal(pos, x, y, z, w, k)
+                n0x, n0y, n0z = tri_normal(pos, pos[v, 0], pos[v, 1], pos[v, 2], w, k)
+                n1x, n1y, n1z = tri_normal(pos, x, y, z, w, k)
                 d = n0x * n1x + n0y * n1y + n0z * n1z
                 nn0 = n0x * n0x + n0y * n0y + n0z * n0z
                 nn1 = n1x * n1x + n1y * n1y + n1z * n1z
@@ -146,7 +123,7 @@ def collapse_short(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dea
         a = he_tail[2 * e]
         b = he_tail[2 * e + 1]
         t = lo_ratio * 0.5 * (size[a] + size[b])
-        if _dist2(pos, a, b) >= t * t:
+        if dist2(pos, a, b) >= t * t:
             continue
         # move the vertex of lower class (smooth before line): a feature vertex stays put
         first = 2 * e if vclass[a] <= vclass[b] else 2 * e + 1
@@ -160,12 +137,7 @@ def collapse_short(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dea
             st = tk.collapse_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead,
                                   e_dead, f_dead, counts, h, out)
             if st == OK:
-                if out[1] >= 0:
-                    feat[hn >> 1] |= feat[out[1]]
-                    crease[hn >> 1] = max(crease[hn >> 1], crease[out[1]])
-                if out[2] >= 0:
-                    feat[tp >> 1] |= feat[out[2]]
-                    crease[tp >> 1] = max(crease[tp >> 1], crease[out[2]])
+                merge_collapsed_edges(feat, crease, out, hn >> 1, tp >> 1)
                 n += 1
                 break
     return n
@@ -198,7 +170,7 @@ def collapse_valence(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_d
     number of collapses."""
     n = 0
     for e in range(counts[tk.E_SLOTS]):
-        if not _flippable_quad(he_next, he_prev, he_tail, he_face, e_dead, feat, e, quad):
+        if not flippable_quad(he_next, he_prev, he_tail, he_face, e_dead, feat, e, quad):
             continue
         a, b, c, d = quad[0], quad[1], quad[2], quad[3]
         if vclass[a] != SMOOTH or vclass[b] != SMOOTH:
@@ -222,8 +194,11 @@ def collapse_valence(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_d
             continue
         va = val[a]
         vb = val[b]
+        hn = he_next[2 * e]
+        tp = he_prev[2 * e + 1]
         if tk.collapse_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead,
                             f_dead, counts, 2 * e, out) == OK:
+            merge_collapsed_edges(feat, crease, out, hn >> 1, tp >> 1)
             pos[b, 0] = x
             pos[b, 1] = y
             pos[b, 2] = z
@@ -255,7 +230,7 @@ def valences(he_next, he_tail, v_he, v_dead, he_face, pos, val, target):
             else:
                 u = he_tail[g ^ 1]
                 w = he_tail[he_next[he_next[g]]]
-                cx, cy, cz = _tri_normal(pos, pos[v, 0], pos[v, 1], pos[v, 2], u, w)
+                cx, cy, cz = tri_normal(pos, pos[v, 0], pos[v, 1], pos[v, 2], u, w)
                 dot = ((pos[u, 0] - pos[v, 0]) * (pos[w, 0] - pos[v, 0])
                        + (pos[u, 1] - pos[v, 1]) * (pos[w, 1] - pos[v, 1])
                        + (pos[u, 2] - pos[v, 2]) * (pos[w, 2] - pos[v, 2]))
@@ -268,107 +243,6 @@ def valences(he_next, he_tail, v_he, v_dead, he_face, pos, val, target):
             target[v] = max(2, int(np.round(total / (np.pi / 3.0))) + 1)
         else:
             target[v] = 6
-
-
-@njit(inline="always")
-def _dot(p, q):
-    return p[0] * q[0] + p[1] * q[1] + p[2] * q[2]
-
-
-@njit(**NOALLOC)
-def flip_valence(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
-                 pos, feat, val, target, buf, ibuf):
-    """Flip interior non-feature edges between two triangles when that lowers the total
-    deviation of the four vertices' valences from their targets (see :func:`valences`), and
-    the new triangles neither turn over nor bend the surface more. Returns the flip count."""
-    n1 = buf[0:3]
-    n2 = buf[3:6]
-    m1 = buf[6:9]
-    m2 = buf[9:12]
-    quad = ibuf[0:4]
-    nflip = 0
-    for e in range(counts[tk.E_SLOTS]):
-        if not _flippable_quad(he_next, he_prev, he_tail, he_face, e_dead, feat, e, quad):
-            continue
-        a, b, c, d = quad[0], quad[1], quad[2], quad[3]
-        ta = target[a]
-        tb = target[b]
-        tc = target[c]
-        td = target[d]
-        before = (abs(val[a] - ta) + abs(val[b] - tb) + abs(val[c] - tc)
-                  + abs(val[d] - td))
-        after = (abs(val[a] - 1 - ta) + abs(val[b] - 1 - tb) + abs(val[c] + 1 - tc)
-                 + abs(val[d] + 1 - td))
-        if after >= before:
-            continue
-        # old faces (a b c), (b a d); new faces (a d c), (d b c)
-        _cross(pos, a, b, c, n1)
-        _cross(pos, b, a, d, n2)
-        _cross(pos, a, d, c, m1)
-        _cross(pos, d, b, c, m2)
-        sx = n1[0] + n2[0]
-        sy = n1[1] + n2[1]
-        sz = n1[2] + n2[2]
-        if m1[0] * sx + m1[1] * sy + m1[2] * sz <= 0.0:
-            continue
-        if m2[0] * sx + m2[1] * sy + m2[2] * sz <= 0.0:
-            continue
-        # no flip across a bend: the new pair of triangles may bend by at most 20 degrees, or
-        # by no more than the old pair did (so no flip can fold the surface)
-        nn_new = _dot(m1, m1) * _dot(m2, m2)
-        nn_old = _dot(n1, n1) * _dot(n2, n2)
-        if nn_new <= 0.0 or nn_old <= 0.0:
-            continue
-        c_new = _dot(m1, m2) / np.sqrt(nn_new)
-        c_old = _dot(n1, n2) / np.sqrt(nn_old)
-        if c_new < min(c_old, _COS_BEND):
-            continue
-        if tk.flip_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead,
-                        counts, e) == OK:
-            val[a] -= 1
-            val[b] -= 1
-            val[c] += 1
-            val[d] += 1
-            nflip += 1
-    return nflip
-
-
-@njit(**NOALLOC)
-def flip_angles(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
-                pos, feat, cos_dihedral, cos_gate, buf, ibuf):
-    """Flip interior non-feature edges between two nearly coplanar triangles (normals within
-    acos(cos_dihedral)) when that raises the smaller of the two minimum angles (a local
-    Delaunay step); only where that angle is below acos(cos_gate) (-1: everywhere). Returns
-    the flip count."""
-    n1 = buf[0:3]
-    n2 = buf[3:6]
-    m1 = buf[6:9]
-    m2 = buf[9:12]
-    quad = ibuf[0:4]
-    nflip = 0
-    for e in range(counts[tk.E_SLOTS]):
-        if not _flippable_quad(he_next, he_prev, he_tail, he_face, e_dead, feat, e, quad):
-            continue
-        a, b, c, d = quad[0], quad[1], quad[2], quad[3]
-        _cross(pos, a, b, c, n1)
-        _cross(pos, b, a, d, n2)
-        dd = _dot(n1, n2)
-        if dd <= 0.0 or dd * dd < cos_dihedral * cos_dihedral * _dot(n1, n1) * _dot(n2, n2):
-            continue
-        old = max(_min_angle_cos(pos, a, b, c), _min_angle_cos(pos, b, a, d))
-        if old < cos_gate:
-            continue
-        new = max(_min_angle_cos(pos, a, d, c), _min_angle_cos(pos, d, b, c))
-        if new >= old - 1e-12:
-            continue
-        _cross(pos, a, d, c, m1)
-        _cross(pos, d, b, c, m2)
-        if _dot(m1, n1) + _dot(m1, n2) <= 0.0 or _dot(m2, n1) + _dot(m2, n2) <= 0.0:
-            continue
-        if tk.flip_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead,
-                        counts, e) == OK:
-            nflip += 1
-    return nflip
 
 
 @njit(**NOALLOC)
@@ -426,7 +300,7 @@ def tangential_smooth(he_next, he_tail, he_face, v_he, v_dead, pos, feat, vclass
             if he_face[g] >= 0:
                 u = he_tail[g ^ 1]
                 w = he_tail[he_next[he_next[g]]]
-                fx, fy, fz = _tri_normal(pos, pos[v, 0], pos[v, 1], pos[v, 2], u, w)
+                fx, fy, fz = tri_normal(pos, pos[v, 0], pos[v, 1], pos[v, 2], u, w)
                 ar = np.sqrt(fx * fx + fy * fy + fz * fz)
                 nx += fx
                 ny += fy
@@ -455,47 +329,3 @@ def tangential_smooth(he_next, he_tail, he_face, v_he, v_dead, pos, feat, vclass
         if not v_dead[v] and v_he[v] >= 0:
             for k in range(3):
                 pos[v, k] = new[v, k]
-
-
-@njit(**NOALLOC)
-def vertex_classes(he_next, he_tail, v_he, v_dead, pos, feat, sharp, cos_kink, vclass):
-    """SMOOTH / LINE / CORNER from the feature edges at each vertex; a line vertex whose two
-    feature edges turn by more than acos(cos_kink) is a corner too (it is a kink of its line)."""
-    for v in range(v_dead.size):
-        if v_dead[v] or v_he[v] < 0:
-            continue
-        g0 = v_he[v]
-        g = g0
-        k = 0
-        n1 = -1
-        n2 = -1
-        while True:
-            if feat[g >> 1] != 0:
-                k += 1
-                if n1 < 0:
-                    n1 = he_tail[g ^ 1]
-                else:
-                    n2 = he_tail[g ^ 1]
-            g = he_next[g ^ 1]
-            if g == g0:
-                break
-        if sharp[v]:
-            vclass[v] = CORNER
-        elif k == 0:
-            vclass[v] = SMOOTH
-        elif k == 2:
-            ux = pos[v, 0] - pos[n1, 0]
-            uy = pos[v, 1] - pos[n1, 1]
-            uz = pos[v, 2] - pos[n1, 2]
-            wx = pos[n2, 0] - pos[v, 0]
-            wy = pos[n2, 1] - pos[v, 1]
-            wz = pos[n2, 2] - pos[v, 2]
-            d = ux * wx + uy * wy + uz * wz
-            uu = ux * ux + uy * uy + uz * uz
-            ww = wx * wx + wy * wy + wz * wz
-            if d <= 0.0 or d * d < cos_kink * cos_kink * uu * ww:
-                vclass[v] = CORNER
-            else:
-                vclass[v] = LINE
-        else:
-            vclass[v] = CORNER

@@ -14,6 +14,7 @@ nothing and take scratch arrays from the caller.
 from numba import njit
 
 from . import NOALLOC
+from .nav import is_boundary_vertex, link
 
 OK = 0
 OUT_OF_CAPACITY = 1
@@ -26,12 +27,6 @@ V_SLOTS, E_SLOTS, F_SLOTS, V_LIVE, E_LIVE, F_LIVE = 0, 1, 2, 3, 4, 5
 # ---------------------------------------------------------------------------------------------
 # small helpers
 # ---------------------------------------------------------------------------------------------
-
-@njit(inline="always")
-def _link(he_next, he_prev, a, b):
-    he_next[a] = b
-    he_prev[b] = a
-
 
 @njit(inline="always")
 def _valence_at_least(he_next, v_he, v, k):
@@ -53,12 +48,6 @@ def _valence_at_least(he_next, v_he, v, k):
 @njit(inline="always")
 def _is_live_edge(e_dead, counts, e):
     return 0 <= e < counts[E_SLOTS] and not e_dead[e]
-
-
-@njit(inline="always")
-def _is_boundary_vertex(he_face, v_he, v):
-    h = v_he[v]
-    return h >= 0 and he_face[h] < 0
 
 
 # ---------------------------------------------------------------------------------------------
@@ -108,8 +97,8 @@ def _can_flip_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dea
             break
     a = he_tail[h]
     b = he_tail[t]
-    min_a = 2 if _is_boundary_vertex(he_face, v_he, a) else 3
-    min_b = 2 if _is_boundary_vertex(he_face, v_he, b) else 3
+    min_a = 2 if is_boundary_vertex(he_face, v_he, a) else 3
+    min_b = 2 if is_boundary_vertex(he_face, v_he, b) else 3
     return _rotation_at_least(he_next, h, min_a + 1) and _rotation_at_least(he_next, t, min_b + 1)
 
 
@@ -136,12 +125,12 @@ def _flip_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f
     fb = he_face[t]
     he_tail[h] = he_tail[tp]     # d
     he_tail[t] = he_tail[hp]     # c
-    _link(he_next, he_prev, h, hp)
-    _link(he_next, he_prev, hp, tn)
-    _link(he_next, he_prev, tn, h)
-    _link(he_next, he_prev, t, tp)
-    _link(he_next, he_prev, tp, hn)
-    _link(he_next, he_prev, hn, t)
+    link(he_next, he_prev, h, hp)
+    link(he_next, he_prev, hp, tn)
+    link(he_next, he_prev, tn, h)
+    link(he_next, he_prev, t, tp)
+    link(he_next, he_prev, tp, hn)
+    link(he_next, he_prev, hn, t)
     he_face[tn] = fa
     he_face[hn] = fb
     f_he[fa] = h
@@ -223,10 +212,10 @@ def _split_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, 
     he_tail[t1] = b
     he_face[h1] = f1
     he_face[t1] = f2
-    _link(he_next, he_prev, h, h1)
-    _link(he_next, he_prev, h1, hn)
-    _link(he_next, he_prev, tp, t1)
-    _link(he_next, he_prev, t1, t)
+    link(he_next, he_prev, h, h1)
+    link(he_next, he_prev, h1, hn)
+    link(he_next, he_prev, tp, t1)
+    link(he_next, he_prev, t1, t)
     if v_he[b] == t:
         v_he[b] = t1
     # m points at a boundary halfedge if it is on the boundary
@@ -251,13 +240,13 @@ def _split_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, 
         f_dead[g] = False
         he_tail[q] = c
         he_tail[qt] = m
-        _link(he_next, he_prev, h, qt)
-        _link(he_next, he_prev, qt, hp)
-        _link(he_next, he_prev, hp, h)
+        link(he_next, he_prev, h, qt)
+        link(he_next, he_prev, qt, hp)
+        link(he_next, he_prev, hp, h)
         he_face[qt] = f1
-        _link(he_next, he_prev, h1, hn)
-        _link(he_next, he_prev, hn, q)
-        _link(he_next, he_prev, q, h1)
+        link(he_next, he_prev, h1, hn)
+        link(he_next, he_prev, hn, q)
+        link(he_next, he_prev, q, h1)
         he_face[h1] = g
         he_face[hn] = g
         he_face[q] = g
@@ -282,13 +271,13 @@ def _split_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, 
         f_dead[g2] = False
         he_tail[r] = d
         he_tail[rt] = m
-        _link(he_next, he_prev, t, tn)
-        _link(he_next, he_prev, tn, r)
-        _link(he_next, he_prev, r, t)
+        link(he_next, he_prev, t, tn)
+        link(he_next, he_prev, tn, r)
+        link(he_next, he_prev, r, t)
         he_face[r] = f2
-        _link(he_next, he_prev, t1, rt)
-        _link(he_next, he_prev, rt, tp)
-        _link(he_next, he_prev, tp, t1)
+        link(he_next, he_prev, t1, rt)
+        link(he_next, he_prev, rt, tp)
+        link(he_next, he_prev, tp, t1)
         he_face[t1] = g2
         he_face[rt] = g2
         he_face[tp] = g2
@@ -331,8 +320,8 @@ def _can_collapse_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e
     if c >= 0 and c == d:
         return False  # the two triangles of a pillow: nothing would be left
     # boundary rule
-    if f1 >= 0 and f2 >= 0 and _is_boundary_vertex(he_face, v_he, a) and \
-            _is_boundary_vertex(he_face, v_he, b):
+    if f1 >= 0 and f2 >= 0 and is_boundary_vertex(he_face, v_he, a) and \
+            is_boundary_vertex(he_face, v_he, b):
         return False
     # a triangle whose other two edges are both boundary would vanish into a dangling edge
     if tri1 and he_face[he_next[h] ^ 1] < 0 and he_face[he_prev[h] ^ 1] < 0:
@@ -370,8 +359,8 @@ def _can_collapse_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e
     # link condition on edges: the only possible edge of both links is c-d, present exactly
     # when triangles a c d and b c d exist, i.e. a and b are interior vertices of valence 3
     # (c and d are then consecutive around both): the last two faces of a tetrahedron
-    if c >= 0 and d >= 0 and val_a == 3 and not _is_boundary_vertex(he_face, v_he, a) and \
-            not _is_boundary_vertex(he_face, v_he, b) and not _valence_at_least(
+    if c >= 0 and d >= 0 and val_a == 3 and not is_boundary_vertex(he_face, v_he, a) and \
+            not is_boundary_vertex(he_face, v_he, b) and not _valence_at_least(
                 he_next, v_he, b, 4):
         return False
     return True
@@ -384,8 +373,8 @@ def _merge_into(he_next, he_prev, he_face, f_he, keep, outer):
     pn = he_prev[outer]
     nn = he_next[outer]
     of = he_face[outer]
-    _link(he_next, he_prev, pn, keep)
-    _link(he_next, he_prev, keep, nn)
+    link(he_next, he_prev, pn, keep)
+    link(he_next, he_prev, keep, nn)
     he_face[keep] = of
     if of >= 0 and f_he[of] == outer:
         f_he[of] = keep
@@ -407,13 +396,13 @@ def _collapse_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dea
         for k in range(5):
             out[k] = -1
         return REFUSED
-    return _collapse_edge_unchecked(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead,
+    return collapse_edge_unchecked(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead,
                                     e_dead, f_dead, counts, h, out)
 
 
 @njit(inline="always")
-def _collapse_edge_unchecked(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead,
-                             f_dead, counts, h, out):
+def collapse_edge_unchecked(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead,
+                            f_dead, counts, h, out):
     """:func:`_collapse_edge` for a caller that has already checked
     :func:`_can_collapse_edge` (the bulk kernels check first, then geometry, then collapse)."""
     for k in range(5):
@@ -451,7 +440,7 @@ def _collapse_edge_unchecked(he_next, he_prev, he_tail, he_face, v_he, f_he, v_d
         out[1] = hp >> 1
         out[3] = f1
     else:
-        _link(he_next, he_prev, hp, hn)
+        link(he_next, he_prev, hp, hn)
         if f1 >= 0 and f_he[f1] == h:
             f_he[f1] = hn
     if tri2:
@@ -468,7 +457,7 @@ def _collapse_edge_unchecked(he_next, he_prev, he_tail, he_face, v_he, f_he, v_d
         out[4] = f2
     else:
         # read the neighbours again: removing h's triangle may have relinked them
-        _link(he_next, he_prev, he_prev[t], he_next[t])
+        link(he_next, he_prev, he_prev[t], he_next[t])
         if f2 >= 0 and f_he[f2] == t:
             f_he[f2] = he_next[t]
     # b's outgoing halfedge: a's boundary halfedge if a was on the boundary (b inherits it),

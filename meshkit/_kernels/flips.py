@@ -1,0 +1,187 @@
+"""Edge-flip passes over triangle pairs: the local-Delaunay (minimum angle) pass and the
+valence pass. Both flip only interior non-feature edges between two triangles
+(:func:`flippable_quad`) through the topology kernel's flip (its predicate included).
+
+The quad of edge e: halfedge 2e runs a -> b in triangle (a b c), its twin in (b a d); the flip
+replaces a-b by c-d, giving triangles (d c a) and (c d b).
+"""
+
+import numpy as np
+from numba import njit
+
+from . import NOALLOC
+from .geom import angle_beyond, cross_at, dot3, min_angle_cos
+from .topology import E_SLOTS, OK, can_flip_edge, flip_edge
+
+# orientation tests of the Delaunay pass
+#: each new triangle is non-degenerate and faces like the old triangle (a b c)
+ORIENT_EACH = 0
+#: each new triangle faces like the sum of the two old normals
+ORIENT_SUM = 1
+
+# valence flips may bend the surface by this much (cos 20 degrees)
+COS_BEND = 0.9396926207859084
+
+
+@njit(inline="always")
+def flippable_quad(he_next, he_prev, he_tail, he_face, e_dead, feat, e, quad):
+    """True if e is a live interior non-feature edge between two triangles; quad = [a, b, c,
+    d]: its halfedge 2e runs a -> b in triangle (a b c), its twin in (b a d)."""
+    if e_dead[e] or feat[e] != 0:
+        return False
+    h = 2 * e
+    t = h + 1
+    if he_face[h] < 0 or he_face[t] < 0:
+        return False
+    if he_next[he_next[he_next[h]]] != h or he_next[he_next[he_next[t]]] != t:
+        return False
+    quad[0] = he_tail[h]
+    quad[1] = he_tail[t]
+    quad[2] = he_tail[he_prev[h]]
+    quad[3] = he_tail[he_prev[t]]
+    return True
+
+
+@njit(**NOALLOC)
+def delaunay_flips(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
+                   positions, feat, uv, has_uv, cos_dihedral, cos_gate, eps, orient, max_passes,
+                   tmp, quad, queued):
+    """Flip interior non-feature edges whose two triangles are coplanar to within
+    acos(cos_dihedral) (> 0) when that raises the smaller of their minimum angles by more than
+    ``eps`` (in cosine), only where that angle is below acos(cos_gate) (-1: everywhere), and
+    the new pair passes the orientation test ``orient`` (ORIENT_EACH or ORIENT_SUM). Corner
+    UVs (``has_uv``) move with their vertices. Returns the number of flips.
+
+    The first pass looks at every edge, later ones (up to ``max_passes``) only at the four
+    outer edges of the quads flipped in the pass before (no other edge's pair of triangles
+    changed): ``queued`` is a zeroed uint8 array as long as e_dead (1 element is enough for
+    one pass); queued[e] = p when pass p is to look at e. ``tmp``: 12 floats, ``quad``: 4
+    ints of scratch."""
+    n_flips = 0
+    n1 = tmp[0:3]
+    n2 = tmp[3:6]
+    m1 = tmp[6:9]
+    m2 = tmp[9:12]
+    passes = min(max_passes, 250)
+    for p in range(passes):
+        changed = 0
+        for e in range(counts[E_SLOTS]):
+            if p > 0 and queued[e] != p:
+                continue
+            if not flippable_quad(he_next, he_prev, he_tail, he_face, e_dead, feat, e, quad):
+                continue
+            a, b, c, d = quad[0], quad[1], quad[2], quad[3]
+            aa = cross_at(positions, a, b, c, n1)
+            bb = cross_at(positions, b, a, d, n2)
+            if aa <= 0.0 or bb <= 0.0:
+                continue
+            dot = n1[0] * n2[0] + n1[1] * n2[1] + n1[2] * n2[2]
+            if angle_beyond(dot, aa, bb, cos_dihedral):
+                continue
+            before = max(min_angle_cos(positions, a, b, c), min_angle_cos(positions, b, a, d))
+            if before < cos_gate:
+                continue
+            after = max(min_angle_cos(positions, d, c, a), min_angle_cos(positions, c, d, b))
+            if after >= before - eps:
+                continue
+            if orient == ORIENT_EACH:
+                # the flipped pair keeps the orientation (a convex quad in the plane)
+                ff = cross_at(positions, d, c, a, n1)
+                gg = cross_at(positions, c, d, b, n2)
+                if ff <= 0.0 or gg <= 0.0:
+                    continue
+                cross_at(positions, a, b, c, m1)
+                if dot3(n1, m1) <= 0.0 or dot3(n2, m1) <= 0.0:
+                    continue
+            else:
+                cross_at(positions, a, d, c, m1)
+                cross_at(positions, d, b, c, m2)
+                if dot3(m1, n1) + dot3(m1, n2) <= 0.0 or dot3(m2, n1) + dot3(m2, n2) <= 0.0:
+                    continue
+            if not can_flip_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead,
+                                 e_dead, f_dead, counts, e):
+                continue
+            h = 2 * e
+            t = h + 1
+            if has_uv:
+                tp = he_prev[t]
+                hp = he_prev[h]
+                u0 = uv[tp, 0]
+                u1 = uv[tp, 1]
+                w0 = uv[hp, 0]
+                w1 = uv[hp, 1]
+            flip_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead,
+                      counts, e)
+            if has_uv:
+                uv[h, 0] = u0
+                uv[h, 1] = u1
+                uv[t, 0] = w0
+                uv[t, 1] = w1
+            if p + 1 < passes:
+                for g in (he_next[h], he_prev[h], he_next[t], he_prev[t]):
+                    queued[g >> 1] = p + 1
+            changed += 1
+        n_flips += changed
+        if changed == 0:
+            break
+    return n_flips
+
+
+@njit(**NOALLOC)
+def valence_flips(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
+                  pos, feat, val, target, buf, ibuf):
+    """Flip interior non-feature edges between two triangles when that lowers the total
+    deviation of the four vertices' valences ``val`` from their targets ``target`` (kept
+    current), and the new triangles neither turn over nor bend the surface more than by
+    acos(COS_BEND) or the old pair did. ``buf``: 12 floats, ``ibuf``: 4 ints of scratch.
+    Returns the flip count."""
+    n1 = buf[0:3]
+    n2 = buf[3:6]
+    m1 = buf[6:9]
+    m2 = buf[9:12]
+    quad = ibuf[0:4]
+    nflip = 0
+    for e in range(counts[E_SLOTS]):
+        if not flippable_quad(he_next, he_prev, he_tail, he_face, e_dead, feat, e, quad):
+            continue
+        a, b, c, d = quad[0], quad[1], quad[2], quad[3]
+        ta = target[a]
+        tb = target[b]
+        tc = target[c]
+        td = target[d]
+        before = (abs(val[a] - ta) + abs(val[b] - tb) + abs(val[c] - tc)
+                  + abs(val[d] - td))
+        after = (abs(val[a] - 1 - ta) + abs(val[b] - 1 - tb) + abs(val[c] + 1 - tc)
+                 + abs(val[d] + 1 - td))
+        if after >= before:
+            continue
+        # old faces (a b c), (b a d); new faces (a d c), (d b c)
+        cross_at(pos, a, b, c, n1)
+        cross_at(pos, b, a, d, n2)
+        cross_at(pos, a, d, c, m1)
+        cross_at(pos, d, b, c, m2)
+        sx = n1[0] + n2[0]
+        sy = n1[1] + n2[1]
+        sz = n1[2] + n2[2]
+        if m1[0] * sx + m1[1] * sy + m1[2] * sz <= 0.0:
+            continue
+        if m2[0] * sx + m2[1] * sy + m2[2] * sz <= 0.0:
+            continue
+        # no flip across a bend: the new pair of triangles may bend by at most 20 degrees, or
+        # by no more than the old pair did (so no flip can fold the surface)
+        nn_new = dot3(m1, m1) * dot3(m2, m2)
+        nn_old = dot3(n1, n1) * dot3(n2, n2)
+        if nn_new <= 0.0 or nn_old <= 0.0:
+            continue
+        c_new = dot3(m1, m2) / np.sqrt(nn_new)
+        c_old = dot3(n1, n2) / np.sqrt(nn_old)
+        if c_new < min(c_old, COS_BEND):
+            continue
+        if flip_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead,
+                     counts, e) == OK:
+            val[a] -= 1
+            val[b] -= 1
+            val[c] += 1
+            val[d] += 1
+            nflip += 1
+    return nflip
