@@ -11,7 +11,9 @@ from numba import njit
 
 from . import NOALLOC
 from .geom import angle_beyond, cross_at, dot3, min_angle_cos
-from .topology import E_SLOTS, OK, can_flip_edge, flip_edge
+from .layout import E_SLOTS
+from .status import OK
+from .topology import can_flip_edge, flip_edge
 
 # orientation tests of the Delaunay pass
 #: each new triangle is non-degenerate and faces like the old triangle (a b c)

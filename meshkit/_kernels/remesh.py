@@ -20,9 +20,8 @@ from . import topology as tk
 from .features import CORNER, LINE, SMOOTH, merge_collapsed_edges
 from .flips import flippable_quad
 from .geom import dist2, tri_normal
-
-OK = tk.OK
-OUT_OF_CAPACITY = tk.OUT_OF_CAPACITY
+from .layout import E_SLOTS
+from .status import OK, OUT_OF_CAPACITY
 
 @njit(**NOALLOC)
 def split_long(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
@@ -31,7 +30,7 @@ def split_long(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f
     (edges are visited in slot order, new ones are appended). Returns the edge to resume from
     when capacity ran out, or -1 when done; out[6] counts the splits."""
     e = start
-    while e < counts[tk.E_SLOTS]:
+    while e < counts[E_SLOTS]:
         if not e_dead[e]:
             a = he_tail[2 * e]
             b = he_tail[2 * e + 1]
@@ -117,7 +116,7 @@ def collapse_short(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dea
     vertex into a feature vertex, a line vertex only along its line), where the checks of
     :func:`_collapse_ok` and the link condition allow. Returns the number of collapses."""
     n = 0
-    for e in range(counts[tk.E_SLOTS]):
+    for e in range(counts[E_SLOTS]):
         if e_dead[e]:
             continue
         a = he_tail[2 * e]
@@ -169,7 +168,7 @@ def collapse_valence(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_d
     current. ``out``: scratch of the collapse (8), ``quad``: scratch (4). Returns the
     number of collapses."""
     n = 0
-    for e in range(counts[tk.E_SLOTS]):
+    for e in range(counts[E_SLOTS]):
         if not flippable_quad(he_next, he_prev, he_tail, he_face, e_dead, feat, e, quad):
             continue
         a, b, c, d = quad[0], quad[1], quad[2], quad[3]

@@ -14,14 +14,9 @@ nothing and take scratch arrays from the caller.
 from numba import njit
 
 from . import NOALLOC
+from .layout import E_LIVE, E_SLOTS, F_LIVE, F_SLOTS, V_LIVE, V_SLOTS
 from .nav import is_boundary_vertex, link
-
-OK = 0
-OUT_OF_CAPACITY = 1
-BAD_ELEMENT = 2
-REFUSED = 3
-
-V_SLOTS, E_SLOTS, F_SLOTS, V_LIVE, E_LIVE, F_LIVE = 0, 1, 2, 3, 4, 5
+from .status import BAD_ELEMENT, OK, OUT_OF_CAPACITY, REFUSED
 
 
 # ---------------------------------------------------------------------------------------------
