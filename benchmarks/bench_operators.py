@@ -23,28 +23,28 @@ def groups(quick):
     # warm-up on a copy (kernels loaded)
     w = mk.shapes.icosphere(2)
     w.reserve(w.n_vertices + 10, w.n_edges + 30, w.n_faces + 20)
-    kt.flip_edges(*w._op_args(), np.arange(10, dtype=np.int64))
+    kt.flip_edges(w._conn(), np.arange(10, dtype=np.int64))
     s6, s5 = np.empty(6, np.int64), np.empty(5, np.int64)
-    kt.split_edges(*w._op_args(), w.vertex_data.raw("position"), np.arange(10, dtype=np.int64), s6)
-    kt.collapse_halfedges(*w._op_args(), np.arange(20, dtype=np.int64), s5)
+    kt.split_edges(w._conn(), w.vertex_data.raw("position"), np.arange(10, dtype=np.int64), s6)
+    kt.collapse_halfedges(w._conn(), np.arange(20, dtype=np.int64), s5)
 
     g = Group(f"operators on {len(t.faces) // 1000}k-triangle icosphere")
     edges = rng.integers(0, mesh.n_edges, n_ops).astype(np.int64)
     t0 = time.perf_counter()
-    n = kt.flip_edges(*mesh._op_args(), edges)
+    n = kt.flip_edges(mesh._conn(), edges)
     dt = time.perf_counter() - t0
     g.rows.append(Row(g.case, f"{n_ops} flips ({n} valid)", dt,
                       note=f"{n_ops / dt / 1e6:.2f} M attempts/s, {n / dt / 1e6:.2f} M flips/s"))
     edges = rng.integers(0, mesh.n_edge_slots, n_ops).astype(np.int64)
     t0 = time.perf_counter()
-    n = kt.split_edges(*mesh._op_args(), mesh.vertex_data.raw("position"), edges, s6)
+    n = kt.split_edges(mesh._conn(), mesh.vertex_data.raw("position"), edges, s6)
     dt = time.perf_counter() - t0
     g.rows.append(Row(g.case, f"{n_ops} splits ({n} done)", dt,
                       note=f"{n / dt / 1e6:.2f} M splits/s"))
     hs = rng.integers(0, mesh.n_halfedge_slots, 3 * n_ops).astype(np.int64)
     live = hs[~mesh.e_dead[hs >> 1]][:n_ops]
     t0 = time.perf_counter()
-    n = kt.collapse_halfedges(*mesh._op_args(), live, s5)
+    n = kt.collapse_halfedges(mesh._conn(), live, s5)
     dt = time.perf_counter() - t0
     g.rows.append(Row(g.case, f"{len(live)} collapses ({n} valid)", dt,
                       note=f"{len(live) / dt / 1e6:.2f} M attempts/s, {n / dt / 1e6:.2f} M "

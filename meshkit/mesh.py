@@ -423,10 +423,14 @@ class Mesh:
         self._version += 1
         self._cache.clear()
 
-    def _kernel_args(self):
-        """Connectivity buffers at full capacity, in kernel argument order."""
-        return (self._he_next, self._he_prev, self._he_tail, self._he_face, self._v_he,
-                self._f_he, self._v_dead, self._e_dead, self._f_dead)
+    def _conn(self):
+        """The connectivity record the kernels take (``_kernels.layout.Conn``): the half-edge
+        buffers at full capacity and the counts. Make it again after anything that may grow
+        the buffers (:meth:`reserve`, :meth:`compact`)."""
+        from ._kernels.layout import Conn
+
+        return Conn(self._he_next, self._he_prev, self._he_tail, self._he_face, self._v_he,
+                    self._f_he, self._v_dead, self._e_dead, self._f_dead, self._counts)
 
     # -- capacity -------------------------------------------------------------------------------
     def reserve(self, n_vertices=0, n_edges=0, n_faces=0):
@@ -472,6 +476,7 @@ class Mesh:
             index to its new one (-1 for removed elements). Attributes are compacted too.
         """
         from ._kernels import topology as kt
+        from ._kernels.layout import Conn
 
         nv, ne, nf = self.n_vertex_slots, self.n_edge_slots, self.n_face_slots
         v_dead, e_dead, f_dead = self._v_dead[:nv], self._e_dead[:ne], self._f_dead[:nf]
@@ -487,9 +492,9 @@ class Mesh:
         conn = [np.empty(2 * ne_new, INDEX) for _ in range(4)]
         o_v_he = np.empty(nv_new, INDEX)
         o_f_he = np.empty(nf_new, INDEX)
-        kt.compact_connectivity(self._he_next, self._he_prev, self._he_tail, self._he_face,
-                                self._v_he, self._f_he, v_dead, e_dead, f_dead, vmap, emap, fmap,
-                                *conn, o_v_he, o_f_he)
+        sliced = Conn(self._he_next, self._he_prev, self._he_tail, self._he_face, self._v_he,
+                      self._f_he, v_dead, e_dead, f_dead, self._counts)
+        kt.compact_connectivity(sliced, vmap, emap, fmap, (*conn, o_v_he, o_f_he))
         self._he_next, self._he_prev, self._he_tail, self._he_face = conn
         self._v_he, self._f_he = o_v_he, o_f_he
         self._v_dead = np.zeros(nv_new, np.bool_)
@@ -521,14 +526,15 @@ class Mesh:
             A live vertex has a NaN or infinite coordinate.
         """
         from ._kernels import validate as kv
+        from ._kernels.layout import Conn
 
         out = np.zeros(2, np.int64)
         nh, nv, nf = self.n_halfedge_slots, self.n_vertex_slots, self.n_face_slots
         ne = self.n_edge_slots
-        status = kv.validate(self._he_next[:nh], self._he_prev[:nh], self._he_tail[:nh],
-                             self._he_face[:nh], self._v_he[:nv], self._f_he[:nf],
-                             self._v_dead[:nv], self._e_dead[:ne], self._f_dead[:nf],
-                             self._counts, out)
+        conn = Conn(self._he_next[:nh], self._he_prev[:nh], self._he_tail[:nh],
+                    self._he_face[:nh], self._v_he[:nv], self._f_he[:nf], self._v_dead[:nv],
+                    self._e_dead[:ne], self._f_dead[:nf], self._counts)
+        status = kv.validate(conn, out)
         if status != Status.OK:
             raise TopologyError(_validation_message(Status(status), int(out[0]), int(out[1])))
         self.check_positions()
@@ -779,14 +785,11 @@ class Mesh:
             face_degrees={int(s): int(c) for s, c in zip(sizes, counts)})
 
     # -- local operators (in place) ----------------------------------------------------------
-    def _op_args(self):
-        return self._kernel_args() + (self._counts,)
-
     def can_flip_edge(self, e):
         """True if :meth:`flip_edge` would succeed on edge e."""
         from ._kernels import topology as kt
 
-        return bool(kt.can_flip_edge(*self._op_args(), int(e)))
+        return bool(kt.can_flip_edge(self._conn(), int(e)))
 
     def flip_edge(self, e):
         """Flip edge e, in place: the diagonal a-b of the two triangles (a, b, c) and (b, a, d)
@@ -809,7 +812,7 @@ class Mesh:
         self._check_edge(e)
         h, t = 2 * e, 2 * e + 1
         hp, tp = int(self._he_prev[h]), int(self._he_prev[t])
-        if kt.flip_edge(*self._op_args(), int(e)) != Status.OK:
+        if kt.flip_edge(self._conn(), int(e)) != Status.OK:
             raise TopologyError(f"cannot flip edge {e}: {self._flip_refusal(e)}")
         for arr in self.corner_data._data.values():
             arr[h], arr[t] = arr[tp].copy(), arr[hp].copy()
@@ -832,7 +835,7 @@ class Mesh:
         a two-triangle pillow (both sides triangles with the same third vertex)."""
         from ._kernels import topology as kt
 
-        return bool(kt.can_split_edge(*self._op_args(), int(e)))
+        return bool(kt.can_split_edge(self._conn(), int(e)))
 
     def split_edge(self, e, t=0.5):
         """Insert a vertex on edge e at ``(1 - t) * tail + t * tip`` of halfedge 2e, in place.
@@ -873,7 +876,7 @@ class Mesh:
         corner_old = {name: arr[[h, tw, old["hn"], old["hp"], old["tn"], old["tp"]]].copy()
                       for name, arr in self.corner_data._data.items()}
         out = np.full(6, -1, np.int64)
-        status = kt.split_edge(*self._op_args(), int(e), out)
+        status = kt.split_edge(self._conn(), int(e), out)
         if status != Status.OK:  # pragma: no cover - capacity was reserved above
             raise TopologyError(f"cannot split edge {e} ({Status(status).name})")
         m, e1, e2, e3, g1, g2 = (int(x) for x in out)
@@ -918,7 +921,7 @@ class Mesh:
         """True if :meth:`collapse_edge` would succeed on halfedge h."""
         from ._kernels import topology as kt
 
-        return bool(kt.can_collapse_edge(*self._op_args(), int(h)))
+        return bool(kt.can_collapse_edge(self._conn(), int(h)))
 
     def collapse_edge(self, h, position=None):
         """Collapse halfedge h, in place: its tail moves into its tip and disappears.
@@ -962,7 +965,7 @@ class Mesh:
         corner_updates = self._collapse_corner_values(h)
         keep1, keep2 = int(self._he_next[h]) >> 1, int(self._he_prev[h ^ 1]) >> 1
         out = np.full(5, -1, np.int64)
-        kt.collapse_edge(*self._op_args(), int(h), out)
+        kt.collapse_edge(self._conn(), int(h), out)
         # the after-collapse rule of the bulk kernels (features.collapse_attributes): merged
         # edges keep the larger crease, the survivor the larger vertex sharpness
         none = np.zeros(1)

@@ -337,8 +337,7 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
                 vd.raw("vclass"), vd.raw("sharp"))
 
     pos, size, feat, crease_a, vclass, sharp_a = arrays()
-    kf.vertex_classes(m._he_next, m._he_tail, m._v_he, m._v_dead, pos, feat, sharp_a, cos_kink,
-                      vclass)
+    kf.vertex_classes(m._conn(), pos, feat, sharp_a, cos_kink, vclass)
     sharp_a |= vclass == kf.CORNER      # input corners stay corners
     n_corners = int(np.count_nonzero(sharp_a[:nv]))
     out = np.zeros(8, np.int64)
@@ -371,8 +370,7 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
         tris = m.he_tail[m.face_corner_matrix()]
         before = pos.copy()
         n0 = _normals(before, tris)
-        kr.tangential_smooth(m._he_next, m._he_tail, m._he_face, m._v_he, m._v_dead, pos, feat,
-                             vclass, 1.0, np.empty_like(pos))
+        kr.tangential_smooth(m._conn(), pos, feat, vclass, 1.0, np.empty_like(pos))
         if project:
             project_now()
         for _ in range(4):
@@ -390,7 +388,7 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
         """Collapse edges whose removal regularizes the valences around them (within the same
         4/3 length bound as the length collapses); ``val`` stays current."""
         pos, size, feat, crease_a, vclass, _ = arrays()
-        n = int(kr.collapse_valence(*m._op_args(), pos, size, feat, crease_a, vclass, val,
+        n = int(kr.collapse_valence(m._conn(), pos, size, feat, crease_a, vclass, val,
                                     bnd, _SPLIT, out, ibuf))
         stats["valence_collapses"] += n
         return n
@@ -409,27 +407,27 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
                       m.n_face_slots + lengths_need + 32)
             pos, size, feat, crease_a, vclass, _ = arrays()
             out[6] = 0
-            start = kr.split_long(*m._op_args(), pos, size, feat, crease_a, vclass, _SPLIT,
+            start = kr.split_long(m._conn(), pos, size, feat, crease_a, vclass, _SPLIT,
                                   start, out)
             stats["splits"] += int(out[6])
             if start < 0:
                 break
         # 2. collapse short edges
         pos, size, feat, crease_a, vclass, _ = arrays()
-        stats["collapses"] += int(kr.collapse_short(*m._op_args(), pos, size, feat, crease_a,
+        stats["collapses"] += int(kr.collapse_short(m._conn(), pos, size, feat, crease_a,
                                                     vclass, _COLLAPSE, _SPLIT, out))
         # 3. flips towards regular valence
         val = np.zeros(m.n_vertex_slots, np.int64)
         bnd = np.zeros(m.n_vertex_slots, np.int64)
-        kr.valences(m._he_next, m._he_tail, m._v_he, m._v_dead, m._he_face, pos, val, bnd)
+        kr.valences(m._conn(), pos, val, bnd)
         for _ in range(_FLIP_SWEEPS):
-            nf = int(kfl.valence_flips(*m._op_args(), pos, feat, val, bnd, buf, ibuf))
+            nf = int(kfl.valence_flips(m._conn(), pos, feat, val, bnd, buf, ibuf))
             stats["flips"] += nf
             if nf == 0:
                 break
         # clusters of irregular vertices that flips cannot resolve: collapse them away
         if valence_collapses():
-            stats["flips"] += int(kfl.valence_flips(*m._op_args(), pos, feat, val, bnd, buf,
+            stats["flips"] += int(kfl.valence_flips(m._conn(), pos, feat, val, bnd, buf,
                                                    ibuf))
         # 4. tangential smoothing, 5. projection
         smooth_and_project()
@@ -448,21 +446,22 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
         for _ in range(_RELAX):
             val = np.zeros(m.n_vertex_slots, np.int64)
             bnd = np.zeros(m.n_vertex_slots, np.int64)
-            kr.valences(m._he_next, m._he_tail, m._v_he, m._v_dead, m._he_face, pos, val, bnd)
+            kr.valences(m._conn(), pos, val, bnd)
             valence_collapses()
-            stats["flips"] += int(kfl.valence_flips(*m._op_args(), pos, feat, val, bnd, buf,
+            stats["flips"] += int(kfl.valence_flips(m._conn(), pos, feat, val, bnd, buf,
                                                    ibuf))
             smooth_and_project()
         pos, size, feat, crease_a, vclass, _ = arrays()
-        cos_flat = float(np.cos(np.radians(_FLAT_DEGREES)))
+        # one pass per call, no UVs: flat regions first, then the steep remaining slivers
+        flat = kfl.FlipOptions(cos_dihedral=float(np.cos(np.radians(_FLAT_DEGREES))),
+                               cos_gate=-1.0, eps=1e-12, orient=kfl.ORIENT_SUM, max_passes=1,
+                               has_uv=False)
+        steep = flat._replace(cos_dihedral=0.5, cos_gate=float(np.cos(np.radians(_MIN_ANGLE))))
         for _ in range(3):
-            if kfl.delaunay_flips(*m._op_args(), pos, feat, no_uv, False, cos_flat, -1.0, 1e-12,
-                                  kfl.ORIENT_SUM, 1, buf, ibuf, no_queue) == 0:
+            if kfl.delaunay_flips(m._conn(), pos, feat, no_uv, flat, buf, ibuf, no_queue) == 0:
                 break
         # triangles still below the minimum angle: flip them across creases up to 60 degrees
-        kfl.delaunay_flips(*m._op_args(), pos, feat, no_uv, False, 0.5,
-                           float(np.cos(np.radians(_MIN_ANGLE))), 1e-12, kfl.ORIENT_SUM, 1, buf,
-                           ibuf, no_queue)
+        kfl.delaunay_flips(m._conn(), pos, feat, no_uv, steep, buf, ibuf, no_queue)
         smooth_and_project()
     m.compact()
     feature_out = np.asarray(m.edge_data["feature"]).astype(np.float64)

@@ -241,6 +241,7 @@ class _State:
     def __init__(self, mesh, preserve_boundary, boundary_weight, preserve_creases,
                  preserve_seams, max_error):
         from ._kernels import features as kf
+        from ._kernels import qem
         from ._kernels import quadric as kq
 
         self.mesh = mesh
@@ -283,21 +284,22 @@ class _State:
             self.sharp_vertex[:] = mesh.vertex_data["corner"] > 0
         self.vclass = np.zeros(nv, np.int8)
         if feat.any() or self.sharp_vertex.any():
-            kf.vertex_classes(mesh._he_next, mesh._he_tail, mesh._v_he, mesh.v_dead, self.pos,
-                              feat, self.sharp_vertex, kf.NO_KINK, self.vclass)
+            kf.vertex_classes(mesh._conn(), self.pos, feat, self.sharp_vertex, kf.NO_KINK,
+                              self.vclass)
         else:   # no feature anywhere: every vertex is smooth, isolated ones are corners
             self.vclass[mesh._v_he[:nv] < 0] = kf.CORNER
-        # per edge, one 64-byte row: cost, target xyz, halfedge, dropped, deferred, spare
-        self.plan = np.zeros((ne, 8))
+        # per edge, one 64-byte row (qem.PLAN_* columns): cost, target xyz, halfedge, dropped,
+        # deferred, spare
+        self.plan = np.zeros((ne, qem.PLAN_WIDTH))
         self.valid = np.empty(ne, np.bool_)
         self.soft_quality = 0.3
         self.heap = _heap_array(ne)
         self.hpos = np.empty(ne, np.int32)
         self.hsize = np.zeros(1, np.int64)
         self.stats = np.zeros(4, np.int64)
-        self.scratch_i = np.empty(8 + 1024, np.int64)
-        # [0:32] small scratch, then (face, new normal) of up to 64 faces for the loop
-        self.scratch_f = np.empty(32 + 4 * 64)
+        self.scratch_i = np.empty(qem.SI_WALK + 1024, np.int64)
+        # small scratch (qem.SF_* slots), then (face, new normal) of up to 64 faces
+        self.scratch_f = np.empty(qem.SF_NEW_NORMALS + 4 * 64)
 
     def _add_constraints(self, Q, edges, weight):
         mesh = self.mesh
@@ -328,21 +330,22 @@ class _State:
         from ._kernels import flips, heap, qem
 
         m = self.mesh
-        qem.init_costs(m._he_tail, m._e_dead[:m.n_edge_slots], self.pos, self.Q, self.vclass,
-                       self.feat, placement, self.max_error, self.plan, self.valid)
+        conn = m._conn()
+        surf = qem.Surface(self.pos, self.fnormal, self.Q)
+        fe = qem.Features(self.vclass, self.feat, self.crease, self.sharp_vertex, self.uv)
+        queue = qem.Queue(self.heap, self.hpos, self.hsize)
+        opts = qem.LoopOptions(placement=int(placement), has_uv=bool(self.has_uv),
+                               max_error=float(self.max_error), cos_max=float(cos_max),
+                               min_quality=float(min_quality), cos_fold=float(_COS_FOLD),
+                               soft_quality=float(self.soft_quality))
+        qem.init_costs(conn, surf, fe, opts, self.plan, self.valid)
         heap.heapify(self.heap, self.hpos, self.hsize, self.plan[:, qem.PLAN_COST], self.valid)
         budget = max(1000, m.n_faces // 50)
         stopped = "target"
         last_reinsert_faces = -1
         while True:
-            status = qem.collapse_loop(
-                m._he_next, m._he_prev, m._he_tail, m._he_face, m._v_he, m._f_he, m._v_dead,
-                m._e_dead, m._f_dead, m._counts, self.pos, self.fnormal, self.Q, self.vclass,
-                self.feat,
-                self.crease, self.sharp_vertex, self.uv, self.has_uv, placement,
-                self.max_error, cos_max, min_quality, _COS_FOLD, self.soft_quality, target,
-                budget, self.heap, self.hpos, self.hsize, self.plan, self.scratch_i,
-                self.scratch_f, self.stats)
+            status = qem.collapse_loop(conn, surf, fe, queue, self.plan, opts, target, budget,
+                                       self.scratch_i, self.scratch_f, self.stats)
             if progress is not None:
                 progress(m.n_faces, target)
             if status == qem.DONE_TARGET:
@@ -354,18 +357,18 @@ class _State:
                                "no valid collapse left")
                     break
                 last_reinsert_faces = m.n_faces
-                n = qem.reinsert_dropped(m._he_tail, m._e_dead[:m.n_edge_slots], self.pos,
-                                         self.Q, self.vclass, self.feat, placement, self.heap,
-                                         self.hpos, self.hsize, self.plan)
+                n = qem.reinsert_dropped(conn, surf, fe, opts.placement, queue, self.plan)
                 if n == 0:
                     stopped = ("max_error" if self.max_error >= 0 else
                                "no valid collapse left")
                     break
         # slivers left in flat regions: flip them into better triangles (the surface is the same)
-        self.n_flips = flips.delaunay_flips(
-            *m._op_args(), self.pos, self.feat, self.uv, self.has_uv, _COS_FLAT, -1.0, 1e-9,
-            flips.ORIENT_EACH, 5, self.scratch_f, self.scratch_i[:4],
-            np.zeros(m._e_dead.size, np.uint8))
+        flat = flips.FlipOptions(cos_dihedral=_COS_FLAT, cos_gate=-1.0, eps=1e-9,
+                                 orient=flips.ORIENT_EACH, max_passes=5,
+                                 has_uv=bool(self.has_uv))
+        self.n_flips = flips.delaunay_flips(conn, self.pos, self.feat, self.uv, flat,
+                                            self.scratch_f, self.scratch_i[:4],
+                                            np.zeros(m._e_dead.size, np.uint8))
         m._touch()
         return stopped
 

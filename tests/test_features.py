@@ -14,9 +14,8 @@ def _classes(m, feat, cos_kink, sharp=None):
     nv = m.n_vertex_slots
     vclass = np.full(nv, -1, np.int8)
     sharp = np.zeros(nv, np.bool_) if sharp is None else sharp
-    kf.vertex_classes(m._he_next, m._he_tail, m._v_he, m._v_dead,
-                      np.ascontiguousarray(m.vertex_data.raw("position")), feat, sharp,
-                      cos_kink, vclass)
+    kf.vertex_classes(m._conn(), np.ascontiguousarray(m.vertex_data.raw("position")), feat,
+                      sharp, cos_kink, vclass)
     return vclass
 
 
@@ -185,7 +184,7 @@ def test_after_collapse_rule_remesh_collapse_pass():
     lo = float(np.sort(length)[:2].mean()) / L     # between the two shortest
     feat = np.zeros(m._e_dead.size, np.uint8)
     vclass = np.zeros(n, np.int8)
-    count = kr.collapse_short(*m._op_args(), pos, np.full(n, L), feat, crease, vclass, lo,
+    count = kr.collapse_short(m._conn(), pos, np.full(n, L), feat, crease, vclass, lo,
                               10.0, np.zeros(8, np.int64))
     assert count == 1
     m._touch()

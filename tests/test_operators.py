@@ -350,7 +350,7 @@ def test_kernel_batch_drivers_match_single_operations():
     rng = np.random.default_rng(3)
     edges = rng.integers(0, base.n_edges, 200).astype(np.int64)
     a, b = base.copy(), base.copy()
-    n = kt.flip_edges(*a._op_args(), edges)
+    n = kt.flip_edges(a._conn(), edges)
     a._touch()
     done = 0
     for e in edges:
@@ -359,7 +359,7 @@ def test_kernel_batch_drivers_match_single_operations():
             done += 1
     assert n == done and slot_faces(a) == slot_faces(b)
     hs = rng.integers(0, base.n_halfedge_slots, 300).astype(np.int64)
-    n = kt.collapse_halfedges(*a._op_args(), hs, np.empty(5, np.int64))
+    n = kt.collapse_halfedges(a._conn(), hs, np.empty(5, np.int64))
     a._touch()
     done = 0
     for h in hs:

@@ -287,14 +287,14 @@ def test_valence_collapses_lower_the_valence_deviation():
     feat[(m.he_face.reshape(-1, 2) < 0).any(axis=1)] = 1
     crease = np.zeros(m.n_edge_slots)
     vclass = np.zeros(n, np.int8)
-    kf.vertex_classes(m._he_next, m._he_tail, m._v_he, m._v_dead, pos, feat,
-                      np.zeros(n, np.bool_), np.cos(np.radians(35.0)), vclass)
+    kf.vertex_classes(m._conn(), pos, feat, np.zeros(n, np.bool_), np.cos(np.radians(35.0)),
+                      vclass)
     val = np.zeros(n, np.int64)
     target = np.zeros(n, np.int64)
-    kr.valences(m._he_next, m._he_tail, m._v_he, m._v_dead, m._he_face, pos, val, target)
+    kr.valences(m._conn(), pos, val, target)
     live0 = ~m.v_dead
     before = int(np.abs(val[live0] - target[live0]).sum())
-    count = kr.collapse_valence(*m._op_args(), pos, size, feat, crease, vclass, val, target,
+    count = kr.collapse_valence(m._conn(), pos, size, feat, crease, vclass, val, target,
                                 4.0 / 3.0, np.zeros(8, np.int64), np.zeros(4, np.int64))
     assert count > 10
     m._touch()

@@ -11,7 +11,7 @@ turns it into a typed exception.
 from enum import IntEnum
 
 from . import status as _status
-from .layout import E_LIVE, E_SLOTS, F_LIVE, F_SLOTS, V_LIVE, V_SLOTS
+from .layout import E_LIVE, E_SLOTS, F_LIVE, F_SLOTS, V_LIVE, V_SLOTS  # noqa: F401 (re-exported)
 
 #: Options of hot kernels that allocate nothing (``@njit(**NOALLOC)``): cached, and with numba's
 #: reference counting switched off. With it on, every inlined helper that receives arrays inside

@@ -74,9 +74,12 @@ def feature_edge_flags(he_face, he_next, *, boundary=True, crease=None, uv=None,
 
 
 @njit(inline="always")
-def vertex_class(he_next, he_tail, v_he, pos, feat, sharp, cos_kink, v):
+def vertex_class(conn, pos, feat, sharp, cos_kink, v):
     """Class of vertex v (SMOOTH, LINE or CORNER) from the feature edges around it (``feat``
     nonzero), its tag ``sharp[v]`` and the kink limit ``cos_kink`` (NO_KINK: none)."""
+    he_next = conn.he_next
+    he_tail = conn.he_tail
+    v_he = conn.v_he
     if sharp[v]:
         return CORNER
     h0 = v_he[v]
@@ -118,11 +121,12 @@ def vertex_class(he_next, he_tail, v_he, pos, feat, sharp, cos_kink, v):
 
 
 @njit(cache=True, _nrt=False)
-def vertex_classes(he_next, he_tail, v_he, v_dead, pos, feat, sharp, cos_kink, vclass):
+def vertex_classes(conn, pos, feat, sharp, cos_kink, vclass):
     """:func:`vertex_class` of every live vertex into ``vclass`` (int8)."""
+    v_dead = conn.v_dead
     for v in range(v_dead.size):
         if not v_dead[v]:
-            vclass[v] = vertex_class(he_next, he_tail, v_he, pos, feat, sharp, cos_kink, v)
+            vclass[v] = vertex_class(conn, pos, feat, sharp, cos_kink, v)
 
 
 @njit(inline="always")

@@ -6,6 +6,8 @@ The quad of edge e: halfedge 2e runs a -> b in triangle (a b c), its twin in (b 
 replaces a-b by c-d, giving triangles (d c a) and (c d b).
 """
 
+from collections import namedtuple
+
 import numpy as np
 from numba import njit
 
@@ -21,14 +23,25 @@ ORIENT_EACH = 0
 #: each new triangle faces like the sum of the two old normals
 ORIENT_SUM = 1
 
+#: Options of :func:`delaunay_flips` (a numba record): cos_dihedral (float, > 0), cos_gate
+#: (float, -1: no gate), eps (float), orient (ORIENT_EACH / ORIENT_SUM), max_passes (int),
+#: has_uv (bool: carry corner UVs).
+FlipOptions = namedtuple("FlipOptions", ["cos_dihedral", "cos_gate", "eps", "orient",
+                                         "max_passes", "has_uv"])
+
 # valence flips may bend the surface by this much (cos 20 degrees)
 COS_BEND = 0.9396926207859084
 
 
 @njit(inline="always")
-def flippable_quad(he_next, he_prev, he_tail, he_face, e_dead, feat, e, quad):
+def flippable_quad(conn, feat, e, quad):
     """True if e is a live interior non-feature edge between two triangles; quad = [a, b, c,
     d]: its halfedge 2e runs a -> b in triangle (a b c), its twin in (b a d)."""
+    he_next = conn.he_next
+    he_prev = conn.he_prev
+    he_tail = conn.he_tail
+    he_face = conn.he_face
+    e_dead = conn.e_dead
     if e_dead[e] or feat[e] != 0:
         return False
     h = 2 * e
@@ -45,32 +58,39 @@ def flippable_quad(he_next, he_prev, he_tail, he_face, e_dead, feat, e, quad):
 
 
 @njit(**NOALLOC)
-def delaunay_flips(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
-                   positions, feat, uv, has_uv, cos_dihedral, cos_gate, eps, orient, max_passes,
-                   tmp, quad, queued):
+def delaunay_flips(conn, positions, feat, uv, opts, tmp, quad, queued):
     """Flip interior non-feature edges whose two triangles are coplanar to within
-    acos(cos_dihedral) (> 0) when that raises the smaller of their minimum angles by more than
-    ``eps`` (in cosine), only where that angle is below acos(cos_gate) (-1: everywhere), and
-    the new pair passes the orientation test ``orient`` (ORIENT_EACH or ORIENT_SUM). Corner
-    UVs (``has_uv``) move with their vertices. Returns the number of flips.
+    acos(opts.cos_dihedral) (> 0) when that raises the smaller of their minimum angles by more
+    than ``opts.eps`` (in cosine), only where that angle is below acos(opts.cos_gate) (-1:
+    everywhere), and the new pair passes the orientation test ``opts.orient`` (ORIENT_EACH or
+    ORIENT_SUM). Corner UVs ``uv`` move with their vertices when ``opts.has_uv``. Returns the
+    number of flips. ``opts``: a :class:`FlipOptions`.
 
-    The first pass looks at every edge, later ones (up to ``max_passes``) only at the four
+    The first pass looks at every edge, later ones (up to ``opts.max_passes``) only at the four
     outer edges of the quads flipped in the pass before (no other edge's pair of triangles
     changed): ``queued`` is a zeroed uint8 array as long as e_dead (1 element is enough for
     one pass); queued[e] = p when pass p is to look at e. ``tmp``: 12 floats, ``quad``: 4
     ints of scratch."""
+    he_next = conn.he_next
+    he_prev = conn.he_prev
+    counts = conn.counts
+    cos_dihedral = opts.cos_dihedral
+    cos_gate = opts.cos_gate
+    eps = opts.eps
+    orient = opts.orient
+    has_uv = opts.has_uv
     n_flips = 0
     n1 = tmp[0:3]
     n2 = tmp[3:6]
     m1 = tmp[6:9]
     m2 = tmp[9:12]
-    passes = min(max_passes, 250)
+    passes = min(opts.max_passes, 250)
     for p in range(passes):
         changed = 0
         for e in range(counts[E_SLOTS]):
             if p > 0 and queued[e] != p:
                 continue
-            if not flippable_quad(he_next, he_prev, he_tail, he_face, e_dead, feat, e, quad):
+            if not flippable_quad(conn, feat, e, quad):
                 continue
             a, b, c, d = quad[0], quad[1], quad[2], quad[3]
             aa = cross_at(positions, a, b, c, n1)
@@ -100,8 +120,7 @@ def delaunay_flips(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dea
                 cross_at(positions, d, b, c, m2)
                 if dot3(m1, n1) + dot3(m1, n2) <= 0.0 or dot3(m2, n1) + dot3(m2, n2) <= 0.0:
                     continue
-            if not can_flip_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead,
-                                 e_dead, f_dead, counts, e):
+            if not can_flip_edge(conn, e):
                 continue
             h = 2 * e
             t = h + 1
@@ -112,8 +131,7 @@ def delaunay_flips(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dea
                 u1 = uv[tp, 1]
                 w0 = uv[hp, 0]
                 w1 = uv[hp, 1]
-            flip_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead,
-                      counts, e)
+            flip_edge(conn, e)
             if has_uv:
                 uv[h, 0] = u0
                 uv[h, 1] = u1
@@ -130,13 +148,13 @@ def delaunay_flips(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dea
 
 
 @njit(**NOALLOC)
-def valence_flips(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
-                  pos, feat, val, target, buf, ibuf):
+def valence_flips(conn, pos, feat, val, target, buf, ibuf):
     """Flip interior non-feature edges between two triangles when that lowers the total
     deviation of the four vertices' valences ``val`` from their targets ``target`` (kept
     current), and the new triangles neither turn over nor bend the surface more than by
     acos(COS_BEND) or the old pair did. ``buf``: 12 floats, ``ibuf``: 4 ints of scratch.
     Returns the flip count."""
+    counts = conn.counts
     n1 = buf[0:3]
     n2 = buf[3:6]
     m1 = buf[6:9]
@@ -144,7 +162,7 @@ def valence_flips(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead
     quad = ibuf[0:4]
     nflip = 0
     for e in range(counts[E_SLOTS]):
-        if not flippable_quad(he_next, he_prev, he_tail, he_face, e_dead, feat, e, quad):
+        if not flippable_quad(conn, feat, e, quad):
             continue
         a, b, c, d = quad[0], quad[1], quad[2], quad[3]
         ta = target[a]
@@ -179,8 +197,7 @@ def valence_flips(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead
         c_old = dot3(n1, n2) / np.sqrt(nn_old)
         if c_new < min(c_old, COS_BEND):
             continue
-        if flip_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead,
-                     counts, e) == OK:
+        if flip_edge(conn, e) == OK:
             val[a] -= 1
             val[b] -= 1
             val[c] += 1

@@ -9,15 +9,18 @@ vertex's position, or with a smooth neighbour at the optimal (or requested) posi
 are :mod:`.quadric`'s, the priority queue is :mod:`.heap`'s.
 """
 
+from collections import namedtuple
+
 import numpy as np
 from numba import njit
 
 from . import NOALLOC
-from .features import CORNER, LINE, NO_KINK, SMOOTH, merge_collapsed_edges, vertex_class
+from .layout import E_SLOTS, F_LIVE
+from .features import LINE, NO_KINK, SMOOTH, merge_collapsed_edges, vertex_class
 from .geom import angle_beyond, cross_at, quality, sq_edges
 from .heap import heap_remove, heap_set, node_edge
 from .nav import prefetch
-from .quadric import q_eval, q_optimal, q_segment_min
+from .quadric import Q_AREA, Q_SIZE, q_eval, q_optimal, q_segment_min
 from .topology import can_collapse_edge, collapse_edge_unchecked
 
 # Compile time (numba's type inference dominates it): the main loop inlines its helpers at
@@ -45,6 +48,43 @@ PLAN_WIDTH = 8         # one spare column
 
 # status of the main loop
 DONE_TARGET, DONE_EXHAUSTED, DONE_BUDGET = 0, 1, 2
+
+# stats: counters accumulated over calls of the loop
+STAT_COLLAPSES, STAT_DROPPED, STAT_DEFERRED = 0, 1, 2
+
+# scratch_i (int64): the collapse kernel's out (5 slots), then the corners the UV walk wrote
+SI_OUT = 0
+SI_WALK = 8
+# scratch_f (float64): the survivor's interpolated UV (2 of 3 slots), the ring check's buffers
+# (prev normal, first normal, scratch: 9 slots) and state (7 slots, RS_* below), then
+# (face, new normal) of up to 64 faces (4 floats each)
+SF_UV = 3
+SF_RING_BUF = 8
+SF_RING_STATE = 17
+SF_NEW_NORMALS = 32
+# slots of the ring check's state (offsets from SF_RING_STATE)
+RS_HAS_PREV = 0        # a previous face around the survivor exists (its normal in buf[0:3])
+RS_HAS_FIRST = 1       # the first face's normal is in buf[3:6]
+RS_OPEN = 2            # the ring is open (boundary)
+RS_WORST_Q = 3         # worst new squared quality; its square root after the check
+RS_PREV_NN = 4         # |prev normal|^2
+RS_FIRST_NN = 5        # |first normal|^2
+RS_N_NORMALS = 6       # faces in the new-normals list (-1: more than fit)
+
+#: What the loop works on, in normalized coordinates: vertex positions (n_v, 3), face normals
+#: (n_f, 3, unnormalized), vertex quadrics (n_v, 11; see .quadric).
+Surface = namedtuple("Surface", ["positions", "fnormal", "Q"])
+#: Feature data: vertex classes (int8), feature-edge flags (uint8), crease per edge (float64,
+#: 1-element placeholder without creases), sharp vertex tags (bool), corner UVs ((2 n_e, 2),
+#: placeholder without UVs).
+Features = namedtuple("Features", ["vclass", "feat", "crease", "sharp_vertex", "uv"])
+#: The heap (see .heap): nodes, edge -> node position, size (1-element int64).
+Queue = namedtuple("Queue", ["heap", "hpos", "hsize"])
+#: Options of the loop: placement (PLACE_*), has_uv (bool), max_error (mean squared distance,
+#: -1: none), cos_max (normal deviation bound), min_quality, cos_fold (fold-over bound),
+#: soft_quality (new triangles below it wait once).
+LoopOptions = namedtuple("LoopOptions", ["placement", "has_uv", "max_error", "cos_max",
+                                         "min_quality", "cos_fold", "soft_quality"])
 
 
 # ---------------------------------------------------------------------------------------------
@@ -133,25 +173,32 @@ _DEGENERATE_Q2 = 1e-4
 
 
 @njit(**HELPER)
-def _ring_faces_ok(he_next, he_tail, he_face, positions, fnormal, g_start, g_stop, other, x, y,
-                   z, cos_max, cos_fold, buf, state, new_normals):
+def _ring_faces_ok(he_next, he_tail, he_face, positions, fnormal, opts, g_start, g_stop, other,
+                   target, scratch_f):
     """Check the faces around v = tail(g_start) that survive the collapse (those without
     ``other``), in clockwise order from g_start up to g_stop (exclusive), with v moved to
-    (x, y, z): each turns by at most the normal-deviation bound, stays non-degenerate, and
+    (x, y, z) = ``target``: each turns by at most the normal-deviation bound, stays non-degenerate, and
     folds neither onto its outer neighbour nor onto the previous face of the survivor's ring;
     the worst new squared quality goes to ``state`` for the caller's quality rule.
-    ``buf``: [prev normal (3), first normal (3), scratch (3)]; ``state``: [has_prev,
-    has_first, ring open, worst new squared quality, |prev|^2, |first|^2, faces in
-    new_normals (-1: more than fit)]; ``new_normals``
-    receives (face, new unnormalized normal) per surviving face, 4 floats each, for the caller
-    to store once the collapse is done."""
+    In ``scratch_f``: the buffers at SF_RING_BUF ([prev normal (3), first normal (3), scratch
+    (3)]), the state at SF_RING_STATE (RS_* slots), and from SF_NEW_NORMALS (face, new
+    unnormalized normal) per surviving face, 4 floats each, for the caller to store once the
+    collapse is done."""
+    buf = scratch_f[SF_RING_BUF:SF_RING_BUF + 9]
+    state = scratch_f[SF_RING_STATE:SF_RING_STATE + 7]
+    new_normals = scratch_f[SF_NEW_NORMALS:]
+    x = target[0]
+    y = target[1]
+    z = target[2]
+    cos_max = opts.cos_max
+    cos_fold = opts.cos_fold
     tmp = buf[6:9]
     g = g_start
     while g != g_stop:
         f = he_face[g]
         if f < 0:
-            state[0] = 0.0       # the ring is open here: no neighbour across the boundary
-            state[2] = 1.0
+            state[RS_HAS_PREV] = 0.0    # the ring is open here: no neighbour across it
+            state[RS_OPEN] = 1.0
         else:
             u = he_tail[g ^ 1]
             gn = he_next[g]
@@ -199,17 +246,17 @@ def _ring_faces_ok(he_next, he_tail, he_face, positions, fnormal, g_start, g_sto
                                     * sq_edges(positions, u, w, p2) ** 2 / 12.0):
                                 return False
                 # fold onto the previous face around the survivor
-                if state[0] > 0.0:
+                if state[RS_HAS_PREV] > 0.0:
                     pd = buf[0] * nx + buf[1] * ny + buf[2] * nz
-                    if angle_beyond(pd, state[4], nn, cos_fold):
+                    if angle_beyond(pd, state[RS_PREV_NN], nn, cos_fold):
                         return False
-                if state[1] == 0.0:
+                if state[RS_HAS_FIRST] == 0.0:
                     buf[3], buf[4], buf[5] = nx, ny, nz
-                    state[5] = nn
-                    state[1] = 1.0
+                    state[RS_FIRST_NN] = nn
+                    state[RS_HAS_FIRST] = 1.0
                 buf[0], buf[1], buf[2] = nx, ny, nz
-                state[4] = nn
-                state[0] = 1.0
+                state[RS_PREV_NN] = nn
+                state[RS_HAS_PREV] = 1.0
                 # quality^2 = 12 |n|^2 / (sum of squared edge lengths)^2
                 cx = positions[w, 0] - positions[u, 0]
                 cy = positions[w, 1] - positions[u, 1]
@@ -217,18 +264,18 @@ def _ring_faces_ok(he_next, he_tail, he_face, positions, fnormal, g_start, g_sto
                 den = (ax * ax + ay * ay + az * az + bx * bx + by * by + bz * bz
                        + cx * cx + cy * cy + cz * cz)
                 q2 = 12.0 * nn / (den * den) if den > 0.0 else 0.0
-                if q2 < state[3]:
-                    state[3] = q2
-                k = np.int64(state[6])
+                if q2 < state[RS_WORST_Q]:
+                    state[RS_WORST_Q] = q2
+                k = np.int64(state[RS_N_NORMALS])
                 if k >= 0:
                     if 4 * k + 4 <= new_normals.size:
                         new_normals[4 * k] = f
                         new_normals[4 * k + 1] = nx
                         new_normals[4 * k + 2] = ny
                         new_normals[4 * k + 3] = nz
-                        state[6] = k + 1
+                        state[RS_N_NORMALS] = k + 1
                     else:
-                        state[6] = -1.0
+                        state[RS_N_NORMALS] = -1.0
         g = he_next[g ^ 1]
     return True
 
@@ -254,13 +301,13 @@ def _worst_quality_at(he_next, he_tail, he_face, positions, g0):
 
 
 @njit(inline="always")
-def _collapse_geometry_ok(he_next, he_tail, he_face, positions, fnormal, h, x, y, z, cos_max,
-                          min_quality, cos_fold, buf, state, new_normals):
-    """Geometric checks of collapsing h = a -> b to (x, y, z), over the survivor's future
+def _collapse_geometry_ok(he_next, he_tail, he_face, positions, fnormal, opts, h, target,
+                          scratch_f):
+    """Geometric checks of collapsing h = a -> b to (x, y, z) = ``target``, over the survivor's future
     ring: a's faces clockwise after the twin's face, then b's faces clockwise after h's face
-    (the two runs meet at the third vertices of the removed triangles). Afterwards
-    ``state[3]`` is the worst new triangle quality and ``new_normals`` holds the survivor's
-    faces with their new normals (``state[6]`` of them, -1 if they did not fit).
+    (the two runs meet at the third vertices of the removed triangles). Afterwards the ring
+    state's RS_WORST_Q is the worst new triangle quality and the list at SF_NEW_NORMALS holds
+    the survivor's faces with their new normals (RS_N_NORMALS of them, -1 if they did not fit).
 
     Quality rule: a new triangle may be below ``min_quality`` only if the worst triangle
     around the edge (the removed two included) was already worse, so a collapse never lowers
@@ -268,31 +315,33 @@ def _collapse_geometry_ok(he_next, he_tail, he_face, positions, fnormal, h, x, y
     a better poor triangle. (A rule per face -- each new face at least as good as itself
     before -- trapped input slivers and the collapses around them: on camelhead at 1% it left
     63% of the triangles under 10 degrees and a Hausdorff error 12x pymeshlab's.)"""
+    buf = scratch_f[SF_RING_BUF:SF_RING_BUF + 9]
+    state = scratch_f[SF_RING_STATE:SF_RING_STATE + 7]
+    cos_fold = opts.cos_fold
+    min_quality = opts.min_quality
     t = h ^ 1
     a = he_tail[h]
     b = he_tail[t]
-    state[0] = 0.0
-    state[1] = 0.0
-    state[2] = 0.0
-    state[3] = 1.0
-    state[6] = 0.0
-    if not _ring_faces_ok(he_next, he_tail, he_face, positions, fnormal,
-                          he_next[he_next[h ^ 1] ^ 1], h, b, x, y, z, cos_max,
-                          cos_fold, buf, state, new_normals):
+    state[RS_HAS_PREV] = 0.0
+    state[RS_HAS_FIRST] = 0.0
+    state[RS_OPEN] = 0.0
+    state[RS_WORST_Q] = 1.0
+    state[RS_N_NORMALS] = 0.0
+    if not _ring_faces_ok(he_next, he_tail, he_face, positions, fnormal, opts,
+                          he_next[he_next[h ^ 1] ^ 1], h, b, target, scratch_f):
         return False
-    if not _ring_faces_ok(he_next, he_tail, he_face, positions, fnormal,
-                          he_next[he_next[h] ^ 1], t, a, x, y, z, cos_max,
-                          cos_fold, buf, state, new_normals):
+    if not _ring_faces_ok(he_next, he_tail, he_face, positions, fnormal, opts,
+                          he_next[he_next[h] ^ 1], t, a, target, scratch_f):
         return False
     # close the ring: last face against the first, unless it is open
-    if state[2] == 0.0 and state[0] > 0.0 and state[1] > 0.0:
+    if state[RS_OPEN] == 0.0 and state[RS_HAS_PREV] > 0.0 and state[RS_HAS_FIRST] > 0.0:
         d = buf[0] * buf[3] + buf[1] * buf[4] + buf[2] * buf[5]
-        if angle_beyond(d, state[4], state[5], cos_fold):
+        if angle_beyond(d, state[RS_PREV_NN], state[RS_FIRST_NN], cos_fold):
             return False
-    state[3] = np.sqrt(state[3])
-    if state[3] < min_quality:
+    state[RS_WORST_Q] = np.sqrt(state[RS_WORST_Q])
+    if state[RS_WORST_Q] < min_quality:
         # rare: compare with the worst triangle around the edge now (before the move)
-        if state[3] < min(_worst_quality_at(he_next, he_tail, he_face, positions, h),
+        if state[RS_WORST_Q] < min(_worst_quality_at(he_next, he_tail, he_face, positions, h),
                           _worst_quality_at(he_next, he_tail, he_face, positions, t)):
             return False
     return True
@@ -351,27 +400,35 @@ _edge_plan_call = _compiled(_edge_plan)
 
 
 @njit(**NOALLOC)
-def init_costs(he_tail, e_dead, positions, Q, vclass, feat, placement, max_error,
-               plan, valid):
+def init_costs(conn, surf, fe, opts, plan, valid):
     """Cost, target and collapsing halfedge of every live edge; ``valid`` marks the edges that
-    may collapse and whose error (mean squared distance) is within ``max_error``, the others
-    are marked dropped (``plan[e, 5]``). The plan is inlined here (not the compiled copy):
-    a third of this pass's time was the call (~170 -> ~115 ms at 2M edges)."""
-    for e in range(e_dead.size):
+    may collapse and whose error (mean squared distance) is within ``opts.max_error``, the
+    others are marked dropped (PLAN_DROPPED). The plan is inlined here (not the compiled
+    copy): a third of this pass's time was the call (~170 -> ~115 ms at 2M edges)."""
+    he_tail = conn.he_tail
+    e_dead = conn.e_dead
+    positions = surf.positions
+    Q = surf.Q
+    vclass = fe.vclass
+    feat = fe.feat
+    placement = opts.placement
+    max_error = opts.max_error
+    for e in range(conn.counts[E_SLOTS]):
         if e_dead[e]:
             valid[e] = False
             continue
-        c, hh = _edge_plan(he_tail, positions, Q, vclass, feat, placement, e, plan[e, 1:4])
-        plan[e, 0] = c
-        plan[e, 4] = hh
+        c, hh = _edge_plan(he_tail, positions, Q, vclass, feat, placement, e,
+                           plan[e, PLAN_X:PLAN_X + 3])
+        plan[e, PLAN_COST] = c
+        plan[e, PLAN_HALFEDGE] = hh
         ok = hh >= 0 and c < INF
         if ok and max_error >= 0.0:
-            w = Q[he_tail[2 * e], 10] + Q[he_tail[2 * e + 1], 10]
+            w = Q[he_tail[2 * e], Q_AREA] + Q[he_tail[2 * e + 1], Q_AREA]
             if w > 0.0 and c / w > max_error:
                 ok = False
         valid[e] = ok
         # edges that may not collapse at all right now (features, max_error) wait as dropped
-        plan[e, 5] = 0.0 if ok else 1.0
+        plan[e, PLAN_DROPPED] = 0.0 if ok else 1.0
 
 
 @njit(inline="always")
@@ -400,10 +457,14 @@ def _prefetch_steps(he_next, he_tail, he_face, positions, ga, gb):
 
 
 @njit(inline="always")
-def _replan_ring(he_next, he_tail, v_he, positions, Q, vclass, feat, placement, heap, hpos,
-                 hsize, plan, v):
+def _replan_ring(conn, surf, fe, placement, queue, plan, v):
     """New plan and heap key for every edge at vertex v."""
-    g0 = v_he[v]
+    he_next = conn.he_next
+    he_tail = conn.he_tail
+    heap = queue.heap
+    hpos = queue.hpos
+    hsize = queue.hsize
+    g0 = conn.v_he[v]
     g = g0
     while True:
         prefetch(hpos, g >> 1)
@@ -413,12 +474,13 @@ def _replan_ring(he_next, he_tail, v_he, positions, Q, vclass, feat, placement, 
     while True:
         ee = g >> 1
         prefetch(heap, hpos[ee])
-        cc, hh = _edge_plan(he_tail, positions, Q, vclass, feat, placement, ee, plan[ee, 1:4])
-        plan[ee, 0] = cc
-        plan[ee, 4] = hh
-        plan[ee, 6] = 0.0
+        cc, hh = _edge_plan(he_tail, surf.positions, surf.Q, fe.vclass, fe.feat, placement, ee,
+                            plan[ee, PLAN_X:PLAN_X + 3])
+        plan[ee, PLAN_COST] = cc
+        plan[ee, PLAN_HALFEDGE] = hh
+        plan[ee, PLAN_DEFERRED] = 0.0
         if hh >= 0 and cc < INF:
-            plan[ee, 5] = 0.0
+            plan[ee, PLAN_DROPPED] = 0.0
             heap_set(heap, hpos, hsize, ee, cc)
         else:
             heap_remove(heap, hpos, hsize, ee)
@@ -433,34 +495,55 @@ _vertex_class_call = _compiled(vertex_class)
 
 
 @njit(**NOALLOC)
-def collapse_loop(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead,
-                  counts, positions, fnormal, Q, vclass, feat, crease, sharp_vertex, uv, has_uv,
-                  placement,
-                  max_error, cos_max, min_quality, cos_fold, soft_quality, target_faces,
-                  budget, heap, hpos, hsize, plan,
-                  scratch_i, scratch_f, stats):
+def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scratch_i, scratch_f,
+                  stats):
     """Collapse the cheapest valid edge until the face count reaches ``target_faces``, the heap
     empties, or ``budget`` collapses were done (for progress reports; call again to go on).
+    Returns DONE_TARGET, DONE_EXHAUSTED or DONE_BUDGET.
 
-    Edges that fail the geometric checks when popped are marked ``dropped`` and leave the
-    heap; they come back when an edge of their survivor's one-ring is re-costed, or when the
-    caller re-inserts all dropped edges. stats: [collapses, dropped, deferred] (accumulated).
+    ``conn``: the connectivity record (.layout.Conn); ``surf``, ``fe``, ``queue``, ``opts``:
+    a :class:`Surface`, :class:`Features`, :class:`Queue` and :class:`LoopOptions`.
+    ``plan`` holds one 64-byte row per edge (PLAN_* columns). ``scratch_i`` (8 + 1024 int64)
+    and ``scratch_f`` (32 + 4 * 64 float64) are laid out as the SI_* and SF_* slots say.
 
-    ``plan`` holds one 64-byte row per edge: cost, target x y z, collapsing halfedge, dropped
-    flag, deferred flag, spare. ``crease`` is the per-edge sharpness, or a 1-element
-    placeholder when the mesh has none (merged edges then skip it).
+    Edges that fail the geometric checks when popped are marked dropped and leave the heap;
+    they come back when an edge of their survivor's one-ring is re-costed, or when the caller
+    re-inserts all dropped edges. ``stats`` accumulates STAT_COLLAPSES, STAT_DROPPED and
+    STAT_DEFERRED.
 
     The loop is bound by memory latency (rings are pointer chains at random places), so while
     one candidate is processed the next one's (the heap's new top) data is prefetched: its
     plan row and halfedges right after the pop, then one more step around both of its
     endpoints at each stage. Same-process A/B on 1.3M-triangle icospheres: 0.87x the time.
     """
-    out = scratch_i[:5]
-    walked = scratch_i[8:]
-    x3 = scratch_f[3:6]
-    new_normals = scratch_f[32:]
+    he_next = conn.he_next
+    he_prev = conn.he_prev
+    he_tail = conn.he_tail
+    he_face = conn.he_face
+    v_he = conn.v_he
+    e_dead = conn.e_dead
+    counts = conn.counts
+    positions = surf.positions
+    fnormal = surf.fnormal
+    Q = surf.Q
+    vclass = fe.vclass
+    feat = fe.feat
+    crease = fe.crease
+    sharp_vertex = fe.sharp_vertex
+    uv = fe.uv
+    heap = queue.heap
+    hpos = queue.hpos
+    hsize = queue.hsize
+    placement = opts.placement
+    has_uv = opts.has_uv
+    max_error = opts.max_error
+    soft_quality = opts.soft_quality
+    out = scratch_i[SI_OUT:SI_OUT + 5]
+    walked = scratch_i[SI_WALK:]
+    x3 = scratch_f[SF_UV:SF_UV + 3]
+    new_normals = scratch_f[SF_NEW_NORMALS:]
     done = 0
-    while counts[5] > target_faces:
+    while counts[F_LIVE] > target_faces:
         if done >= budget:
             return DONE_BUDGET
         if hsize[0] == 0:
@@ -482,31 +565,30 @@ def collapse_loop(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead
             continue
         # plans are kept current: an edge is re-planned whenever one of its endpoints moves,
         # gains quadric or changes feature class
-        c = plan[e, 0]
-        h = np.int64(plan[e, 4])
+        c = plan[e, PLAN_COST]
+        h = np.int64(plan[e, PLAN_HALFEDGE])
         if h < 0 or c == INF:
-            plan[e, 5] = 1.0
-            stats[1] += 1
+            plan[e, PLAN_DROPPED] = 1.0
+            stats[STAT_DROPPED] += 1
             continue
         a = he_tail[h]
         b = he_tail[h ^ 1]
         both_smooth = 1 if (vclass[a] == SMOOTH and vclass[b] == SMOOTH) else 0
-        x = plan[e, 1]
-        y = plan[e, 2]
-        z = plan[e, 3]
+        x = plan[e, PLAN_X]
+        y = plan[e, PLAN_X + 1]
+        z = plan[e, PLAN_X + 2]
         if max_error >= 0.0:
-            w = Q[a, 10] + Q[b, 10]
+            w = Q[a, Q_AREA] + Q[b, Q_AREA]
             if w > 0.0 and c / w > max_error:
-                plan[e, 5] = 1.0
-                stats[1] += 1
+                plan[e, PLAN_DROPPED] = 1.0
+                stats[STAT_DROPPED] += 1
                 continue
-        if not can_collapse_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead,
-                                  e_dead, f_dead, counts, h):
-            plan[e, 5] = 1.0
-            stats[1] += 1
+        if not can_collapse_edge(conn, h):
+            plan[e, PLAN_DROPPED] = 1.0
+            stats[STAT_DROPPED] += 1
             continue
         if e_next >= 0:
-            ga_n = np.int64(plan[e_next, 4])
+            ga_n = np.int64(plan[e_next, PLAN_HALFEDGE])
             if ga_n >= 0:
                 gb_n = ga_n ^ 1
                 a2 = he_tail[ga_n]
@@ -518,21 +600,20 @@ def collapse_loop(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead
                 prefetch(v_he, a2)
                 prefetch(v_he, b2)
                 ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, ga_n, gb_n)
-        if not _collapse_geometry_ok(he_next, he_tail, he_face, positions, fnormal, h, x, y, z,
-                                     cos_max, min_quality, cos_fold, scratch_f[8:17],
-                                     scratch_f[17:24], new_normals):
-            plan[e, 5] = 1.0
-            stats[1] += 1
+        if not _collapse_geometry_ok(he_next, he_tail, he_face, positions, fnormal, opts, h,
+                                     plan[e, PLAN_X:PLAN_X + 3], scratch_f):
+            plan[e, PLAN_DROPPED] = 1.0
+            stats[STAT_DROPPED] += 1
             continue
         # a collapse that would leave a poor triangle waits once, behind collapses of similar
         # error that do not (quality is part of the order, never a reason to go below target);
         # the penalty is at least 1.5x so that the key lands in a later bin (_KEY_MASK)
-        q_new = scratch_f[20]
-        if q_new < soft_quality and plan[e, 6] == 0.0:
-            plan[e, 6] = 1.0
+        q_new = scratch_f[SF_RING_STATE + RS_WORST_Q]
+        if q_new < soft_quality and plan[e, PLAN_DEFERRED] == 0.0:
+            plan[e, PLAN_DEFERRED] = 1.0
             pen = 1.5 + 10.0 * (soft_quality - q_new) / soft_quality
             heap_set(heap, hpos, hsize, e, (c + 1e-14) * pen)
-            stats[2] += 1
+            stats[STAT_DEFERRED] += 1
             continue
         # corner UVs: into the tip's charts, or re-interpolated at the new position
         interp = False
@@ -568,14 +649,13 @@ def collapse_loop(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead
             v2u = uv[tn ^ 1, 0]
             v2v = uv[tn ^ 1, 1]
         ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, ga_n, gb_n)
-        collapse_edge_unchecked(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead,
-                                 e_dead, f_dead, counts, h, out)
+        collapse_edge_unchecked(conn, h, out)
         done += 1
-        stats[0] += 1
+        stats[STAT_COLLAPSES] += 1
         positions[b, 0] = x
         positions[b, 1] = y
         positions[b, 2] = z
-        for k in range(11):
+        for k in range(Q_SIZE):
             Q[b, k] += Q[a, k]
         # merged edges keep the features of both (the one after-collapse rule)
         merge_collapsed_edges(feat, crease, out, hn >> 1, tp >> 1)
@@ -604,7 +684,7 @@ def collapse_loop(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead
         ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, ga_n, gb_n)
         # cached normals of the faces that moved with the survivor: those the geometry check
         # computed (the same expression, so the same values), or computed again
-        n_new = np.int64(scratch_f[23])
+        n_new = np.int64(scratch_f[SF_RING_STATE + RS_N_NORMALS])
         if n_new >= 0:
             for k in range(n_new):
                 f = np.int64(new_normals[4 * k])
@@ -625,37 +705,34 @@ def collapse_loop(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead
         # two smooth endpoints have no feature edge: no class can change
         features_involved = both_smooth == 0
         if features_involved:
-            vclass[b] = _vertex_class_call(he_next, he_tail, v_he, positions, feat, sharp_vertex,
-                                          NO_KINK, b)
-        _replan_ring(he_next, he_tail, v_he, positions, Q, vclass, feat, placement, heap, hpos,
-                     hsize, plan, b)
+            vclass[b] = _vertex_class_call(conn, positions, feat, sharp_vertex, NO_KINK, b)
+        _replan_ring(conn, surf, fe, placement, queue, plan, b)
         # the third vertices of removed triangles lost an edge: if that changed their feature
         # class, their other edges need new plans too
         if features_involved:
             for w in (c_v, d_v):
                 if w >= 0:
-                    cw = _vertex_class_call(he_next, he_tail, v_he, positions, feat, sharp_vertex,
-                                           NO_KINK, w)
+                    cw = _vertex_class_call(conn, positions, feat, sharp_vertex, NO_KINK, w)
                     if cw != vclass[w]:
                         vclass[w] = cw
-                        _replan_ring_call(he_next, he_tail, v_he, positions, Q, vclass, feat,
-                                     placement, heap, hpos, hsize, plan, w)
+                        _replan_ring_call(conn, surf, fe, placement, queue, plan, w)
     return DONE_TARGET
 
 
 @njit(**NOALLOC)
-def reinsert_dropped(he_tail, e_dead, positions, Q, vclass, feat, placement, heap, hpos, hsize,
-                     plan):
+def reinsert_dropped(conn, surf, fe, placement, queue, plan):
     """Put every dropped live edge back into the heap (re-costed). Returns how many."""
+    e_dead = conn.e_dead
     n = 0
-    for e in range(e_dead.size):
-        if e_dead[e] or plan[e, 5] == 0.0:
+    for e in range(conn.counts[E_SLOTS]):
+        if e_dead[e] or plan[e, PLAN_DROPPED] == 0.0:
             continue
-        plan[e, 5] = 0.0
-        c, hh = _edge_plan_call(he_tail, positions, Q, vclass, feat, placement, e, plan[e, 1:4])
-        plan[e, 0] = c
-        plan[e, 4] = hh
+        plan[e, PLAN_DROPPED] = 0.0
+        c, hh = _edge_plan_call(conn.he_tail, surf.positions, surf.Q, fe.vclass, fe.feat,
+                                placement, e, plan[e, PLAN_X:PLAN_X + 3])
+        plan[e, PLAN_COST] = c
+        plan[e, PLAN_HALFEDGE] = hh
         if hh >= 0 and c < INF:
-            heap_set(heap, hpos, hsize, e, c)
+            heap_set(queue.heap, queue.hpos, queue.hsize, e, c)
             n += 1
     return n

@@ -24,11 +24,13 @@ from .layout import E_SLOTS
 from .status import OK, OUT_OF_CAPACITY
 
 @njit(**NOALLOC)
-def split_long(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
-               pos, size, feat, crease, vclass, ratio, start, out):
+def split_long(conn, pos, size, feat, crease, vclass, ratio, start, out):
     """Split every edge longer than ``ratio`` times its target at its midpoint, the halves too
     (edges are visited in slot order, new ones are appended). Returns the edge to resume from
     when capacity ran out, or -1 when done; out[6] counts the splits."""
+    he_tail = conn.he_tail
+    e_dead = conn.e_dead
+    counts = conn.counts
     e = start
     while e < counts[E_SLOTS]:
         if not e_dead[e]:
@@ -36,8 +38,7 @@ def split_long(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f
             b = he_tail[2 * e + 1]
             t = ratio * 0.5 * (size[a] + size[b])
             if dist2(pos, a, b) > t * t:
-                st = tk.split_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead,
-                                   e_dead, f_dead, counts, e, out)
+                st = tk.split_edge(conn, e, out)
                 if st == OUT_OF_CAPACITY:
                     return e
                 if st == OK:
@@ -60,11 +61,15 @@ def split_long(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f
 
 
 @njit(inline="always")
-def _move_ok(he_next, he_tail, he_face, v_he, pos, size, v, other, x, y, z, hi_ratio):
+def _move_ok(conn, pos, size, v, other, x, y, z, hi_ratio):
     """Checks of moving vertex v to (x, y, z) as it merges with its neighbour ``other``: no
     edge to another neighbour longer than hi_ratio times its target (``size[v]`` stands for
     the merged vertex's size), and none of v's faces that survive the merge (those without
     ``other``) turning by more than ~60 degrees or becoming degenerate."""
+    he_next = conn.he_next
+    he_tail = conn.he_tail
+    he_face = conn.he_face
+    v_he = conn.v_he
     g0 = v_he[v]
     g = g0
     while True:
@@ -96,25 +101,29 @@ def _move_ok(he_next, he_tail, he_face, v_he, pos, size, v, other, x, y, z, hi_r
 
 
 @njit(inline="always")
-def _collapse_ok(he_next, he_tail, he_face, v_he, pos, size, feat, vclass, h, hi_ratio):
+def _collapse_ok(conn, pos, size, feat, vclass, h, hi_ratio):
     """Checks of moving a = tail(h) into b = tip(h) (a takes b's position): feature rules, no
     resulting edge longer than hi_ratio times its target, no face turning over."""
+    he_tail = conn.he_tail
     a = he_tail[h]
     b = he_tail[h ^ 1]
     if vclass[a] == CORNER:
         return False
     if vclass[a] == LINE and feat[h >> 1] == 0:
         return False
-    return _move_ok(he_next, he_tail, he_face, v_he, pos, size, a, b, pos[b, 0], pos[b, 1],
-                    pos[b, 2], hi_ratio)
+    return _move_ok(conn, pos, size, a, b, pos[b, 0], pos[b, 1], pos[b, 2], hi_ratio)
 
 
 @njit(**NOALLOC)
-def collapse_short(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead,
-                   counts, pos, size, feat, crease, vclass, lo_ratio, hi_ratio, out):
+def collapse_short(conn, pos, size, feat, crease, vclass, lo_ratio, hi_ratio, out):
     """Collapse edges shorter than ``lo_ratio`` times their target into one endpoint (a smooth
     vertex into a feature vertex, a line vertex only along its line), where the checks of
     :func:`_collapse_ok` and the link condition allow. Returns the number of collapses."""
+    he_next = conn.he_next
+    he_prev = conn.he_prev
+    he_tail = conn.he_tail
+    e_dead = conn.e_dead
+    counts = conn.counts
     n = 0
     for e in range(counts[E_SLOTS]):
         if e_dead[e]:
@@ -128,13 +137,11 @@ def collapse_short(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dea
         first = 2 * e if vclass[a] <= vclass[b] else 2 * e + 1
         for k in range(2):
             h = first if k == 0 else first ^ 1
-            if not _collapse_ok(he_next, he_tail, he_face, v_he, pos, size, feat, vclass, h,
-                                hi_ratio):
+            if not _collapse_ok(conn, pos, size, feat, vclass, h, hi_ratio):
                 continue
             hn = he_next[h]
             tp = he_prev[h ^ 1]
-            st = tk.collapse_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead,
-                                  e_dead, f_dead, counts, h, out)
+            st = tk.collapse_edge(conn, h, out)
             if st == OK:
                 merge_collapsed_edges(feat, crease, out, hn >> 1, tp >> 1)
                 n += 1
@@ -155,8 +162,7 @@ def _on_boundary(he_face, he_next, v_he, v):
 
 
 @njit(**NOALLOC)
-def collapse_valence(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead,
-                     counts, pos, size, feat, crease, vclass, val, target, hi_ratio, out, quad):
+def collapse_valence(conn, pos, size, feat, crease, vclass, val, target, hi_ratio, out, quad):
     """Collapse interior edges between two smooth interior vertices where that lowers the
     total valence deviation of the vertices involved: the survivor gets valence
     val(a) + val(b) - 4, the two opposite vertices lose one each (a 5-5 edge between two
@@ -167,9 +173,14 @@ def collapse_valence(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_d
     degrees), so this only happens where the mesh is locally dense enough. ``val`` is kept
     current. ``out``: scratch of the collapse (8), ``quad``: scratch (4). Returns the
     number of collapses."""
+    he_next = conn.he_next
+    he_prev = conn.he_prev
+    he_face = conn.he_face
+    v_he = conn.v_he
+    counts = conn.counts
     n = 0
     for e in range(counts[E_SLOTS]):
-        if not flippable_quad(he_next, he_prev, he_tail, he_face, e_dead, feat, e, quad):
+        if not flippable_quad(conn, feat, e, quad):
             continue
         a, b, c, d = quad[0], quad[1], quad[2], quad[3]
         if vclass[a] != SMOOTH or vclass[b] != SMOOTH:
@@ -187,16 +198,14 @@ def collapse_valence(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_d
         x = 0.5 * (pos[a, 0] + pos[b, 0])
         y = 0.5 * (pos[a, 1] + pos[b, 1])
         z = 0.5 * (pos[a, 2] + pos[b, 2])
-        if not (_move_ok(he_next, he_tail, he_face, v_he, pos, size, a, b, x, y, z, hi_ratio)
-                and _move_ok(he_next, he_tail, he_face, v_he, pos, size, b, a, x, y, z,
-                             hi_ratio)):
+        if not (_move_ok(conn, pos, size, a, b, x, y, z, hi_ratio)
+                and _move_ok(conn, pos, size, b, a, x, y, z, hi_ratio)):
             continue
         va = val[a]
         vb = val[b]
         hn = he_next[2 * e]
         tp = he_prev[2 * e + 1]
-        if tk.collapse_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead,
-                            f_dead, counts, 2 * e, out) == OK:
+        if tk.collapse_edge(conn, 2 * e, out) == OK:
             merge_collapsed_edges(feat, crease, out, hn >> 1, tp >> 1)
             pos[b, 0] = x
             pos[b, 1] = y
@@ -210,10 +219,15 @@ def collapse_valence(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_d
 
 
 @njit(**NOALLOC)
-def valences(he_next, he_tail, v_he, v_dead, he_face, pos, val, target):
+def valences(conn, pos, val, target):
     """Valence of every vertex and its ideal valence: 6 inside; on the boundary the number of
     60-degree wedges its face angles sum to, plus one (4 on a straight boundary, 3 at a
     right-angled corner), at least 2."""
+    he_next = conn.he_next
+    he_tail = conn.he_tail
+    he_face = conn.he_face
+    v_he = conn.v_he
+    v_dead = conn.v_dead
     for v in range(v_dead.size):
         if v_dead[v] or v_he[v] < 0:
             continue
@@ -245,11 +259,16 @@ def valences(he_next, he_tail, v_he, v_dead, he_face, pos, val, target):
 
 
 @njit(**NOALLOC)
-def tangential_smooth(he_next, he_tail, he_face, v_he, v_dead, pos, feat, vclass, lam, new):
+def tangential_smooth(conn, pos, feat, vclass, lam, new):
     """One Jacobi step of tangential smoothing into ``new`` (then copied to pos): a smooth
     vertex moves towards the area-weighted mean of its faces' centroids, the displacement
     projected onto its tangent plane (area-weighted normal); a line vertex towards the
     midpoint of its two feature neighbours, along the line; corners stay."""
+    he_next = conn.he_next
+    he_tail = conn.he_tail
+    he_face = conn.he_face
+    v_he = conn.v_he
+    v_dead = conn.v_dead
     nv = v_dead.size
     for v in range(nv):
         if v_dead[v] or v_he[v] < 0:

@@ -2,10 +2,10 @@
 predicate. These are the one implementation of each operator: the public Mesh methods wrap them
 and the bulk algorithms (simplification, remeshing) call them in their loops.
 
-Argument order (DESIGN section 3): he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead,
-e_dead, f_dead, counts, then the element and outputs. Arrays are full-capacity buffers; new
-elements are appended at ``counts[*_SLOTS]``; a kernel that needs room it does not have returns
-OUT_OF_CAPACITY without changing anything.
+Arguments: the connectivity record ``conn`` (:class:`.layout.Conn`: he_next, he_prev, he_tail,
+he_face, v_he, f_he, v_dead, e_dead, f_dead, counts), then the element and outputs. Arrays are
+full-capacity buffers; new elements are appended at ``counts[*_SLOTS]``; a kernel that needs
+room it does not have returns OUT_OF_CAPACITY without changing anything.
 
 The compiled entry points are ``NOALLOC`` kernels (see meshkit._kernels): they allocate
 nothing and take scratch arrays from the caller.
@@ -64,10 +64,16 @@ def _rotation_at_least(he_next, h0, k):
 
 
 @njit(inline="always")
-def _can_flip_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead,
-                  counts, e):
+def _can_flip_edge(conn, e):
     """True if edge e lies between two triangles, its flipped edge does not exist yet, and
     neither endpoint would drop below valence 3 (interior) / 2 (boundary)."""
+    he_next = conn.he_next
+    he_prev = conn.he_prev
+    he_tail = conn.he_tail
+    he_face = conn.he_face
+    v_he = conn.v_he
+    e_dead = conn.e_dead
+    counts = conn.counts
     if not _is_live_edge(e_dead, counts, e):
         return False
     h = 2 * e
@@ -98,15 +104,19 @@ def _can_flip_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dea
 
 
 @njit(inline="always")
-def _flip_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
-              e):
+def _flip_edge(conn, e):
     """Flip edge e (a-b between triangles a b c and b a d) into c-d, in place.
 
     Afterwards halfedge 2e runs d -> c in the face of the old 2e (d c a) and 2e+1 runs c -> d
     in the other (c d b). Returns REFUSED (and changes nothing) unless can_flip_edge.
     """
-    if not _can_flip_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead,
-                         f_dead, counts, e):
+    he_next = conn.he_next
+    he_prev = conn.he_prev
+    he_tail = conn.he_tail
+    he_face = conn.he_face
+    v_he = conn.v_he
+    f_he = conn.f_he
+    if not _can_flip_edge(conn, e):
         return REFUSED
     h = 2 * e
     t = h + 1
@@ -142,10 +152,15 @@ def _flip_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f
 # ---------------------------------------------------------------------------------------------
 
 @njit(inline="always")
-def _can_split_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead,
-                   counts, e):
+def _can_split_edge(conn, e):
     """True for every live edge except the middle edge of a two-triangle pillow (both sides
     triangles with the same opposite vertex, where the two new edges would coincide)."""
+    he_next = conn.he_next
+    he_prev = conn.he_prev
+    he_tail = conn.he_tail
+    he_face = conn.he_face
+    e_dead = conn.e_dead
+    counts = conn.counts
     if not _is_live_edge(e_dead, counts, e):
         return False
     h = 2 * e
@@ -157,8 +172,7 @@ def _can_split_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_de
 
 
 @njit(inline="always")
-def _split_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
-               e, out):
+def _split_edge(conn, e, out):
     """Insert a new vertex m on edge e = (a, b), in place; triangles on either side are cut in
     two by an edge to their opposite vertex, larger polygons just gain the vertex.
 
@@ -167,12 +181,21 @@ def _split_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, 
     out = [m, e', new edge on 2e's side, new edge on 2e+1's side, new face on 2e's side,
     new face on 2e+1's side] (-1 where nothing was made). Positions are the caller's job.
     """
+    he_next = conn.he_next
+    he_prev = conn.he_prev
+    he_tail = conn.he_tail
+    he_face = conn.he_face
+    v_he = conn.v_he
+    f_he = conn.f_he
+    v_dead = conn.v_dead
+    e_dead = conn.e_dead
+    f_dead = conn.f_dead
+    counts = conn.counts
     for k in range(6):
         out[k] = -1
     if not _is_live_edge(e_dead, counts, e):
         return BAD_ELEMENT
-    if not _can_split_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead,
-                          f_dead, counts, e):
+    if not _can_split_edge(conn, e):
         return REFUSED
     h = 2 * e
     t = h + 1
@@ -290,8 +313,7 @@ def _split_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, 
 # ---------------------------------------------------------------------------------------------
 
 @njit(inline="always")
-def _can_collapse_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead,
-                      counts, h):
+def _can_collapse_edge(conn, h):
     """True if moving tail(h) into tip(h) keeps the mesh a simple manifold.
 
     Checks (Dey et al. 1999 link condition and boundary rules): the two endpoints share no
@@ -301,6 +323,13 @@ def _can_collapse_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e
     (that would leave an edge with no face); the two triangles are not the last two faces of a
     tetrahedron-like pocket (triangles a c d and b c d both existing) nor a two-triangle pillow.
     """
+    he_next = conn.he_next
+    he_prev = conn.he_prev
+    he_tail = conn.he_tail
+    he_face = conn.he_face
+    v_he = conn.v_he
+    e_dead = conn.e_dead
+    counts = conn.counts
     if h < 0 or h >= 2 * counts[E_SLOTS] or e_dead[h >> 1]:
         return False
     t = h ^ 1
@@ -376,8 +405,7 @@ def _merge_into(he_next, he_prev, he_face, f_he, keep, outer):
 
 
 @njit(inline="always")
-def _collapse_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead,
-                  counts, h, out):
+def _collapse_edge(conn, h, out):
     """Collapse halfedge h = a -> b: vertex a moves into b and disappears, in place.
 
     A triangle on either side is removed and its two other edges merge, keeping the edge at b
@@ -386,20 +414,27 @@ def _collapse_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dea
     removed face on h's side, on the twin's side] (-1 where none). Positions are the caller's.
     Returns REFUSED (and changes nothing) unless can_collapse_edge.
     """
-    if not _can_collapse_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead,
-                             f_dead, counts, h):
+    if not _can_collapse_edge(conn, h):
         for k in range(5):
             out[k] = -1
         return REFUSED
-    return collapse_edge_unchecked(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead,
-                                    e_dead, f_dead, counts, h, out)
+    return collapse_edge_unchecked(conn, h, out)
 
 
 @njit(inline="always")
-def collapse_edge_unchecked(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead,
-                            f_dead, counts, h, out):
+def collapse_edge_unchecked(conn, h, out):
     """:func:`_collapse_edge` for a caller that has already checked
     :func:`_can_collapse_edge` (the bulk kernels check first, then geometry, then collapse)."""
+    he_next = conn.he_next
+    he_prev = conn.he_prev
+    he_tail = conn.he_tail
+    he_face = conn.he_face
+    v_he = conn.v_he
+    f_he = conn.f_he
+    v_dead = conn.v_dead
+    e_dead = conn.e_dead
+    f_dead = conn.f_dead
+    counts = conn.counts
     for k in range(5):
         out[k] = -1
     t = h ^ 1
@@ -478,51 +513,39 @@ def collapse_edge_unchecked(he_next, he_prev, he_tail, he_face, v_he, f_he, v_de
 # ---------------------------------------------------------------------------------------------
 
 @njit(**NOALLOC)
-def can_flip_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
-                  e):
+def can_flip_edge(conn, e):
     """See :func:`_can_flip_edge`."""
-    return _can_flip_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
-                          e)
+    return _can_flip_edge(conn, e)
 
 
 @njit(**NOALLOC)
-def flip_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
-              e):
+def flip_edge(conn, e):
     """See :func:`_flip_edge`."""
-    return _flip_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
-                      e)
+    return _flip_edge(conn, e)
 
 
 @njit(**NOALLOC)
-def can_split_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
-                   e):
+def can_split_edge(conn, e):
     """See :func:`_can_split_edge`."""
-    return _can_split_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
-                           e)
+    return _can_split_edge(conn, e)
 
 
 @njit(**NOALLOC)
-def split_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
-               e, out):
+def split_edge(conn, e, out):
     """See :func:`_split_edge`."""
-    return _split_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
-                       e, out)
+    return _split_edge(conn, e, out)
 
 
 @njit(**NOALLOC)
-def can_collapse_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
-                      h):
+def can_collapse_edge(conn, h):
     """See :func:`_can_collapse_edge`."""
-    return _can_collapse_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
-                              h)
+    return _can_collapse_edge(conn, h)
 
 
 @njit(**NOALLOC)
-def collapse_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
-                  h, out):
+def collapse_edge(conn, h, out):
     """See :func:`_collapse_edge`."""
-    return _collapse_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
-                          h, out)
+    return _collapse_edge(conn, h, out)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -530,28 +553,25 @@ def collapse_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead
 # ---------------------------------------------------------------------------------------------
 
 @njit(**NOALLOC)
-def flip_edges(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
-               edges):
+def flip_edges(conn, edges):
     """Flip every edge of ``edges`` that can be flipped when its turn comes; return how many."""
     n = 0
     for e in edges:
-        if _flip_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead,
-                     counts, e) == OK:
+        if _flip_edge(conn, e) == OK:
             n += 1
     return n
 
 
 @njit(**NOALLOC)
-def split_edges(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
-                positions, edges, out):
+def split_edges(conn, positions, edges, out):
     """Split every listed edge at its midpoint (new vertex positions written); stops at
     OUT_OF_CAPACITY. ``out``: (6,) int64 scratch. Returns how many were split."""
+    he_tail = conn.he_tail
     n = 0
     for e in edges:
         a = he_tail[2 * e]
         b = he_tail[2 * e + 1]
-        s = _split_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead,
-                       counts, e, out)
+        s = _split_edge(conn, e, out)
         if s == OUT_OF_CAPACITY:
             break
         if s == OK:
@@ -563,16 +583,15 @@ def split_edges(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, 
 
 
 @njit(**NOALLOC)
-def collapse_halfedges(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead,
-                       counts, halfedges, out):
+def collapse_halfedges(conn, halfedges, out):
     """Collapse every listed (live) halfedge that passes can_collapse_edge when its turn comes;
     ``out``: (5,) int64 scratch. Returns how many."""
+    e_dead = conn.e_dead
     n = 0
     for h in halfedges:
         if e_dead[h >> 1]:
             continue
-        if _collapse_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead,
-                         counts, h, out) == OK:
+        if _collapse_edge(conn, h, out) == OK:
             n += 1
     return n
 
@@ -583,12 +602,22 @@ def _new_halfedge(emap, h):
 
 
 @njit(**NOALLOC)
-def compact_connectivity(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead,
-                         f_dead, vmap, emap, fmap, o_next, o_prev, o_tail, o_face, o_v_he,
-                         o_f_he):
+def compact_connectivity(conn, vmap, emap, fmap, out):
     """Connectivity without tombstones, in one pass per element kind: the survivors keep their
     order (``vmap``/``emap``/``fmap``: old -> new index, -1 removed, as Mesh.compact makes
-    them) and every reference is renumbered. Outputs are sized to the live counts."""
+    them) and every reference is renumbered. ``out`` = (he_next, he_prev, he_tail, he_face,
+    v_he, f_he) of the result, sized to the live counts. ``conn``'s dead flags are sliced to
+    the slots in use."""
+    he_next = conn.he_next
+    he_prev = conn.he_prev
+    he_tail = conn.he_tail
+    he_face = conn.he_face
+    v_he = conn.v_he
+    f_he = conn.f_he
+    v_dead = conn.v_dead
+    e_dead = conn.e_dead
+    f_dead = conn.f_dead
+    o_next, o_prev, o_tail, o_face, o_v_he, o_f_he = out
     for e in range(e_dead.size):
         if e_dead[e]:
             continue

@@ -3,6 +3,7 @@
 import numpy as np
 from numba import njit
 
+from .layout import E_LIVE, F_LIVE, V_LIVE
 from .status import (BOUNDARY_VERTEX_HALFEDGE, COUNT_MISMATCH, DANGLING_REFERENCE,
                      DOUBLE_BOUNDARY_EDGE, FACE_HALFEDGE, FACE_LOOP, ISOLATED_VERTEX_HAS_EDGES,
                      MULTI_EDGE, NEXT_FACE_MISMATCH, NEXT_PREV_MISMATCH, NEXT_TAIL_MISMATCH,
@@ -10,7 +11,7 @@ from .status import (BOUNDARY_VERTEX_HALFEDGE, COUNT_MISMATCH, DANGLING_REFERENC
 
 
 @njit(cache=True)
-def validate(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts, out):
+def validate(conn, out):
     """Check every invariant; return a status code, the element in out[0] (and a kind-specific
     second element in out[1]).
 
@@ -18,7 +19,11 @@ def validate(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_d
     VERTEX_HALFEDGE / BOUNDARY_VERTEX_HALFEDGE / NONMANIFOLD_VERTEX / MULTI_EDGE /
     ISOLATED_VERTEX_HAS_EDGES, face for FACE_HALFEDGE / SHORT_FACE / FACE_LOOP, and for
     COUNT_MISMATCH out[0] is 0 vertices, 1 edges, 2 faces with out[1] the live count found.
+    ``conn`` (:class:`.layout.Conn`) holds the arrays sliced to the slots in use.
     """
+    he_next, he_prev, he_tail, he_face = conn.he_next, conn.he_prev, conn.he_tail, conn.he_face
+    v_he, f_he, counts = conn.v_he, conn.f_he, conn.counts
+    v_dead, e_dead, f_dead = conn.v_dead, conn.e_dead, conn.f_dead
     nv = v_dead.size
     ne = e_dead.size
     nf = f_dead.size
@@ -38,15 +43,15 @@ def validate(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_d
     for f in range(nf):
         if not f_dead[f]:
             live_f += 1
-    if live_v != counts[3]:
+    if live_v != counts[V_LIVE]:
         out[0] = 0
         out[1] = live_v
         return COUNT_MISMATCH
-    if live_e != counts[4]:
+    if live_e != counts[E_LIVE]:
         out[0] = 1
         out[1] = live_e
         return COUNT_MISMATCH
-    if live_f != counts[5]:
+    if live_f != counts[F_LIVE]:
         out[0] = 2
         out[1] = live_f
         return COUNT_MISMATCH
