@@ -100,11 +100,27 @@ def delaunay_flips(conn, positions, feat, uv, opts, tmp, quad, queued):
             dot = n1[0] * n2[0] + n1[1] * n2[1] + n1[2] * n2[2]
             if angle_beyond(dot, aa, bb, cos_dihedral):
                 continue
-            before = max(min_angle_cos(positions, a, b, c), min_angle_cos(positions, b, a, d))
-            if before < cos_gate:
-                continue
-            after = max(min_angle_cos(positions, d, c, a), min_angle_cos(positions, c, d, b))
-            if after >= before - eps:
+            # smallest angles of the old pair (a b c), (b a d), then of the new one (d c a),
+            # (c d b): one inlined min_angle_cos in a loop (compile time)
+            before = -1.0
+            after = -1.0
+            for k in range(4):
+                if k == 0:
+                    i, j, l = a, b, c
+                elif k == 1:
+                    i, j, l = b, a, d
+                elif k == 2:
+                    if before < cos_gate:
+                        break
+                    i, j, l = d, c, a
+                else:
+                    i, j, l = c, d, b
+                mc = min_angle_cos(positions, i, j, l)
+                if k < 2:
+                    before = max(before, mc)
+                else:
+                    after = max(after, mc)
+            if before < cos_gate or after >= before - eps:
                 continue
             if orient == ORIENT_EACH:
                 # the flipped pair keeps the orientation (a convex quad in the plane)

@@ -90,11 +90,13 @@ def heap_set(heap, hpos, hsize, e, key):
     """Insert edge e or change its key in place."""
     v = node(e, key)
     i = hpos[e]
+    up = True
     if i < 0:
         i = hsize[0]
         hsize[0] = i + 1
-        sift_up(heap, hpos, i, v)
-    elif v < heap[i]:
+    else:
+        up = v < heap[i]
+    if up:      # one inlined sift_up for both cases (compile time)
         sift_up(heap, hpos, i, v)
     else:
         sift_down(heap, hpos, i, hsize[0], v)

@@ -91,6 +91,34 @@ LoopOptions = namedtuple("LoopOptions", ["placement", "has_uv", "max_error", "co
 # features
 # ---------------------------------------------------------------------------------------------
 
+@njit(**HELPER)
+def _fixed_placement(positions, Q, placement, h, a, b, target):
+    """Plan of an edge between two smooth vertices under PLACE_MIDPOINT or PLACE_ENDPOINT: the
+    best endpoint (b, then a) or the midpoint. A compiled helper, off the default path, so
+    the inlined plan stays small."""
+    best = INF
+    hb = h
+    for k in range(3):
+        if k == 2 and placement == PLACE_ENDPOINT:
+            break
+        if k < 2 and placement == PLACE_MIDPOINT:
+            continue
+        if k == 0:
+            x, y, z = positions[b, 0], positions[b, 1], positions[b, 2]
+        elif k == 1:
+            x, y, z = positions[a, 0], positions[a, 1], positions[a, 2]
+        else:
+            x = 0.5 * (positions[a, 0] + positions[b, 0])
+            y = 0.5 * (positions[a, 1] + positions[b, 1])
+            z = 0.5 * (positions[a, 2] + positions[b, 2])
+        c = q_eval(Q, a, b, x, y, z)
+        if c < best:
+            best = c
+            target[0], target[1], target[2] = x, y, z
+            hb = h + 1 if k == 1 else h   # k == 1: b moves into a
+    return best, hb
+
+
 @njit(inline="always")
 def _edge_plan(he_tail, positions, Q, vclass, feat, placement, e, target):
     """Cost, collapsing halfedge and target (written to ``target``) of edge e under the
@@ -123,34 +151,18 @@ def _edge_plan(he_tail, positions, Q, vclass, feat, placement, e, target):
         if placement == PLACE_OPTIMAL:
             # singular system (flat or cylindrical neighbourhood): the best point of the edge
             return q_segment_min(Q, positions, a, b, target), h
-        best = INF
-        hb = h
-        for k in range(3):
-            if k == 2 and placement == PLACE_ENDPOINT:
-                break
-            if k < 2 and placement == PLACE_MIDPOINT:
-                continue
-            if k == 0:
-                x, y, z = positions[b, 0], positions[b, 1], positions[b, 2]
-            elif k == 1:
-                x, y, z = positions[a, 0], positions[a, 1], positions[a, 2]
-            else:
-                x = 0.5 * (positions[a, 0] + positions[b, 0])
-                y = 0.5 * (positions[a, 1] + positions[b, 1])
-                z = 0.5 * (positions[a, 2] + positions[b, 2])
-            c = q_eval(Q, a, b, x, y, z)
-            if c < best:
-                best = c
-                target[0], target[1], target[2] = x, y, z
-                hb = h + 1 if k == 1 else h   # k == 1: b moves into a
-        return best, hb
+        return _fixed_placement(positions, Q, placement, h, a, b, target)
     # one endpoint stays where it is: collapse into the better allowed one
     cost_into_b = INF
     cost_into_a = INF
-    if a_ok:
-        cost_into_b = q_eval(Q, a, b, positions[b, 0], positions[b, 1], positions[b, 2])
-    if b_ok:
-        cost_into_a = q_eval(Q, a, b, positions[a, 0], positions[a, 1], positions[a, 2])
+    for k in range(2):      # one inlined q_eval for both (compile time)
+        if a_ok if k == 0 else b_ok:
+            v = b if k == 0 else a
+            cv = q_eval(Q, a, b, positions[v, 0], positions[v, 1], positions[v, 2])
+            if k == 0:
+                cost_into_b = cv
+            else:
+                cost_into_a = cv
     if cost_into_b <= cost_into_a:
         target[0], target[1], target[2] = positions[b, 0], positions[b, 1], positions[b, 2]
         return cost_into_b, h
@@ -432,65 +444,30 @@ def init_costs(conn, surf, fe, opts, plan, valid):
 
 
 @njit(inline="always")
-def _prefetch_step(he_next, he_tail, he_face, positions, g):
-    """One step of a look-ahead walk around tail(g): start loading the neighbour's position
-    and the next halfedge's lines (read here one step later). Returns the next halfedge.
+def _prefetch_steps(he_next, he_tail, he_face, positions, ga, gb):
+    """One step of the look-ahead walks around both endpoints of the next candidate (tails of
+    ga and gb): start loading the neighbour's position and the next halfedge's lines (read
+    here one step later). Returns the next halfedges (negative: no walk).
 
     The walk may run over halfedges the current collapse just removed: removed halfedges keep
     their (in-range) links, so it only ever reads valid memory, and prefetches never change
     results."""
-    if g < 0:
-        return g
-    prefetch(positions, he_tail[g ^ 1])
-    prefetch(he_face, g)
-    gn = he_next[g ^ 1]
-    prefetch(he_next, gn ^ 1)
-    prefetch(he_tail, gn ^ 1)
-    return gn
+    if ga >= 0:
+        prefetch(positions, he_tail[ga ^ 1])
+        prefetch(he_face, ga)
+        ga = he_next[ga ^ 1]
+        prefetch(he_next, ga ^ 1)
+        prefetch(he_tail, ga ^ 1)
+    if gb >= 0:
+        prefetch(positions, he_tail[gb ^ 1])
+        prefetch(he_face, gb)
+        gb = he_next[gb ^ 1]
+        prefetch(he_next, gb ^ 1)
+        prefetch(he_tail, gb ^ 1)
+    return ga, gb
 
 
-@njit(inline="always")
-def _prefetch_steps(he_next, he_tail, he_face, positions, ga, gb):
-    """One step of the look-ahead walks around both endpoints of the next candidate."""
-    return (_prefetch_step(he_next, he_tail, he_face, positions, ga),
-            _prefetch_step(he_next, he_tail, he_face, positions, gb))
-
-
-@njit(inline="always")
-def _replan_ring(conn, surf, fe, placement, queue, plan, v):
-    """New plan and heap key for every edge at vertex v."""
-    he_next = conn.he_next
-    he_tail = conn.he_tail
-    heap = queue.heap
-    hpos = queue.hpos
-    hsize = queue.hsize
-    g0 = conn.v_he[v]
-    g = g0
-    while True:
-        prefetch(hpos, g >> 1)
-        g = he_next[g ^ 1]
-        if g == g0:
-            break
-    while True:
-        ee = g >> 1
-        prefetch(heap, hpos[ee])
-        cc, hh = _edge_plan(he_tail, surf.positions, surf.Q, fe.vclass, fe.feat, placement, ee,
-                            plan[ee, PLAN_X:PLAN_X + 3])
-        plan[ee, PLAN_COST] = cc
-        plan[ee, PLAN_HALFEDGE] = hh
-        plan[ee, PLAN_DEFERRED] = 0.0
-        if hh >= 0 and cc < INF:
-            plan[ee, PLAN_DROPPED] = 0.0
-            heap_set(heap, hpos, hsize, ee, cc)
-        else:
-            heap_remove(heap, hpos, hsize, ee)
-        g = he_next[g ^ 1]
-        if g == g0:
-            break
-
-
-# rare paths (feature class changes) call compiled copies
-_replan_ring_call = _compiled(_replan_ring)
+# rare path (feature class changes): a compiled copy
 _vertex_class_call = _compiled(vertex_class)
 
 
@@ -659,10 +636,9 @@ def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scrat
             Q[b, k] += Q[a, k]
         # merged edges keep the features of both (the one after-collapse rule)
         merge_collapsed_edges(feat, crease, out, hn >> 1, tp >> 1)
-        if out[1] >= 0:
-            heap_remove(heap, hpos, hsize, out[1])
-        if out[2] >= 0:
-            heap_remove(heap, hpos, hsize, out[2])
+        for k in range(1, 3):
+            if out[k] >= 0:
+                heap_remove(heap, hpos, hsize, out[k])
         if has_uv:
             if interp:
                 g0 = v_he[b]
@@ -702,20 +678,53 @@ def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scrat
                 if g == g0:
                     break
         ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, ga_n, gb_n)
-        # two smooth endpoints have no feature edge: no class can change
+        # new plans for the survivor's edges, then for those of the third vertices of the
+        # removed triangles if losing an edge changed their feature class (two smooth
+        # endpoints have no feature edge: no class can change): one re-planning in a loop
+        # rather than several copies, it is the largest part of this kernel to compile
         features_involved = both_smooth == 0
-        if features_involved:
-            vclass[b] = _vertex_class_call(conn, positions, feat, sharp_vertex, NO_KINK, b)
-        _replan_ring(conn, surf, fe, placement, queue, plan, b)
-        # the third vertices of removed triangles lost an edge: if that changed their feature
-        # class, their other edges need new plans too
-        if features_involved:
-            for w in (c_v, d_v):
-                if w >= 0:
-                    cw = _vertex_class_call(conn, positions, feat, sharp_vertex, NO_KINK, w)
-                    if cw != vclass[w]:
-                        vclass[w] = cw
-                        _replan_ring_call(conn, surf, fe, placement, queue, plan, w)
+        for k in range(3):
+            if k == 0:
+                w = b
+                if features_involved:
+                    vclass[b] = _vertex_class_call(conn, positions, feat, sharp_vertex, NO_KINK,
+                                                   b)
+            else:
+                if not features_involved:
+                    break
+                w = c_v if k == 1 else d_v
+                if w < 0:
+                    continue
+                cw = _vertex_class_call(conn, positions, feat, sharp_vertex, NO_KINK, w)
+                if cw == vclass[w]:
+                    continue
+                vclass[w] = cw
+            # new plan and heap key for every edge at w (written out here, not an inlined
+            # helper: numba copies an inlined function's IR block by block with its whole
+            # scope, so a large inlined helper costs seconds of compile)
+            g0 = v_he[w]
+            g = g0
+            while True:
+                prefetch(hpos, g >> 1)
+                g = he_next[g ^ 1]
+                if g == g0:
+                    break
+            while True:
+                ee = g >> 1
+                prefetch(heap, hpos[ee])
+                cc, hh = _edge_plan(he_tail, positions, Q, vclass, feat, placement, ee,
+                                    plan[ee, PLAN_X:PLAN_X + 3])
+                plan[ee, PLAN_COST] = cc
+                plan[ee, PLAN_HALFEDGE] = hh
+                plan[ee, PLAN_DEFERRED] = 0.0
+                if hh >= 0 and cc < INF:
+                    plan[ee, PLAN_DROPPED] = 0.0
+                    heap_set(heap, hpos, hsize, ee, cc)
+                else:
+                    heap_remove(heap, hpos, hsize, ee)
+                g = he_next[g ^ 1]
+                if g == g0:
+                    break
     return DONE_TARGET
 
 

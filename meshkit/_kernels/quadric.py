@@ -73,23 +73,39 @@ def q_segment_min(Q, positions, a, b, out):
     dx = positions[b, 0] - ax
     dy = positions[b, 1] - ay
     dz = positions[b, 2] - az
-    e0 = q_eval(Q, a, b, ax, ay, az)
-    e1 = q_eval(Q, a, b, ax + dx, ay + dy, az + dz)
-    em = q_eval(Q, a, b, ax + 0.5 * dx, ay + 0.5 * dy, az + 0.5 * dz)
-    # f(t) = alpha t^2 + beta t + e0 through f(0), f(1/2), f(1)
-    alpha = 2.0 * (e0 + e1) - 4.0 * em
-    beta = e1 - e0 - alpha
-    t = 0.5
-    if alpha > 0.0:
-        t = min(max(-beta / (2.0 * alpha), 0.0), 1.0)
-    elif e0 < e1:
-        t = 0.0
-    else:
-        t = 1.0
-    out[0] = ax + t * dx
-    out[1] = ay + t * dy
-    out[2] = az + t * dz
-    return q_eval(Q, a, b, out[0], out[1], out[2])
+    # the error at t = 0, 1, 1/2, then at the minimizer: one inlined q_eval in a loop (compile
+    # time) rather than four copies
+    e0 = e1 = em = v = 0.0
+    for k in range(4):
+        if k == 0:
+            x, y, z = ax, ay, az
+        elif k == 1:
+            x, y, z = ax + dx, ay + dy, az + dz
+        elif k == 2:
+            x, y, z = ax + 0.5 * dx, ay + 0.5 * dy, az + 0.5 * dz
+        else:
+            # f(t) = alpha t^2 + beta t + e0 through f(0), f(1/2), f(1)
+            alpha = 2.0 * (e0 + e1) - 4.0 * em
+            beta = e1 - e0 - alpha
+            t = 0.5
+            if alpha > 0.0:
+                t = min(max(-beta / (2.0 * alpha), 0.0), 1.0)
+            elif e0 < e1:
+                t = 0.0
+            else:
+                t = 1.0
+            out[0] = ax + t * dx
+            out[1] = ay + t * dy
+            out[2] = az + t * dz
+            x, y, z = out[0], out[1], out[2]
+        v = q_eval(Q, a, b, x, y, z)
+        if k == 0:
+            e0 = v
+        elif k == 1:
+            e1 = v
+        elif k == 2:
+            em = v
+    return v
 
 
 @njit(**NOALLOC)
