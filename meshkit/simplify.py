@@ -65,7 +65,7 @@ def _plane_quadrics(n, d, w):
 
 
 # Regularization: every vertex also gets a small isotropic point quadric w |x - p_v|^2, with
-# w = _REGULARIZATION times the vertex's face area (added in qem.setup_vertex_data). In flat
+# w = _REGULARIZATION times the vertex's face area (added in quadric.setup_vertex_data). In flat
 # and cylindrical regions the plane quadrics leave the optimum undetermined along the valley, so
 # numerical noise would decide where merged vertices go; the point term keeps the 3x3 systems
 # invertible and the optimum near the merged vertices (the idea of Trettner and Kobbelt's

@@ -222,3 +222,64 @@ def test_after_collapse_rule_is_one_rule():
     none = np.zeros(1)
     kf.collapse_attributes(np.zeros(1, np.uint8), none, none, out, 1, 0, 2)
     assert none[0] == 0.0
+
+
+# -- the one Delaunay flip pass ---------------------------------------------------------------
+
+def _convex_random_flips(m, rng, n):
+    """Flip n random interior edges whose quad is convex (the planar mesh stays embedded)."""
+    p = m.positions
+    done = 0
+    for _ in range(20 * n):
+        e = int(rng.integers(m.n_edges))
+        if not m.can_flip_edge(e):
+            continue
+        h, t = 2 * e, 2 * e + 1
+        a, b = m.he_tail[h], m.he_tail[t]
+        c, d = m.he_tail[m.he_prev[h]], m.he_tail[m.he_prev[t]]
+
+        def orient(i, j, k):
+            return ((p[j, 0] - p[i, 0]) * (p[k, 1] - p[i, 1])
+                    - (p[j, 1] - p[i, 1]) * (p[k, 0] - p[i, 0]))
+
+        if orient(d, c, a) > 0 and orient(c, d, b) > 0:
+            m.flip_edge(e)
+            done += 1
+            if done == n:
+                break
+    return done
+
+
+def test_delaunay_flips_recover_the_delaunay_triangulation():
+    # on a planar point set in general position, flipping to raise the smaller minimum angle
+    # (Lawson's local max-min angle rule) ends at the Delaunay triangulation: scipy's is the
+    # oracle, for both orientation tests and both ways of running passes
+    from scipy.spatial import Delaunay
+
+    from meshkit._kernels import flips
+
+    rng = np.random.default_rng(7)
+    xy = rng.random((300, 2))
+    tri = Delaunay(xy).simplices
+    expect = {tuple(sorted(t)) for t in tri.tolist()}
+    v = np.column_stack([xy, np.zeros(len(xy))])
+    for orient, passes, rounds in ((flips.ORIENT_EACH, 250, 1), (flips.ORIENT_SUM, 1, 400)):
+        m = mk.Mesh.from_faces(v, tri)
+        assert _convex_random_flips(m, rng, 150) == 150
+        assert {tuple(sorted(f)) for f in m.to_faces()[1].tolist()} != expect
+        feat = kf.feature_edge_flags(m.he_face, m.he_next)     # the hull is fixed
+        opts = flips.FlipOptions(cos_dihedral=float(np.cos(np.radians(0.05))), cos_gate=-1.0,
+                                 eps=1e-12, orient=orient, max_passes=passes, has_uv=False)
+        pos = np.ascontiguousarray(m.vertex_data.raw("position"))
+        total = 0
+        for _ in range(rounds):
+            n = flips.delaunay_flips(m._conn(), pos, feat, np.zeros((1, 2)), opts,
+                                     np.zeros(16), np.zeros(4, np.int64),
+                                     np.zeros(m._e_dead.size, np.uint8))
+            total += n
+            if n == 0:
+                break
+        m._touch()
+        m.validate()
+        assert total >= 150 // 2
+        assert {tuple(sorted(f)) for f in m.to_faces()[1].tolist()} == expect

@@ -56,11 +56,12 @@ STAT_COLLAPSES, STAT_DROPPED, STAT_DEFERRED = 0, 1, 2
 SI_OUT = 0
 SI_WALK = 8
 # scratch_f (float64): the survivor's interpolated UV (2 of 3 slots), the ring check's buffers
-# (prev normal, first normal, scratch: 9 slots) and state (7 slots, RS_* below), then
-# (face, new normal) of up to 64 faces (4 floats each)
+# (prev normal, first normal, scratch: 9 slots) and state (7 slots, RS_* below), the UVs the
+# kept edges take over (4 slots), then (face, new normal) of up to 64 faces (4 floats each)
 SF_UV = 3
 SF_RING_BUF = 8
 SF_RING_STATE = 17
+SF_UV_KEEP = 24
 SF_NEW_NORMALS = 32
 # slots of the ring check's state (offsets from SF_RING_STATE)
 RS_HAS_PREV = 0        # a previous face around the survivor exists (its normal in buf[0:3])
@@ -408,6 +409,81 @@ def _uv_walk_into_tip(he_next, he_prev, he_face, uv, h, scratch):
 # main loop
 # ---------------------------------------------------------------------------------------------
 
+@njit(**HELPER)
+def _uv_before_collapse(he_next, he_prev, he_face, positions, uv, vclass, h, a, b, target,
+                        scratch_f, walked):
+    """Corner UVs before collapsing h = a -> b to ``target``. Between two smooth vertices
+    (returns True): the survivor's UV re-interpolated along the edge at the new position, into
+    scratch_f[SF_UV:SF_UV + 2]. Otherwise (returns False): a's corners walk into the tip's
+    charts (:func:`_uv_walk_into_tip`, the corners written listed in ``walked``), then the UVs
+    that the kept edges of the removed triangles take over go to scratch_f[SF_UV_KEEP:+4]."""
+    if vclass[a] == SMOOTH and vclass[b] == SMOOTH:
+        x = target[0]
+        y = target[1]
+        z = target[2]
+        bx = positions[b, 0] - positions[a, 0]
+        by = positions[b, 1] - positions[a, 1]
+        bz = positions[b, 2] - positions[a, 2]
+        ll = bx * bx + by * by + bz * bz
+        s = 0.0
+        if ll > 0.0:
+            s = ((x - positions[a, 0]) * bx + (y - positions[a, 1]) * by
+                 + (z - positions[a, 2]) * bz) / ll
+        s = min(max(s, 0.0), 1.0)
+        ca = h if he_face[h] >= 0 else he_next[h ^ 1]
+        cb = he_next[h] if he_face[h] >= 0 else h ^ 1
+        scratch_f[SF_UV] = (1.0 - s) * uv[ca, 0] + s * uv[cb, 0]
+        scratch_f[SF_UV + 1] = (1.0 - s) * uv[ca, 1] + s * uv[cb, 1]
+        return True
+    _uv_walk_into_tip(he_next, he_prev, he_face, uv, h, walked)
+    hp = he_prev[h]
+    tn = he_next[h ^ 1]
+    scratch_f[SF_UV_KEEP] = uv[hp ^ 1, 0]
+    scratch_f[SF_UV_KEEP + 1] = uv[hp ^ 1, 1]
+    scratch_f[SF_UV_KEEP + 2] = uv[tn ^ 1, 0]
+    scratch_f[SF_UV_KEEP + 3] = uv[tn ^ 1, 1]
+    return False
+
+
+@njit(**HELPER)
+def _uv_after_collapse(he_next, he_face, v_he, uv, interp, b, hn, tp, out, scratch_f):
+    """Corner UVs after the collapse (see :func:`_uv_before_collapse`): the survivor b's
+    corners get the interpolated UV, or the kept edges hn and tp (next(h) and prev(twin h)
+    before the collapse) the UVs saved for them."""
+    if interp:
+        g0 = v_he[b]
+        g = g0
+        while True:
+            if he_face[g] >= 0:
+                uv[g, 0] = scratch_f[SF_UV]
+                uv[g, 1] = scratch_f[SF_UV + 1]
+            g = he_next[g ^ 1]
+            if g == g0:
+                break
+    else:
+        if out[1] >= 0:
+            uv[hn, 0] = scratch_f[SF_UV_KEEP]
+            uv[hn, 1] = scratch_f[SF_UV_KEEP + 1]
+        if out[2] >= 0:
+            uv[tp, 0] = scratch_f[SF_UV_KEEP + 2]
+            uv[tp, 1] = scratch_f[SF_UV_KEEP + 3]
+
+
+@njit(**HELPER)
+def _face_normals_at(he_next, he_prev, he_tail, he_face, v_he, positions, fnormal, v):
+    """Unnormalized normals of the faces around v into fnormal (the loop's fallback when the
+    ring check's list of new normals overflowed)."""
+    g0 = v_he[v]
+    g = g0
+    while True:
+        f = he_face[g]
+        if f >= 0:
+            cross_at(positions, v, he_tail[g ^ 1], he_tail[he_prev[g]], fnormal[f])
+        g = he_next[g ^ 1]
+        if g == g0:
+            break
+
+
 _edge_plan_call = _compiled(_edge_plan)
 
 
@@ -517,7 +593,6 @@ def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scrat
     soft_quality = opts.soft_quality
     out = scratch_i[SI_OUT:SI_OUT + 5]
     walked = scratch_i[SI_WALK:]
-    x3 = scratch_f[SF_UV:SF_UV + 3]
     new_normals = scratch_f[SF_NEW_NORMALS:]
     done = 0
     while counts[F_LIVE] > target_faces:
@@ -593,38 +668,18 @@ def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scrat
             stats[STAT_DEFERRED] += 1
             continue
         # corner UVs: into the tip's charts, or re-interpolated at the new position
+        # (compiled helpers: meshes without UVs never call them)
         interp = False
         if has_uv:
-            interp = vclass[a] == SMOOTH and vclass[b] == SMOOTH
-            if interp:
-                bx = positions[b, 0] - positions[a, 0]
-                by = positions[b, 1] - positions[a, 1]
-                bz = positions[b, 2] - positions[a, 2]
-                ll = bx * bx + by * by + bz * bz
-                s = 0.0
-                if ll > 0.0:
-                    s = ((x - positions[a, 0]) * bx + (y - positions[a, 1]) * by
-                         + (z - positions[a, 2]) * bz) / ll
-                s = min(max(s, 0.0), 1.0)
-                ca = h if he_face[h] >= 0 else he_next[h ^ 1]
-                cb = he_next[h] if he_face[h] >= 0 else h ^ 1
-                x3[0] = (1.0 - s) * uv[ca, 0] + s * uv[cb, 0]
-                x3[1] = (1.0 - s) * uv[ca, 1] + s * uv[cb, 1]
-            else:
-                _uv_walk_into_tip(he_next, he_prev, he_face, uv, h, walked)
+            interp = _uv_before_collapse(he_next, he_prev, he_face, positions, uv, vclass, h, a,
+                                         b, plan[e, PLAN_X:PLAN_X + 3], scratch_f, walked)
         hn = he_next[h]
         hp = he_prev[h]
-        tn = he_next[h ^ 1]
         tp = he_prev[h ^ 1]
         f1 = he_face[h]
         f2 = he_face[h ^ 1]
         c_v = he_tail[hp] if f1 >= 0 else -1
         d_v = he_tail[tp] if f2 >= 0 else -1
-        if has_uv and not interp:
-            v1u = uv[hp ^ 1, 0]
-            v1v = uv[hp ^ 1, 1]
-            v2u = uv[tn ^ 1, 0]
-            v2v = uv[tn ^ 1, 1]
         ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, ga_n, gb_n)
         collapse_edge_unchecked(conn, h, out)
         done += 1
@@ -640,23 +695,7 @@ def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scrat
             if out[k] >= 0:
                 heap_remove(heap, hpos, hsize, out[k])
         if has_uv:
-            if interp:
-                g0 = v_he[b]
-                g = g0
-                while True:
-                    if he_face[g] >= 0:
-                        uv[g, 0] = x3[0]
-                        uv[g, 1] = x3[1]
-                    g = he_next[g ^ 1]
-                    if g == g0:
-                        break
-            else:
-                if out[1] >= 0:
-                    uv[hn, 0] = v1u
-                    uv[hn, 1] = v1v
-                if out[2] >= 0:
-                    uv[tp, 0] = v2u
-                    uv[tp, 1] = v2v
+            _uv_after_collapse(he_next, he_face, v_he, uv, interp, b, hn, tp, out, scratch_f)
         ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, ga_n, gb_n)
         # cached normals of the faces that moved with the survivor: those the geometry check
         # computed (the same expression, so the same values), or computed again
@@ -668,15 +707,7 @@ def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scrat
                 fnormal[f, 1] = new_normals[4 * k + 2]
                 fnormal[f, 2] = new_normals[4 * k + 3]
         else:
-            g0 = v_he[b]
-            g = g0
-            while True:
-                f = he_face[g]
-                if f >= 0:
-                    cross_at(positions, b, he_tail[g ^ 1], he_tail[he_prev[g]], fnormal[f])
-                g = he_next[g ^ 1]
-                if g == g0:
-                    break
+            _face_normals_at(he_next, he_prev, he_tail, he_face, v_he, positions, fnormal, b)
         ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, ga_n, gb_n)
         # new plans for the survivor's edges, then for those of the third vertices of the
         # removed triangles if losing an edge changed their feature class (two smooth
