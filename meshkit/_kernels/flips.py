@@ -15,7 +15,7 @@ from . import NOALLOC
 from .geom import angle_beyond, cross_at, dot3, min_angle_cos
 from .layout import E_SLOTS
 from .status import OK
-from .topology import can_flip_edge, flip_edge
+from .topology import flip_edge
 
 # orientation tests of the Delaunay pass
 #: each new triangle is non-degenerate and faces like the old triangle (a b c)
@@ -136,18 +136,18 @@ def delaunay_flips(conn, positions, feat, uv, opts, tmp, quad, queued):
                 cross_at(positions, d, b, c, m2)
                 if dot3(m1, n1) + dot3(m1, n2) <= 0.0 or dot3(m2, n1) + dot3(m2, n2) <= 0.0:
                     continue
-            if not can_flip_edge(conn, e):
-                continue
             h = 2 * e
             t = h + 1
-            if has_uv:
+            u0 = u1 = w0 = w1 = 0.0
+            if has_uv:      # the corners the flip moves (read before, written if it flips)
                 tp = he_prev[t]
                 hp = he_prev[h]
                 u0 = uv[tp, 0]
                 u1 = uv[tp, 1]
                 w0 = uv[hp, 0]
                 w1 = uv[hp, 1]
-            flip_edge(conn, e)
+            if flip_edge(conn, e) != OK:      # its predicate refused
+                continue
             if has_uv:
                 uv[h, 0] = u0
                 uv[h, 1] = u1
