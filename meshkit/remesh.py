@@ -77,25 +77,18 @@ def _normals(pos, tris):
 
 
 def _feature_edges(mesh, preserve_boundary, preserve_creases, feature_angle):
-    ne = mesh.n_edges
-    hf = mesh.he_face.reshape(-1, 2)
-    boundary = (hf < 0).any(axis=1)
-    feat = np.zeros(ne, np.uint8)
-    if preserve_boundary:
-        feat[boundary] = 1
-    if preserve_creases and "crease" in mesh.edge_data:
-        feat[np.asarray(mesh.edge_data["crease"]) > 0] = 1
-    if feature_angle is not None:
-        from . import geometry
+    from ._kernels import features as kf
 
-        n = geometry.face_normals(mesh)
-        inner = ~boundary
-        f0, f1 = hf[inner, 0], hf[inner, 1]
-        cosang = np.einsum("ij,ij->i", n[f0], n[f1])
-        sharp = np.zeros(ne, bool)
-        sharp[np.flatnonzero(inner)] = cosang < np.cos(np.radians(feature_angle))
-        feat[sharp] = 1
-    return feat
+    crease = None
+    if preserve_creases and "crease" in mesh.edge_data:
+        crease = np.asarray(mesh.edge_data["crease"])
+    normals = cos_sharp = None
+    if feature_angle is not None:
+        normals = geometry.face_normals(mesh)
+        cos_sharp = np.cos(np.radians(feature_angle))
+    flags = kf.feature_edge_flags(mesh.he_face, mesh.he_next, boundary=preserve_boundary,
+                                  crease=crease, face_normals=normals, cos_sharp=cos_sharp)
+    return (flags != 0).astype(np.uint8)
 
 
 def _mean_edge_length(mesh):
@@ -467,15 +460,14 @@ def _classify_vertices(run):
     """Vertex classes (smooth, feature line, corner) from the feature edges, kinks of more
     than :data:`_KINK_DEGREES` and tagged corners; input corners stay corners for good.
     Returns the number of corners."""
-    from ._kernels import remesh as kr
+    from ._kernels import features as kf
 
     m = run.mesh
     nv = m.n_vertices
     cos_kink = float(np.cos(np.radians(_KINK_DEGREES)))
     pos, size, feat, crease_a, vclass, sharp_a = run.arrays()
-    kr.vertex_classes(m._he_next, m._he_tail, m._v_he, m._v_dead, pos, feat, sharp_a, cos_kink,
-                      vclass)
-    sharp_a |= vclass == kr.CORNER      # input corners stay corners
+    kf.vertex_classes(m._conn(), pos, feat, sharp_a, cos_kink, vclass)
+    sharp_a |= vclass == kf.CORNER      # input corners stay corners
     return int(np.count_nonzero(sharp_a[:nv]))
 
 
@@ -527,7 +519,7 @@ def _split_long(run):
                   m.n_face_slots + lengths_need + 32)
         pos, size, feat, crease_a, vclass, _ = run.arrays()
         out[6] = 0
-        start = kr.split_long(*m._op_args(), pos, size, feat, crease_a, vclass, _SPLIT,
+        start = kr.split_long(m._conn(), pos, size, feat, crease_a, vclass, _SPLIT,
                               start, out)
         run.stats["splits"] += int(out[6])
         if start < 0:
@@ -541,7 +533,7 @@ def _collapse_short(run):
 
     m, out = run.mesh, run.out
     pos, size, feat, crease_a, vclass, _ = run.arrays()
-    run.stats["collapses"] += int(kr.collapse_short(*m._op_args(), pos, size, feat, crease_a,
+    run.stats["collapses"] += int(kr.collapse_short(m._conn(), pos, size, feat, crease_a,
                                                     vclass, _COLLAPSE, _SPLIT, out))
 
 
@@ -554,17 +546,17 @@ def _count_valences(run):
     pos = run.arrays()[0]
     val = np.zeros(m.n_vertex_slots, np.int64)
     bnd = np.zeros(m.n_vertex_slots, np.int64)
-    kr.valences(m._he_next, m._he_tail, m._v_he, m._v_dead, m._he_face, pos, val, bnd)
+    kr.valences(m._conn(), pos, val, bnd)
     run.val, run.bnd = val, bnd
 
 
 def _flip_valence(run):
     """One sweep of flips towards valence 6 (4 on the boundary); returns the flip count."""
-    from ._kernels import remesh as kr
+    from ._kernels import flips as kfl
 
     m, val, bnd, buf, ibuf = run.mesh, run.val, run.bnd, run.buf, run.ibuf
     pos, _, feat, _, _, _ = run.arrays()
-    nf = int(kr.flip_valence(*m._op_args(), pos, feat, val, bnd, buf, ibuf))
+    nf = int(kfl.valence_flips(m._conn(), pos, feat, val, bnd, buf, ibuf))
     run.stats["flips"] += nf
     return nf
 
@@ -577,7 +569,7 @@ def _collapse_valence(run):
 
     m, val, bnd, out, ibuf = run.mesh, run.val, run.bnd, run.out, run.ibuf
     pos, size, feat, crease_a, vclass, _ = run.arrays()
-    n = int(kr.collapse_valence(*m._op_args(), pos, size, feat, crease_a, vclass, val,
+    n = int(kr.collapse_valence(m._conn(), pos, size, feat, crease_a, vclass, val,
                                 bnd, _SPLIT, out, ibuf))
     run.stats["valence_collapses"] += n
     return n
@@ -618,23 +610,23 @@ def _smooth(run):
 
     m = run.mesh
     pos, _, feat, _, vclass, _ = run.arrays()
-    kr.tangential_smooth(m._he_next, m._he_tail, m._he_face, m._v_he, m._v_dead, pos, feat,
-                         vclass, 1.0, np.empty_like(pos))
+    kr.tangential_smooth(m._conn(), pos, feat, vclass, 1.0, np.empty_like(pos))
 
 
 def _project(run):
     """Smooth vertices onto the closest point of the input triangles (with ``adaptive``,
     taking the input sizing there along), feature-line vertices onto the closest input
     feature edge."""
-    from ._kernels import remesh as kr
     import igl
+
+    from ._kernels import features as kf
 
     m = run.mesh
     pos, size, feat, _, vclass, _ = run.arrays()
     live = np.flatnonzero(~m._v_dead[:m.n_vertex_slots] & (m._v_he[:m.n_vertex_slots] >= 0))
     cls = vclass[live]
-    smooth = live[cls == kr.SMOOTH]
-    line = live[cls == kr.LINE]
+    smooth = live[cls == kf.SMOOTH]
+    line = live[cls == kf.LINE]
     if len(smooth):
         _, fi, c = run.tree.squared_distance(run.v0, run.f0, np.ascontiguousarray(pos[smooth]))
         pos[smooth] = c
@@ -658,28 +650,43 @@ def _rescale_sizing(run):
     run.sizing_scale = new
 
 
+_NO_UV = np.zeros((1, 2))              # the Delaunay flips carry no corner UVs here
+_NO_QUEUE = np.zeros(1, np.uint8)      # one pass per call: no queue
+
+
+def _flat_flip_options():
+    """The clean-up's Delaunay flip options: one pass per call, no UVs, between triangles
+    within :data:`_FLAT_DEGREES` of coplanar."""
+    from ._kernels import flips as kfl
+
+    return kfl.FlipOptions(cos_dihedral=float(np.cos(np.radians(_FLAT_DEGREES))),
+                           cos_gate=-1.0, eps=1e-12, orient=kfl.ORIENT_SUM, max_passes=1,
+                           has_uv=False)
+
+
 def _flip_flat(run):
     """Up to :data:`_FLAT_FLIP_SWEEPS` sweeps of flips between triangles within
     :data:`_FLAT_DEGREES` of coplanar, where a flip raises the smaller minimum angle."""
-    from ._kernels import remesh as kr
+    from ._kernels import flips as kfl
 
     m, buf, ibuf = run.mesh, run.buf, run.ibuf
     pos, size, feat, crease_a, vclass, _ = run.arrays()
-    cos_flat = float(np.cos(np.radians(_FLAT_DEGREES)))
     for _ in range(_FLAT_FLIP_SWEEPS):
-        if kr.flip_angles(*m._op_args(), pos, feat, cos_flat, -1.0, buf, ibuf) == 0:
+        if kfl.delaunay_flips(m._conn(), pos, feat, _NO_UV, _flat_flip_options(), buf, ibuf,
+                              _NO_QUEUE) == 0:
             break
 
 
 def _flip_min_angle(run):
     """Triangles still under :data:`_MIN_ANGLE` degrees: flip them across bends of up to 60
     degrees (the cosine 0.5 in the call) where that raises the smaller minimum angle."""
-    from ._kernels import remesh as kr
+    from ._kernels import flips as kfl
 
     m, buf, ibuf = run.mesh, run.buf, run.ibuf
     pos, size, feat, crease_a, vclass, _ = run.arrays()
-    kr.flip_angles(*m._op_args(), pos, feat, 0.5, float(np.cos(np.radians(_MIN_ANGLE))),
-                   buf, ibuf)
+    steep = _flat_flip_options()._replace(cos_dihedral=0.5,
+                                          cos_gate=float(np.cos(np.radians(_MIN_ANGLE))))
+    kfl.delaunay_flips(m._conn(), pos, feat, _NO_UV, steep, buf, ibuf, _NO_QUEUE)
 
 
 def _finish(run, t_start):

@@ -17,38 +17,28 @@ from numba import njit
 
 from . import NOALLOC
 from . import topology as tk
-from .qem import _cross_at as _cross, _flippable_quad, _min_angle_cos
-
-SMOOTH, LINE, CORNER = 0, 1, 2
-OK = tk.OK
-OUT_OF_CAPACITY = tk.OUT_OF_CAPACITY
-# valence flips may bend the surface by this much (cos 20 degrees)
-_COS_BEND = 0.9396926207859084
-
-
-@njit(inline="always")
-def _dist2(pos, a, b):
-    dx = pos[a, 0] - pos[b, 0]
-    dy = pos[a, 1] - pos[b, 1]
-    dz = pos[a, 2] - pos[b, 2]
-    return dx * dx + dy * dy + dz * dz
-
+from .features import CORNER, LINE, SMOOTH, merge_collapsed_edges
+from .flips import flippable_quad
+from .geom import dist2, tri_normal
+from .layout import E_SLOTS
+from .status import OK, OUT_OF_CAPACITY
 
 @njit(**NOALLOC)
-def split_long(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
-               pos, size, feat, crease, vclass, ratio, start, out):
+def split_long(conn, pos, size, feat, crease, vclass, ratio, start, out):
     """Split every edge longer than ``ratio`` times its target at its midpoint, the halves too
     (edges are visited in slot order, new ones are appended). Returns the edge to resume from
     when capacity ran out, or -1 when done; out[6] counts the splits."""
+    he_tail = conn.he_tail
+    e_dead = conn.e_dead
+    counts = conn.counts
     e = start
-    while e < counts[tk.E_SLOTS]:
+    while e < counts[E_SLOTS]:
         if not e_dead[e]:
             a = he_tail[2 * e]
             b = he_tail[2 * e + 1]
             t = ratio * 0.5 * (size[a] + size[b])
-            if _dist2(pos, a, b) > t * t:
-                st = tk.split_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead,
-                                   e_dead, f_dead, counts, e, out)
+            if dist2(pos, a, b) > t * t:
+                st = tk.split_edge(conn, e, out)
                 if st == OUT_OF_CAPACITY:
                     return e
                 if st == OK:
@@ -71,24 +61,15 @@ def split_long(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f
 
 
 @njit(inline="always")
-def _tri_normal(pos, px, py, pz, u, w):
-    """Unnormalized normal (p_u - p) x (p_w - p) of the triangle (p, u, w), p = (px, py, pz)
-    a point that need not be a vertex (a vertex's position, or where it would move)."""
-    ax = pos[u, 0] - px
-    ay = pos[u, 1] - py
-    az = pos[u, 2] - pz
-    bx = pos[w, 0] - px
-    by = pos[w, 1] - py
-    bz = pos[w, 2] - pz
-    return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
-
-
-@njit(inline="always")
-def _move_ok(he_next, he_tail, he_face, v_he, pos, size, v, other, x, y, z, hi_ratio):
+def _move_ok(conn, pos, size, v, other, x, y, z, hi_ratio):
     """Checks of moving vertex v to (x, y, z) as it merges with its neighbour ``other``: no
     edge to another neighbour longer than hi_ratio times its target (``size[v]`` stands for
     the merged vertex's size), and none of v's faces that survive the merge (those without
     ``other``) turning by more than ~60 degrees or becoming degenerate."""
+    he_next = conn.he_next
+    he_tail = conn.he_tail
+    he_face = conn.he_face
+    v_he = conn.v_he
     g0 = v_he[v]
     g = g0
     while True:
@@ -105,8 +86,8 @@ def _move_ok(he_next, he_tail, he_face, v_he, pos, size, v, other, x, y, z, hi_r
             k = he_tail[he_next[he_next[g]]]
             if w != other and k != other:
                 # normal of (v, w, k) before and with v at (x, y, z)
-                n0x, n0y, n0z = _tri_normal(pos, pos[v, 0], pos[v, 1], pos[v, 2], w, k)
-                n1x, n1y, n1z = _tri_normal(pos, x, y, z, w, k)
+                n0x, n0y, n0z = tri_normal(pos, pos[v, 0], pos[v, 1], pos[v, 2], w, k)
+                n1x, n1y, n1z = tri_normal(pos, x, y, z, w, k)
                 d = n0x * n1x + n0y * n1y + n0z * n1z
                 nn0 = n0x * n0x + n0y * n0y + n0z * n0z
                 nn1 = n1x * n1x + n1y * n1y + n1z * n1z
@@ -120,52 +101,49 @@ def _move_ok(he_next, he_tail, he_face, v_he, pos, size, v, other, x, y, z, hi_r
 
 
 @njit(inline="always")
-def _collapse_ok(he_next, he_tail, he_face, v_he, pos, size, feat, vclass, h, hi_ratio):
+def _collapse_ok(conn, pos, size, feat, vclass, h, hi_ratio):
     """Checks of moving a = tail(h) into b = tip(h) (a takes b's position): feature rules, no
     resulting edge longer than hi_ratio times its target, no face turning over."""
+    he_tail = conn.he_tail
     a = he_tail[h]
     b = he_tail[h ^ 1]
     if vclass[a] == CORNER:
         return False
     if vclass[a] == LINE and feat[h >> 1] == 0:
         return False
-    return _move_ok(he_next, he_tail, he_face, v_he, pos, size, a, b, pos[b, 0], pos[b, 1],
-                    pos[b, 2], hi_ratio)
+    return _move_ok(conn, pos, size, a, b, pos[b, 0], pos[b, 1], pos[b, 2], hi_ratio)
 
 
 @njit(**NOALLOC)
-def collapse_short(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead,
-                   counts, pos, size, feat, crease, vclass, lo_ratio, hi_ratio, out):
+def collapse_short(conn, pos, size, feat, crease, vclass, lo_ratio, hi_ratio, out):
     """Collapse edges shorter than ``lo_ratio`` times their target into one endpoint (a smooth
     vertex into a feature vertex, a line vertex only along its line), where the checks of
     :func:`_collapse_ok` and the link condition allow. Returns the number of collapses."""
+    he_next = conn.he_next
+    he_prev = conn.he_prev
+    he_tail = conn.he_tail
+    e_dead = conn.e_dead
+    counts = conn.counts
     n = 0
-    for e in range(counts[tk.E_SLOTS]):
+    for e in range(counts[E_SLOTS]):
         if e_dead[e]:
             continue
         a = he_tail[2 * e]
         b = he_tail[2 * e + 1]
         t = lo_ratio * 0.5 * (size[a] + size[b])
-        if _dist2(pos, a, b) >= t * t:
+        if dist2(pos, a, b) >= t * t:
             continue
         # move the vertex of lower class (smooth before line): a feature vertex stays put
         first = 2 * e if vclass[a] <= vclass[b] else 2 * e + 1
         for k in range(2):
             h = first if k == 0 else first ^ 1
-            if not _collapse_ok(he_next, he_tail, he_face, v_he, pos, size, feat, vclass, h,
-                                hi_ratio):
+            if not _collapse_ok(conn, pos, size, feat, vclass, h, hi_ratio):
                 continue
             hn = he_next[h]
             tp = he_prev[h ^ 1]
-            st = tk.collapse_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead,
-                                  e_dead, f_dead, counts, h, out)
+            st = tk.collapse_edge(conn, h, out)
             if st == OK:
-                if out[1] >= 0:
-                    feat[hn >> 1] |= feat[out[1]]
-                    crease[hn >> 1] = max(crease[hn >> 1], crease[out[1]])
-                if out[2] >= 0:
-                    feat[tp >> 1] |= feat[out[2]]
-                    crease[tp >> 1] = max(crease[tp >> 1], crease[out[2]])
+                merge_collapsed_edges(feat, crease, out, hn >> 1, tp >> 1)
                 n += 1
                 break
     return n
@@ -184,8 +162,7 @@ def _on_boundary(he_face, he_next, v_he, v):
 
 
 @njit(**NOALLOC)
-def collapse_valence(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead,
-                     counts, pos, size, feat, crease, vclass, val, target, hi_ratio, out, quad):
+def collapse_valence(conn, pos, size, feat, crease, vclass, val, target, hi_ratio, out, quad):
     """Collapse interior edges between two smooth interior vertices where that lowers the
     total valence deviation of the vertices involved: the survivor gets valence
     val(a) + val(b) - 4, the two opposite vertices lose one each (a 5-5 edge between two
@@ -196,9 +173,14 @@ def collapse_valence(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_d
     degrees), so this only happens where the mesh is locally dense enough. ``val`` is kept
     current. ``out``: scratch of the collapse (8), ``quad``: scratch (4). Returns the
     number of collapses."""
+    he_next = conn.he_next
+    he_prev = conn.he_prev
+    he_face = conn.he_face
+    v_he = conn.v_he
+    counts = conn.counts
     n = 0
-    for e in range(counts[tk.E_SLOTS]):
-        if not _flippable_quad(he_next, he_prev, he_tail, he_face, e_dead, feat, e, quad):
+    for e in range(counts[E_SLOTS]):
+        if not flippable_quad(conn, feat, e, quad):
             continue
         a, b, c, d = quad[0], quad[1], quad[2], quad[3]
         if vclass[a] != SMOOTH or vclass[b] != SMOOTH:
@@ -216,14 +198,15 @@ def collapse_valence(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_d
         x = 0.5 * (pos[a, 0] + pos[b, 0])
         y = 0.5 * (pos[a, 1] + pos[b, 1])
         z = 0.5 * (pos[a, 2] + pos[b, 2])
-        if not (_move_ok(he_next, he_tail, he_face, v_he, pos, size, a, b, x, y, z, hi_ratio)
-                and _move_ok(he_next, he_tail, he_face, v_he, pos, size, b, a, x, y, z,
-                             hi_ratio)):
+        if not (_move_ok(conn, pos, size, a, b, x, y, z, hi_ratio)
+                and _move_ok(conn, pos, size, b, a, x, y, z, hi_ratio)):
             continue
         va = val[a]
         vb = val[b]
-        if tk.collapse_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead,
-                            f_dead, counts, 2 * e, out) == OK:
+        hn = he_next[2 * e]
+        tp = he_prev[2 * e + 1]
+        if tk.collapse_edge(conn, 2 * e, out) == OK:
+            merge_collapsed_edges(feat, crease, out, hn >> 1, tp >> 1)
             pos[b, 0] = x
             pos[b, 1] = y
             pos[b, 2] = z
@@ -236,10 +219,15 @@ def collapse_valence(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_d
 
 
 @njit(**NOALLOC)
-def valences(he_next, he_tail, v_he, v_dead, he_face, pos, val, target):
+def valences(conn, pos, val, target):
     """Valence of every vertex and its ideal valence: 6 inside; on the boundary the number of
     60-degree wedges its face angles sum to, plus one (4 on a straight boundary, 3 at a
     right-angled corner), at least 2."""
+    he_next = conn.he_next
+    he_tail = conn.he_tail
+    he_face = conn.he_face
+    v_he = conn.v_he
+    v_dead = conn.v_dead
     for v in range(v_dead.size):
         if v_dead[v] or v_he[v] < 0:
             continue
@@ -255,7 +243,7 @@ def valences(he_next, he_tail, v_he, v_dead, he_face, pos, val, target):
             else:
                 u = he_tail[g ^ 1]
                 w = he_tail[he_next[he_next[g]]]
-                cx, cy, cz = _tri_normal(pos, pos[v, 0], pos[v, 1], pos[v, 2], u, w)
+                cx, cy, cz = tri_normal(pos, pos[v, 0], pos[v, 1], pos[v, 2], u, w)
                 dot = ((pos[u, 0] - pos[v, 0]) * (pos[w, 0] - pos[v, 0])
                        + (pos[u, 1] - pos[v, 1]) * (pos[w, 1] - pos[v, 1])
                        + (pos[u, 2] - pos[v, 2]) * (pos[w, 2] - pos[v, 2]))
@@ -270,113 +258,17 @@ def valences(he_next, he_tail, v_he, v_dead, he_face, pos, val, target):
             target[v] = 6
 
 
-@njit(inline="always")
-def _dot(p, q):
-    return p[0] * q[0] + p[1] * q[1] + p[2] * q[2]
-
-
 @njit(**NOALLOC)
-def flip_valence(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
-                 pos, feat, val, target, buf, ibuf):
-    """Flip interior non-feature edges between two triangles when that lowers the total
-    deviation of the four vertices' valences from their targets (see :func:`valences`), and
-    the new triangles neither turn over nor bend the surface more. Returns the flip count."""
-    n1 = buf[0:3]
-    n2 = buf[3:6]
-    m1 = buf[6:9]
-    m2 = buf[9:12]
-    quad = ibuf[0:4]
-    nflip = 0
-    for e in range(counts[tk.E_SLOTS]):
-        if not _flippable_quad(he_next, he_prev, he_tail, he_face, e_dead, feat, e, quad):
-            continue
-        a, b, c, d = quad[0], quad[1], quad[2], quad[3]
-        ta = target[a]
-        tb = target[b]
-        tc = target[c]
-        td = target[d]
-        before = (abs(val[a] - ta) + abs(val[b] - tb) + abs(val[c] - tc)
-                  + abs(val[d] - td))
-        after = (abs(val[a] - 1 - ta) + abs(val[b] - 1 - tb) + abs(val[c] + 1 - tc)
-                 + abs(val[d] + 1 - td))
-        if after >= before:
-            continue
-        # old faces (a b c), (b a d); new faces (a d c), (d b c)
-        _cross(pos, a, b, c, n1)
-        _cross(pos, b, a, d, n2)
-        _cross(pos, a, d, c, m1)
-        _cross(pos, d, b, c, m2)
-        sx = n1[0] + n2[0]
-        sy = n1[1] + n2[1]
-        sz = n1[2] + n2[2]
-        if m1[0] * sx + m1[1] * sy + m1[2] * sz <= 0.0:
-            continue
-        if m2[0] * sx + m2[1] * sy + m2[2] * sz <= 0.0:
-            continue
-        # no flip across a bend: the new pair of triangles may bend by at most 20 degrees, or
-        # by no more than the old pair did (so no flip can fold the surface)
-        nn_new = _dot(m1, m1) * _dot(m2, m2)
-        nn_old = _dot(n1, n1) * _dot(n2, n2)
-        if nn_new <= 0.0 or nn_old <= 0.0:
-            continue
-        c_new = _dot(m1, m2) / np.sqrt(nn_new)
-        c_old = _dot(n1, n2) / np.sqrt(nn_old)
-        if c_new < min(c_old, _COS_BEND):
-            continue
-        if tk.flip_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead,
-                        counts, e) == OK:
-            val[a] -= 1
-            val[b] -= 1
-            val[c] += 1
-            val[d] += 1
-            nflip += 1
-    return nflip
-
-
-@njit(**NOALLOC)
-def flip_angles(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead, counts,
-                pos, feat, cos_dihedral, cos_gate, buf, ibuf):
-    """Flip interior non-feature edges between two nearly coplanar triangles (normals within
-    acos(cos_dihedral)) when that raises the smaller of the two minimum angles (a local
-    Delaunay step); only where that angle is below acos(cos_gate) (-1: everywhere). Returns
-    the flip count."""
-    n1 = buf[0:3]
-    n2 = buf[3:6]
-    m1 = buf[6:9]
-    m2 = buf[9:12]
-    quad = ibuf[0:4]
-    nflip = 0
-    for e in range(counts[tk.E_SLOTS]):
-        if not _flippable_quad(he_next, he_prev, he_tail, he_face, e_dead, feat, e, quad):
-            continue
-        a, b, c, d = quad[0], quad[1], quad[2], quad[3]
-        _cross(pos, a, b, c, n1)
-        _cross(pos, b, a, d, n2)
-        dd = _dot(n1, n2)
-        if dd <= 0.0 or dd * dd < cos_dihedral * cos_dihedral * _dot(n1, n1) * _dot(n2, n2):
-            continue
-        old = max(_min_angle_cos(pos, a, b, c), _min_angle_cos(pos, b, a, d))
-        if old < cos_gate:
-            continue
-        new = max(_min_angle_cos(pos, a, d, c), _min_angle_cos(pos, d, b, c))
-        if new >= old - 1e-12:
-            continue
-        _cross(pos, a, d, c, m1)
-        _cross(pos, d, b, c, m2)
-        if _dot(m1, n1) + _dot(m1, n2) <= 0.0 or _dot(m2, n1) + _dot(m2, n2) <= 0.0:
-            continue
-        if tk.flip_edge(he_next, he_prev, he_tail, he_face, v_he, f_he, v_dead, e_dead, f_dead,
-                        counts, e) == OK:
-            nflip += 1
-    return nflip
-
-
-@njit(**NOALLOC)
-def tangential_smooth(he_next, he_tail, he_face, v_he, v_dead, pos, feat, vclass, lam, new):
+def tangential_smooth(conn, pos, feat, vclass, lam, new):
     """One Jacobi step of tangential smoothing into ``new`` (then copied to pos): a smooth
     vertex moves towards the area-weighted mean of its faces' centroids, the displacement
     projected onto its tangent plane (area-weighted normal); a line vertex towards the
     midpoint of its two feature neighbours, along the line; corners stay."""
+    he_next = conn.he_next
+    he_tail = conn.he_tail
+    he_face = conn.he_face
+    v_he = conn.v_he
+    v_dead = conn.v_dead
     nv = v_dead.size
     for v in range(nv):
         if v_dead[v] or v_he[v] < 0:
@@ -426,7 +318,7 @@ def tangential_smooth(he_next, he_tail, he_face, v_he, v_dead, pos, feat, vclass
             if he_face[g] >= 0:
                 u = he_tail[g ^ 1]
                 w = he_tail[he_next[he_next[g]]]
-                fx, fy, fz = _tri_normal(pos, pos[v, 0], pos[v, 1], pos[v, 2], u, w)
+                fx, fy, fz = tri_normal(pos, pos[v, 0], pos[v, 1], pos[v, 2], u, w)
                 ar = np.sqrt(fx * fx + fy * fy + fz * fz)
                 nx += fx
                 ny += fy
@@ -455,47 +347,3 @@ def tangential_smooth(he_next, he_tail, he_face, v_he, v_dead, pos, feat, vclass
         if not v_dead[v] and v_he[v] >= 0:
             for k in range(3):
                 pos[v, k] = new[v, k]
-
-
-@njit(**NOALLOC)
-def vertex_classes(he_next, he_tail, v_he, v_dead, pos, feat, sharp, cos_kink, vclass):
-    """SMOOTH / LINE / CORNER from the feature edges at each vertex; a line vertex whose two
-    feature edges turn by more than acos(cos_kink) is a corner too (it is a kink of its line)."""
-    for v in range(v_dead.size):
-        if v_dead[v] or v_he[v] < 0:
-            continue
-        g0 = v_he[v]
-        g = g0
-        k = 0
-        n1 = -1
-        n2 = -1
-        while True:
-            if feat[g >> 1] != 0:
-                k += 1
-                if n1 < 0:
-                    n1 = he_tail[g ^ 1]
-                else:
-                    n2 = he_tail[g ^ 1]
-            g = he_next[g ^ 1]
-            if g == g0:
-                break
-        if sharp[v]:
-            vclass[v] = CORNER
-        elif k == 0:
-            vclass[v] = SMOOTH
-        elif k == 2:
-            ux = pos[v, 0] - pos[n1, 0]
-            uy = pos[v, 1] - pos[n1, 1]
-            uz = pos[v, 2] - pos[n1, 2]
-            wx = pos[n2, 0] - pos[v, 0]
-            wy = pos[n2, 1] - pos[v, 1]
-            wz = pos[n2, 2] - pos[v, 2]
-            d = ux * wx + uy * wy + uz * wz
-            uu = ux * ux + uy * uy + uz * uz
-            ww = wx * wx + wy * wy + wz * wz
-            if d <= 0.0 or d * d < cos_kink * cos_kink * uu * ww:
-                vclass[v] = CORNER
-            else:
-                vclass[v] = LINE
-        else:
-            vclass[v] = CORNER
