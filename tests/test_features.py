@@ -201,7 +201,7 @@ def test_after_collapse_rule_simplification_loop():
     pre = m.copy()
     crease0 = np.array(m.edge_data["crease"], np.float64)
     work = m.copy()
-    state = _State(work, True, 10.0, False, True, None)
+    state = _State(work, True, 10.0, False, True, None, 0.3)
     state.run(work.n_faces - 2, _PLACEMENTS["optimal"], np.cos(np.radians(60.0)), 0.15, None)
     assert int(state.stats[0]) == 1
     expect, live_post = _expected_crease(pre, crease0, work)

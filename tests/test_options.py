@@ -190,7 +190,9 @@ except mk.InvalidInputError as exc:
     print("refused:", exc.option)
 loaded = sorted(m for m in sys.modules
                 if m == "numba" or m.startswith("numba.")
-                or (m.startswith("meshkit._kernels.")))
+                or (m.startswith("meshkit._kernels.")
+                    # the numba-free vocabulary Mesh itself uses (status codes, counts slots)
+                    and m not in ("meshkit._kernels.layout", "meshkit._kernels.status")))
 print("loaded:", loaded)
 """
 
@@ -272,7 +274,8 @@ def test_cli_bad_option_refused_before_any_kernel_import(tmp_path):
     code = ("import sys\nfrom meshkit_cli.main import main\n"
             "try:\n    main(sys.argv[1:])\nexcept SystemExit as e:\n    print('exit', e.code)\n"
             "print('loaded:', sorted(m for m in sys.modules if m == 'numba' or "
-            "m.startswith('meshkit._kernels.')))\n")
+            "(m.startswith('meshkit._kernels.') and m not in "
+            "('meshkit._kernels.layout', 'meshkit._kernels.status'))))\n")
     for argv in (["simplify", TORUS, tmp_path / "o.obj", "--ratio", "2"],
                  ["remesh", TORUS, tmp_path / "o.obj", "--edge-length", "nan"],
                  ["subdivide", TORUS, tmp_path / "o.obj", "--levels", "-1"],
