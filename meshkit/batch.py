@@ -236,9 +236,11 @@ def _output_rel(rel, operation, fmt):
 
 
 def _operation_function(operation):
-    import meshkit as mk
+    from .remesh import remesh
+    from .simplify import simplify
+    from .subdivision import subdivide
 
-    return {"simplify": mk.simplify, "remesh": mk.remesh, "subdivide": mk.subdivide,
+    return {"simplify": simplify, "remesh": remesh, "subdivide": subdivide,
             "info": None}[operation]
 
 
@@ -313,14 +315,17 @@ def _atomic_write_bytes(data, path):
 
 def _compute(task, local_in, local_out):
     """Read, run the operation, write; fills the record's numbers."""
-    import meshkit as mk
+    from . import io
+    from .remesh import remesh
+    from .simplify import simplify
+    from .subdivision import subdivide
 
     op, opts = task["operation"], dict(task["options"])
     rec = {}
     repair = opts.pop("repair", False)
     fmt = opts.pop("format", None)
     write_opts = {"binary": opts.pop("binary")} if "binary" in opts else {}
-    mesh = mk.read(local_in, repair=repair)
+    mesh = io.read(local_in, repair=repair)
     rec["faces_in"] = int(mesh.n_faces)
     if op == "info":
         rep = _info_report(mesh)
@@ -332,23 +337,23 @@ def _compute(task, local_in, local_out):
         return rec
     if op == "simplify":
         samples = int(opts.pop("samples", _DEFAULT_SAMPLES))
-        out, rep = mk.simplify(mesh, return_report=True, **opts)
+        out, rep = simplify(mesh, return_report=True, **opts)
         from .crossval import simplification_error
 
         err = simplification_error(mesh, out, rep, samples)
         if err is not None:
             rec["hausdorff_max"], rec["hausdorff_mean"] = err
     elif op == "remesh":
-        out = mk.remesh(mesh, **opts)
+        out = remesh(mesh, **opts)
     else:
         scheme = opts.pop("scheme", "catmull-clark")
         levels = int(opts.pop("levels", 1))
         if opts.pop("triangulate", False):
             mesh = mesh.triangulate()
-        out = mk.subdivide(mesh, scheme, levels, **opts)
+        out = subdivide(mesh, scheme, levels, **opts)
     del mesh
     rec["faces_out"] = int(out.n_faces)
-    mk.write(out, local_out, format=fmt, **write_opts)
+    io.write(out, local_out, format=fmt, **write_opts)
     return rec
 
 
@@ -484,7 +489,7 @@ def _worker_main(fd, threads):
 
     conn = Connection(fd)
     _limit_threads(threads)
-    import meshkit  # noqa: F401 - load the package (and numba's cache) once per worker
+    from . import io, remesh, simplify, subdivision  # noqa: F401 - loaded once per worker
 
     warmed = set()
     while True:

@@ -439,9 +439,9 @@ def _timed(fn, *args, **kwargs):
 
 def _meshkit_subdivide(scheme, weights):
     def run(job):
-        import meshkit as mk
+        from .subdivision import subdivide
 
-        out, dt = _timed(mk.subdivide, job.mesh, scheme, job.params["levels"], weights=weights,
+        out, dt = _timed(subdivide, job.mesh, scheme, job.params["levels"], weights=weights,
                          **{k: v for k, v in job.params.items() if k != "levels"})
         v, f = out.to_faces()
         return v, f, dt
@@ -556,7 +556,7 @@ def find_osd_oracle():
 
 @adapter("catmull-clark", "opensubdiv")
 def _cc_opensubdiv(job):
-    import meshkit as mk
+    from . import io
 
     oracle = find_osd_oracle()
     if oracle is None:
@@ -569,7 +569,7 @@ def _cc_opensubdiv(job):
         mesh = tag_features(mesh, job.params["feature_angle"])
     with tempfile.TemporaryDirectory(prefix="meshkit-osd-") as tmp:
         src, dst = Path(tmp) / "in.obj", Path(tmp) / "out.obj"
-        mk.write(mesh, src)
+        io.write(mesh, src)
         args = [str(oracle), "--scheme", "catmark", "--levels", str(job.params["levels"]),
                 "--boundary", job.params.get("boundary", "edge_only").replace("_", "-"),
                 "--quiet"]
@@ -578,15 +578,15 @@ def _cc_opensubdiv(job):
         t0 = time.perf_counter()
         subprocess.run(args + [str(src), str(dst)], check=True, capture_output=True)
         dt = time.perf_counter() - t0
-        v, f = mk.read(dst).to_faces()
+        v, f = io.read(dst).to_faces()
     return v, f, dt
 
 
 @adapter("simplify", "meshkit")
 def _simplify_meshkit(job):
-    import meshkit as mk
+    from .simplify import simplify
 
-    out, dt = _timed(mk.simplify, job.mesh, **job.params)
+    out, dt = _timed(simplify, job.mesh, **job.params)
     v, f = out.to_faces()
     return v, f, dt
 
@@ -632,9 +632,9 @@ def _simplify_qslim(job):
 
 @adapter("remesh", "meshkit")
 def _remesh_meshkit(job):
-    import meshkit as mk
+    from .remesh import remesh
 
-    out, dt = _timed(mk.remesh, job.mesh, **job.params)
+    out, dt = _timed(remesh, job.mesh, **job.params)
     v, f = out.to_faces()
     return v, f, dt
 

@@ -36,13 +36,7 @@ LAYERS = [
 #: Known imports that break the rules, in files this test's author does not own; each entry is
 #: (importer, imported). Remove an entry once the import is gone; the test fails on entries
 #: that no longer match anything, so the list can only shrink.
-ALLOWED = {
-    # lazy ``import meshkit as mk`` inside functions (mk.read, mk.simplify, ...): the tools
-    # reach up to the package facade, which imports them back; to go once they import the
-    # modules they use (meshkit.io, meshkit.simplify, ...)
-    ("meshkit.batch", "meshkit"),
-    ("meshkit.crossval", "meshkit"),
-}
+ALLOWED = set()
 
 
 def module_files():
