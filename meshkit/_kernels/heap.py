@@ -120,6 +120,56 @@ def heap_remove(heap, hpos, hsize, e):
         sift_down(heap, hpos, i, n, v)
 
 
+@njit(inline="always")
+def heap_pop(heap, hpos, hsize, e):
+    """Remove the top node, edge e (= node_edge(heap[0])): heap_remove(e) without its sift_up,
+    which the top never needs (one inlined sift less, compile time)."""
+    hpos[e] = -1
+    n = hsize[0] - 1
+    hsize[0] = n
+    if n == 0:
+        return
+    sift_down(heap, hpos, 0, n, heap[n])
+
+
+@njit(inline="always")
+def heap_push(heap, hpos, hsize, e, key):
+    """Insert edge e, which is not in the heap: heap_set(e, key) without its sift_down, which
+    an insertion never needs."""
+    i = hsize[0]
+    hsize[0] = i + 1
+    sift_up(heap, hpos, i, node(e, key))
+
+
+@njit(inline="always")
+def heap_update(heap, hpos, hsize, e, key, keep):
+    """heap_set(e, key) if ``keep``, else heap_remove(e), with one inlined sift of each kind
+    for both (compile time)."""
+    i = hpos[e]
+    if keep:
+        v = node(e, key)
+        up = True
+        if i < 0:
+            i = hsize[0]
+            hsize[0] = i + 1
+        else:
+            up = v < heap[i]
+    else:
+        if i < 0:
+            return
+        hpos[e] = -1
+        n = hsize[0] - 1
+        hsize[0] = n
+        if i == n:
+            return
+        v = heap[n]
+        up = i > 0 and v < heap[(i - 1) >> 3]
+    if up:
+        sift_up(heap, hpos, i, v)
+    else:
+        sift_down(heap, hpos, i, hsize[0], v)
+
+
 @njit(**NOALLOC)
 def heapify(heap, hpos, hsize, keys, valid):
     """Build the heap from every edge e with ``valid[e]`` set, with key ``keys[e]`` (O(E))."""

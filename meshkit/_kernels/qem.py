@@ -18,7 +18,7 @@ from . import NOALLOC
 from .layout import E_SLOTS, F_LIVE
 from .features import LINE, NO_KINK, SMOOTH, merge_collapsed_edges, vertex_class
 from .geom import angle_beyond, cross_at, quality, sq_edges
-from .heap import heap_remove, heap_set, node_edge
+from .heap import heap_pop, heap_push, heap_remove, heap_set, heap_update, node_edge
 from .nav import prefetch
 from .quadric import Q_AREA, Q_SIZE, q_eval, q_optimal, q_segment_min
 from .topology import can_collapse_edge, collapse_edge_unchecked
@@ -601,7 +601,7 @@ def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scrat
         if hsize[0] == 0:
             return DONE_EXHAUSTED
         e = node_edge(heap[0])
-        heap_remove(heap, hpos, hsize, e)
+        heap_pop(heap, hpos, hsize, e)
         # the next candidate's data starts loading while this one is processed
         e_next = -1
         ga_n = -1
@@ -664,7 +664,7 @@ def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scrat
         if q_new < soft_quality and plan[e, PLAN_DEFERRED] == 0.0:
             plan[e, PLAN_DEFERRED] = 1.0
             pen = 1.5 + 10.0 * (soft_quality - q_new) / soft_quality
-            heap_set(heap, hpos, hsize, e, (c + 1e-14) * pen)
+            heap_push(heap, hpos, hsize, e, (c + 1e-14) * pen)   # e was popped
             stats[STAT_DEFERRED] += 1
             continue
         # corner UVs: into the tip's charts, or re-interpolated at the new position
@@ -748,11 +748,10 @@ def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scrat
                 plan[ee, PLAN_COST] = cc
                 plan[ee, PLAN_HALFEDGE] = hh
                 plan[ee, PLAN_DEFERRED] = 0.0
-                if hh >= 0 and cc < INF:
+                keep = hh >= 0 and cc < INF
+                if keep:
                     plan[ee, PLAN_DROPPED] = 0.0
-                    heap_set(heap, hpos, hsize, ee, cc)
-                else:
-                    heap_remove(heap, hpos, hsize, ee)
+                heap_update(heap, hpos, hsize, ee, cc, keep)
                 g = he_next[g ^ 1]
                 if g == g0:
                     break
