@@ -93,8 +93,16 @@ def delaunay_flips(conn, positions, feat, uv, opts, tmp, quad, queued):
             if not flippable_quad(conn, feat, e, quad):
                 continue
             a, b, c, d = quad[0], quad[1], quad[2], quad[3]
-            aa = cross_at(positions, a, b, c, n1)
-            bb = cross_at(positions, b, a, d, n2)
+            # normals of the old pair (a b c) -> n1, (b a d) -> n2: one inlined cross_at in a
+            # loop (compile time)
+            aa = bb = 0.0
+            for k in range(2):
+                if k == 0:
+                    aa = cross_at(positions, a, b, c, n1)
+                    if aa <= 0.0:
+                        break
+                else:
+                    bb = cross_at(positions, b, a, d, n2)
             if aa <= 0.0 or bb <= 0.0:
                 continue
             dot = n1[0] * n2[0] + n1[1] * n2[1] + n1[2] * n2[2]
@@ -122,20 +130,33 @@ def delaunay_flips(conn, positions, feat, uv, opts, tmp, quad, queued):
                     after = max(after, mc)
             if before < cos_gate or after >= before - eps:
                 continue
-            if orient == ORIENT_EACH:
-                # the flipped pair keeps the orientation (a convex quad in the plane)
-                ff = cross_at(positions, d, c, a, n1)
-                gg = cross_at(positions, c, d, b, n2)
-                if ff <= 0.0 or gg <= 0.0:
-                    continue
-                cross_at(positions, a, b, c, m1)
-                if dot3(n1, m1) <= 0.0 or dot3(n2, m1) <= 0.0:
-                    continue
-            else:
-                cross_at(positions, a, d, c, m1)
-                cross_at(positions, d, b, c, m2)
-                if dot3(m1, n1) + dot3(m1, n2) <= 0.0 or dot3(m2, n1) + dot3(m2, n2) <= 0.0:
-                    continue
+            # normals of the new pair into m1, m2: ORIENT_EACH, (d c a) and (c d b), each
+            # non-degenerate and facing like the old (a b c) (a convex quad in the plane);
+            # ORIENT_SUM, (a d c) and (d b c), each facing like n1 + n2. One inlined cross_at
+            # in a loop (compile time)
+            turned = False
+            for k in range(2):
+                nk = m1 if k == 0 else m2
+                if orient == ORIENT_EACH:
+                    if k == 0:
+                        i, j, l = d, c, a
+                    else:
+                        i, j, l = c, d, b
+                else:
+                    if k == 0:
+                        i, j, l = a, d, c
+                    else:
+                        i, j, l = d, b, c
+                mm = cross_at(positions, i, j, l, nk)
+                if orient == ORIENT_EACH:
+                    if mm <= 0.0 or dot3(nk, n1) <= 0.0:
+                        turned = True
+                        break
+                elif dot3(nk, n1) + dot3(nk, n2) <= 0.0:
+                    turned = True
+                    break
+            if turned:
+                continue
             h = 2 * e
             t = h + 1
             u0 = u1 = w0 = w1 = 0.0
@@ -191,11 +212,18 @@ def valence_flips(conn, pos, feat, val, target, buf, ibuf):
                  + abs(val[d] + 1 - td))
         if after >= before:
             continue
-        # old faces (a b c), (b a d); new faces (a d c), (d b c)
-        cross_at(pos, a, b, c, n1)
-        cross_at(pos, b, a, d, n2)
-        cross_at(pos, a, d, c, m1)
-        cross_at(pos, d, b, c, m2)
+        # old faces (a b c), (b a d); new faces (a d c), (d b c) into buf[0:12], 3 floats each
+        # (n1, n2, m1, m2): one inlined cross_at in a loop (compile time)
+        for k in range(4):
+            if k == 0:
+                i, j, l = a, b, c
+            elif k == 1:
+                i, j, l = b, a, d
+            elif k == 2:
+                i, j, l = a, d, c
+            else:
+                i, j, l = d, b, c
+            cross_at(pos, i, j, l, buf[3 * k:3 * k + 3])
         sx = n1[0] + n2[0]
         sy = n1[1] + n2[1]
         sz = n1[2] + n2[2]

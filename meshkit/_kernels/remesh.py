@@ -198,8 +198,13 @@ def collapse_valence(conn, pos, size, feat, crease, vclass, val, target, hi_rati
         x = 0.5 * (pos[a, 0] + pos[b, 0])
         y = 0.5 * (pos[a, 1] + pos[b, 1])
         z = 0.5 * (pos[a, 2] + pos[b, 2])
-        if not (_move_ok(conn, pos, size, a, b, x, y, z, hi_ratio)
-                and _move_ok(conn, pos, size, b, a, x, y, z, hi_ratio)):
+        moves = True
+        for k in range(2):      # a, then b: one inlined _move_ok in a loop (compile time)
+            v, o = (a, b) if k == 0 else (b, a)
+            if not _move_ok(conn, pos, size, v, o, x, y, z, hi_ratio):
+                moves = False
+                break
+        if not moves:
             continue
         va = val[a]
         vb = val[b]
