@@ -364,7 +364,7 @@ def _collapse_geometry_ok(he_next, he_tail, he_face, positions, fnormal, opts, h
 # corner UVs
 # ---------------------------------------------------------------------------------------------
 
-@njit(**HELPER)
+@njit(inline="always")      # into its one caller, _uv_before_collapse (compile time)
 def _uv_walk_into_tip(he_next, he_prev, he_face, uv, h, scratch):
     """Before collapsing h = a -> b with b staying put: give a's corners the UV of b in the
     removed face they reach around a without crossing a UV discontinuity. Returns how many
