@@ -389,7 +389,10 @@ class _State:
         flat = flips.FlipOptions(cos_dihedral=_COS_FLAT, cos_gate=-1.0, eps=1e-9,
                                  orient=flips.ORIENT_EACH, max_passes=_FLAT_FLIP_SWEEPS,
                                  has_uv=bool(self.has_uv))
-        self.n_flips = flips.delaunay_flips(conn, self.pos, self.feat, self.uv, flat,
+        # the flips only read positions: a C-contiguous copy (instead of the strided view into
+        # vdata) lets them share remeshing's compiled specialization (~2 s of cold compile)
+        self.n_flips = flips.delaunay_flips(conn, np.ascontiguousarray(self.pos), self.feat,
+                                            self.uv, flat,
                                             self.scratch_f, self.scratch_i[:4],
                                             np.zeros(m._e_dead.size, np.uint8))
         m._touch()
