@@ -257,21 +257,23 @@ def tag_features(mesh, feature_angle):
 
 
 def _refuse_pillows(mesh):
-    from ..build import _duplicate_faces
+    """Raise TopologyError on a pillow of the compact triangle mesh: two triangles on the same
+    three vertices. In a valid mesh no two edges join the same two vertices, so such triangles
+    share all three edges: a face is (half of) a pillow iff its three twins lie in one face."""
     from ..errors import TopologyError
 
-    _, faces = mesh.to_faces()
-    faces = np.asarray(faces).reshape(-1, 3)
-    flat = faces.ravel().astype(np.int64)
-    start = np.arange(len(faces) + 1, dtype=np.int64) * 3
-    dup = _duplicate_faces(flat, start)
+    _, _, hes = mesh.face_loops()
+    other = mesh.he_face[hes ^ 1].reshape(-1, 3)
+    pillow = (other[:, 0] == other[:, 1]) & (other[:, 1] == other[:, 2]) & (other[:, 0] >= 0)
+    # the later face of each pair, as "faces on the same vertices as an earlier face"
+    dup = np.flatnonzero(pillow & (other[:, 0] < np.arange(len(other))))
     if len(dup):
         f = int(dup[0])
-        rows = np.sort(faces, axis=1)
-        other = int(np.flatnonzero((rows == rows[f]).all(axis=1))[0])
+        first = int(other[f, 0])
+        verts = sorted(mesh.he_tail[hes[3 * f:3 * f + 3]].tolist())
         raise TopologyError(
-            f"Loop subdivision cannot refine the pillow of faces {other} and {f} (two "
-            f"triangles on the vertices {sorted(faces[f].tolist())}; {len(dup)} such face(s)): "
+            f"Loop subdivision cannot refine the pillow of faces {first} and {f} (two "
+            f"triangles on the vertices {verts}; {len(dup)} such face(s)): "
             f"its refinement would join two vertices by two edges. Drop the duplicate face "
             f"(repair=True, CLI: --repair) or use scheme='catmull-clark'", )
 

@@ -12,8 +12,8 @@ Masks (parent vertex v of valence n, face points f_i, neighbours e_i):
 
 Triangles use the same rules (OpenSubdiv TRI_SUB_CATMARK); after one level every face is a quad.
 Face-varying data (corner UVs) is interpolated bilinearly inside each face (FVAR_LINEAR_ALL).
-Only the masks and the quad wiring are here; the rest of a level is
-:mod:`meshkit.subdivision._refinement`.
+Only the masks are here; the rest of a level (the child wiring: one quad per parent corner)
+is :mod:`meshkit.subdivision._refinement`.
 """
 
 import numpy as np
@@ -23,6 +23,8 @@ from . import _refinement as rf
 
 class Refinement(rf.Refinement):
     """One Catmull-Clark level (see :class:`meshkit.subdivision._refinement.Refinement`)."""
+
+    is_loop = False
 
     @property
     def n_face_points(self):
@@ -41,19 +43,11 @@ class Refinement(rf.Refinement):
         return ((n - 2.0) / n_safe, inv_n2[p.tail],
                 np.where(p.face >= 0, inv_n2[p.tail], 0.0))
 
-    def face_points(self, x):
-        p = self.p
-        return p.face_means(x[p.tail[p.corners]])
+    def points(self, x):
+        from .._kernels import subdivide as ks
 
-    def edge_points(self, x, fp):
-        a, b = self.p.edge_ends
-        f1, f2 = self.p.edge_faces
-        f1, f2 = np.maximum(f1, 0), np.maximum(f2, 0)
-        pe = self.pe if x.ndim == 1 else self.pe[:, None]
-        # the mask of edge_operator, summed as crease midpoint and smooth point blended
-        mid = 0.5 * (x[a] + x[b])
-        smooth = 0.25 * (x[a] + x[b] + fp[f1] + fp[f2])
-        return rf.blend(pe, mid, smooth)
+        w_face = np.ascontiguousarray(self.w_face, np.float64)
+        return ks.catmark_points(self.p.record, self.w_self, self.w_nbr, w_face, self.pe, x)
 
     def face_operator(self):
         import scipy.sparse as sp
@@ -78,21 +72,6 @@ class Refinement(rf.Refinement):
                                (np.concatenate([e[ok1], e[ok2]]),
                                 np.concatenate([f1[ok1], f2[ok2]]))), shape=(p.ne, p.nf))
         return ends + sides @ faces
-
-    # -- face wiring: corner k's quad is vertex -> ep(h) -> face point -> ep(prev h) --------------
-    def corner_faces(self, k):
-        return k
-
-    def wire_faces(self, c):
-        p = self.p
-        to_ep = c.spoke[p.prev_corner] + 1          # face point -> ep(prev h)
-        c.next[c.spoke] = to_ep
-        c.next[to_ep] = c.in_h
-        c.tail[to_ep] = p.nv + p.ne + p.corner_face
-        c.face[to_ep] = c.k
-        c.v_he[p.nv + p.ne:] = 2 * (2 * p.ne + p.offsets[:-1]) + 1
-        c.f_he = c.out_h                            # child face k: corner k's quad
-        c.corner_values["face"].append(to_ep)
 
 
 def refine(mesh, *, boundary="edge_only", crease_rule="uniform"):

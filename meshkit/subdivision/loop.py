@@ -56,19 +56,12 @@ class Refinement(rf.Refinement):
         """Edge-point weights of the endpoints and of the opposite vertices (crease blend)."""
         return rf.edge_point_weights(self.pe, 0.375, 0.125)
 
-    def edge_points(self, x, fp):
-        a, b, c, d = self._edge_stencil()
+    def points(self, x):
+        from .._kernels import subdivide as ks
+
+        p = self.p
         wv, wo = self._edge_weights()
-        if x.ndim == 2:
-            wv, wo = wv[:, None], wo[:, None]
-        ep = np.take(x, a, axis=0)
-        ep += np.take(x, b, axis=0)
-        ep *= wv
-        cd = np.take(x, c, axis=0)
-        cd += np.take(x, d, axis=0)
-        cd *= wo          # boundary edges: pe = 1, so c and d (any vertex) get weight 0
-        ep += cd
-        return ep
+        return ks.loop_points(p.prev, p.tail, self.w_self, self.w_nbr, wv, wo, x)
 
     def edge_operator(self, faces):
         import scipy.sparse as sp
@@ -79,24 +72,6 @@ class Refinement(rf.Refinement):
         wv, wo = self._edge_weights()
         return sp.csr_matrix((np.concatenate([wv, wv, wo, wo]),
                               (np.tile(e, 4), np.concatenate([a, b, c, d]))), shape=(p.ne, p.nv))
-
-    # -- face wiring: corner triangle tail(h) -> ep(h) -> ep(prev h), then the centre triangle ----
-    def corner_faces(self, k):
-        f = self.p.corner_face
-        return 4 * f + (k - self.p.offsets[f])  # child faces 4f, 4f + 1, 4f + 2: corners of f
-
-    def wire_faces(self, c):
-        p = self.p
-        c.next[c.spoke] = c.in_h
-        # centre triangle of face f: ep(prev h_k) -> ep(h_k), chained along the face
-        cen = c.spoke + 1
-        c.next[cen] = cen[p.corner_of[p.next[p.corners]]]
-        c.tail[cen] = p.nv + (c.hp >> 1)
-        c.face[cen] = 4 * p.corner_face + 3
-        c.f_he = np.empty(4 * p.nf, rf.INDEX)
-        c.f_he[c.corner_child_face] = c.out_h
-        c.f_he[4 * np.arange(p.nf) + 3] = cen[p.offsets[:-1]]
-        c.corner_values["prev_edge"].append(cen)
 
 
 def refine(mesh, *, boundary="edge_only", crease_rule="uniform", weights="loop"):
