@@ -21,18 +21,31 @@ from numba import njit
 #: the parent's arrays a refinement reads (a module-level record, see the module docstring)
 Parent = namedtuple("Parent", ["he_next", "he_prev", "he_tail", "he_face", "v_he", "corners",
                                "offsets"])
+#: the child's connectivity, preallocated by the caller (numpy's allocator gives large arrays
+#: transparent huge pages, which halves the cost of first touching the output)
+Child = namedtuple("Child", ["he_next", "he_prev", "he_tail", "he_face", "v_he", "f_he"])
 
 
 @njit(cache=True)
-def refine_connectivity(par, is_loop):
-    """Child half-edge arrays of one Loop (``is_loop``) or Catmull-Clark level.
+def faces_at_vertices(he_tail, he_face, out):
+    """Number of faces at each vertex (its outgoing halfedges inside a face) into ``out``
+    (V,) float64; returns the number of boundary halfedges."""
+    out[:] = 0.0
+    n_boundary = 0
+    for h in range(he_tail.size):
+        if he_face[h] >= 0:
+            out[he_tail[h]] += 1.0
+        else:
+            n_boundary += 1
+    return n_boundary
 
-    Returns
-    -------
-    he_next, he_prev, he_tail, he_face : (2 (2E + C),) int32
-    v_he : (V + E [+ F],) int32
-    f_he : (4F,) int32 for Loop, (C,) int32 for Catmull-Clark
-    """
+
+@njit(cache=True)
+def refine_connectivity(par, is_loop, child):
+    """Write the child half-edge arrays of one Loop (``is_loop``) or Catmull-Clark level into
+    the :class:`Child` record: ``he_next, he_prev, he_tail, he_face`` (2 (2E + C),) int32,
+    ``v_he`` (V + E [+ F],) int32, ``f_he`` (4F,) int32 for Loop, (C,) int32 for
+    Catmull-Clark. Every entry is written."""
     he_next, he_prev, he_tail, he_face = par.he_next, par.he_prev, par.he_tail, par.he_face
     corners, offsets = par.corners, par.offsets
     nh = he_next.size
@@ -40,14 +53,8 @@ def refine_connectivity(par, is_loop):
     nv = par.v_he.size
     nf = offsets.size - 1
     nc = corners.size
-    nch = 2 * (2 * ne + nc)
-    c_next = np.empty(nch, np.int32)
-    c_prev = np.empty(nch, np.int32)
-    c_tail = np.empty(nch, np.int32)
-    c_face = np.empty(nch, np.int32)
-    n_fp = 0 if is_loop else nf
-    c_vhe = np.empty(nv + ne + n_fp, np.int32)
-    c_fhe = np.empty(4 * nf if is_loop else nc, np.int32)
+    c_next, c_prev, c_tail, c_face = child.he_next, child.he_prev, child.he_tail, child.he_face
+    c_vhe, c_fhe = child.v_he, child.f_he
     for f in range(nf):
         o = offsets[f]
         deg = offsets[f + 1] - o
@@ -118,46 +125,102 @@ def refine_connectivity(par, is_loop):
         c_vhe[v] = 4 * (h >> 1) + 3 * (h & 1) if h >= 0 else -1
     for e in range(ne):
         c_vhe[nv + e] = 4 * e + 1 if he_face[2 * e + 1] < 0 else 4 * e + 2
-    return c_next, c_prev, c_tail, c_face, c_vhe, c_fhe
 
 
 @njit(cache=True)
-def _pairwise_sum(a, lo, n):
-    # numpy's pairwise summation of a[lo:lo + n] (what np.add.reduce and reduceat use), so a
-    # mean here rounds exactly like np.add.reduceat's
+def _pairwise_block(a, lo, n):
+    # numpy's pairwise summation of a[lo:lo + n] for n <= 128: a plain sum below 8 terms,
+    # else 8 interleaved partial sums combined as a tree
     if n < 8:
         res = 0.0
         for i in range(lo, lo + n):
             res += a[i]
         return res
-    if n <= 128:
-        r0, r1, r2, r3 = a[lo], a[lo + 1], a[lo + 2], a[lo + 3]
-        r4, r5, r6, r7 = a[lo + 4], a[lo + 5], a[lo + 6], a[lo + 7]
-        i = 8
-        while i < n - (n % 8):
-            r0 += a[lo + i]
-            r1 += a[lo + i + 1]
-            r2 += a[lo + i + 2]
-            r3 += a[lo + i + 3]
-            r4 += a[lo + i + 4]
-            r5 += a[lo + i + 5]
-            r6 += a[lo + i + 6]
-            r7 += a[lo + i + 7]
-            i += 8
-        res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
-        while i < n:
-            res += a[lo + i]
-            i += 1
-        return res
-    n2 = n // 2
-    n2 -= n2 % 8
-    return _pairwise_sum(a, lo, n2) + _pairwise_sum(a, lo + n2, n - n2)
+    r0, r1, r2, r3 = a[lo], a[lo + 1], a[lo + 2], a[lo + 3]
+    r4, r5, r6, r7 = a[lo + 4], a[lo + 5], a[lo + 6], a[lo + 7]
+    i = 8
+    while i < n - (n % 8):
+        r0 += a[lo + i]
+        r1 += a[lo + i + 1]
+        r2 += a[lo + i + 2]
+        r3 += a[lo + i + 3]
+        r4 += a[lo + i + 4]
+        r5 += a[lo + i + 5]
+        r6 += a[lo + i + 6]
+        r7 += a[lo + i + 7]
+        i += 8
+    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while i < n:
+        res += a[lo + i]
+        i += 1
+    return res
 
 
 @njit(cache=True)
-def _face_mean(vals, o, deg):
-    # np.add.reduceat(vals, offsets)[f] / deg: the first value plus the pairwise sum of the rest
-    return (vals[o] + _pairwise_sum(vals, o + 1, deg - 1)) / deg
+def _pairwise_sum(a, lo, n):
+    # numpy's pairwise summation (np.add.reduce, reduceat) of a[lo:lo + n]: above 128 terms it
+    # halves (at a multiple of 8) and adds the halves' sums; the recursion runs on a small
+    # explicit stack (a recursive kernel cannot be loaded back from numba's cache)
+    if n <= 128:
+        return _pairwise_block(a, lo, n)
+    los = np.empty(64, np.int64)
+    ns = np.empty(64, np.int64)
+    stage = np.zeros(64, np.int64)
+    left = np.empty(64)
+    top = 0
+    los[0] = lo
+    ns[0] = n
+    ret = 0.0
+    while top >= 0:
+        m = ns[top]
+        if m <= 128:
+            ret = _pairwise_block(a, los[top], m)
+            top -= 1
+            continue
+        n2 = m // 2
+        n2 -= n2 % 8
+        if stage[top] == 0:
+            stage[top] = 1
+            los[top + 1] = los[top]
+            ns[top + 1] = n2
+            stage[top + 1] = 0
+            top += 1
+        elif stage[top] == 1:
+            left[top] = ret
+            stage[top] = 2
+            los[top + 1] = los[top] + n2
+            ns[top + 1] = m - n2
+            stage[top + 1] = 0
+            top += 1
+        else:
+            ret = left[top] + ret
+            top -= 1
+    return ret
+
+
+@njit(cache=True)
+def face_means(vals, offsets, out):
+    """out[f] = np.add.reduceat(vals, offsets[:-1])[f] / deg(f), rounded the same: the first
+    value plus numpy's pairwise sum of the rest (a plain sum below 8 terms). vals (C, d)."""
+    nf = offsets.size - 1
+    d = vals.shape[1]
+    buf = np.empty(0)
+    for f in range(nf):
+        o = offsets[f]
+        deg = offsets[f + 1] - o
+        if deg <= 8:
+            for j in range(d):
+                rest = 0.0
+                for i in range(o + 1, o + deg):
+                    rest += vals[i, j]
+                out[f, j] = (vals[o, j] + rest) / deg
+            continue
+        if buf.size < deg:
+            buf = np.empty(deg)
+        for j in range(d):
+            for i in range(deg):
+                buf[i] = vals[o + i, j]
+            out[f, j] = (buf[0] + _pairwise_sum(buf, 1, deg - 1)) / deg
 
 
 @njit(cache=True)
@@ -178,8 +241,9 @@ def _vertex_points(he_tail, w_self, w_nbr, x, out):
 
 
 @njit(cache=True)
-def loop_points(he_prev, he_tail, w_self, w_nbr, wv, wo, x):
-    """Loop child values of vertex data x (V, d) float64: (V + E, d), vertex points first.
+def loop_points(he_prev, he_tail, w_self, w_nbr, wv, wo, x, out):
+    """Loop child values of vertex data x (V, d) float64 into ``out`` (V + E, d), vertex
+    points first.
 
     Vertex point v: ``w_self[v] x[v] + sum_h w_nbr[h] x[tip(h)]`` over its outgoing
     halfedges; edge point e (ends a, b, opposite vertices c, d):
@@ -188,7 +252,6 @@ def loop_points(he_prev, he_tail, w_self, w_nbr, wv, wo, x):
     nv = w_self.size
     ne = he_tail.size // 2
     d = x.shape[1]
-    out = np.empty((nv + ne, d))
     _vertex_points(he_tail, w_self, w_nbr, x, out)
     for v in range(nv):
         for j in range(d):
@@ -204,57 +267,62 @@ def loop_points(he_prev, he_tail, w_self, w_nbr, wv, wo, x):
 
 
 @njit(cache=True)
-def catmark_points(par, w_self, w_nbr, w_face, pe, x):
-    """Catmull-Clark child values of vertex data x (V, d) float64: (V + E + F, d), vertex
-    points, edge points, face points.
+def catmark_points(par, w_self, w_nbr, w_face, pe, x, out):
+    """Catmull-Clark child values of vertex data x (V, d) float64 into ``out`` (V + E + F, d):
+    vertex points, edge points, face points.
 
     Face point: the mean of the face's corners; edge point e (ends a, b, faces f1, f2):
     ``pe 0.5 (x[a] + x[b]) + (1 - pe) 0.25 (x[a] + x[b] + fp[f1] + fp[f2])``; vertex point v:
-    ``w_self[v] x[v] + sum_h w_nbr[h] x[tip(h)] + sum_h w_face[h] fp[face(h)]``.
+    ``w_self[v] x[v] + sum_h w_nbr[h] x[tip(h)] + sum_h w_face[h] fp[face(h)]`` (each sum in
+    halfedge order).
     """
     he_tail, he_face, corners, offsets = par.he_tail, par.he_face, par.corners, par.offsets
     nv = w_self.size
     ne = he_tail.size // 2
     nf = offsets.size - 1
     d = x.shape[1]
-    out = np.empty((nv + ne + nf, d))
     fp0 = nv + ne
-    col = np.empty(corners.size)
-    for j in range(d):
-        for k in range(corners.size):
-            col[k] = x[he_tail[corners[k]], j]
-        for f in range(nf):
-            out[fp0 + f, j] = _face_mean(col, offsets[f], offsets[f + 1] - offsets[f])
-    _vertex_points(he_tail, w_self, w_nbr, x, out)
-    acc = np.zeros((nv, d))
-    for h in range(he_tail.size):
-        f = he_face[h]
-        if f < 0:
-            continue
-        v = he_tail[h]
-        w = w_face[h]
+    corner_x = np.empty((corners.size, d))
+    for k in range(corners.size):
+        t = he_tail[corners[k]]
         for j in range(d):
-            acc[v, j] += w * out[fp0 + f, j]
+            corner_x[k, j] = x[t, j]
+    face_means(corner_x, offsets, out[fp0:])
+    acc = np.zeros((nv, d))
+    for v in range(nv):
+        for j in range(d):
+            out[v, j] = 0.0
+    for h in range(he_tail.size):
+        v = he_tail[h]
+        t = he_tail[h ^ 1]
+        f = he_face[h]
+        w = w_nbr[h]
+        for j in range(d):
+            out[v, j] += w * x[t, j]
+        if f >= 0:
+            w = w_face[h]
+            for j in range(d):
+                acc[v, j] += w * out[fp0 + f, j]
     for v in range(nv):
         for j in range(d):
             out[v, j] = (w_self[v] * x[v, j] + out[v, j]) + acc[v, j]
     for e in range(ne):
         a = he_tail[2 * e]
         b = he_tail[2 * e + 1]
-        f1 = max(he_face[2 * e], 0)
-        f2 = max(he_face[2 * e + 1], 0)
+        f1 = fp0 + max(he_face[2 * e], 0)
+        f2 = fp0 + max(he_face[2 * e + 1], 0)
         p = pe[e]
+        q = 1 - p
         for j in range(d):
-            mid = 0.5 * (x[a, j] + x[b, j])
-            smooth = 0.25 * (((x[a, j] + x[b, j]) + out[fp0 + f1, j]) + out[fp0 + f2, j])
-            out[nv + e, j] = p * mid + (1 - p) * smooth
-    return out
+            ab = x[a, j] + x[b, j]
+            out[nv + e, j] = p * (0.5 * ab) + q * (0.25 * ((ab + out[f1, j]) + out[f2, j]))
+    return
 
 
 @njit(cache=True)
-def corner_values(par, is_loop, vals):
-    """Child corner data (2 (2E + C), d) of parent corner data ``vals`` (C, d) float64 in
-    corner order, interpolated linearly inside each parent face: a child corner at a parent
+def corner_values(par, is_loop, vals, out):
+    """Child corner data into ``out`` (2 (2E + C), d), zeros, of parent corner data ``vals``
+    (C, d) float64 in corner order, interpolated linearly inside each parent face: a child corner at a parent
     vertex keeps that corner's value, at an edge point takes the midpoint of its edge in the
     face, at a Catmull-Clark face point the mean over the face; boundary halfedges 0."""
     corners, offsets = par.corners, par.offsets
@@ -262,16 +330,10 @@ def corner_values(par, is_loop, vals):
     nf = offsets.size - 1
     nc = corners.size
     d = vals.shape[1]
-    out = np.zeros((2 * (2 * ne + nc), d))
     mean = np.empty(d)
-    col = np.empty(0) if is_loop else np.empty(nc)
     means = np.empty((0, d)) if is_loop else np.empty((nf, d))
     if not is_loop:
-        for j in range(d):
-            for k in range(nc):
-                col[k] = vals[k, j]
-            for f in range(nf):
-                means[f, j] = _face_mean(col, offsets[f], offsets[f + 1] - offsets[f])
+        face_means(vals, offsets, means)
     for f in range(nf):
         o = offsets[f]
         deg = offsets[f + 1] - o

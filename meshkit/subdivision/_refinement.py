@@ -139,14 +139,20 @@ class Refinement:
     is_loop = True
 
     def __init__(self, mesh, boundary, crease_rule):
+        from .._kernels import subdivide as ks
+
         p = self.p = Parent(mesh)
         s_e, s_v = cr.parent_sharpness(mesh, boundary)
         self.s_e, self.s_v = s_e, s_v
-        faces_at = np.bincount(p.tail[p.face >= 0], minlength=p.nv).astype(np.float64)
+        faces_at = np.empty(p.nv)
+        n_boundary = ks.faces_at_vertices(p.tail, p.face, faces_at)
+        #: no boundary halfedge: every outgoing halfedge has a face
+        self.closed = n_boundary == 0
+        #: nothing sharp (closed, no creases, no corners): every vertex keeps the smooth rule
+        #: and no rule changes, so the blended masks are exactly the smooth ones
+        self.smooth = not s_e.any() and not s_v.any()
         smooth = self.smooth_vertex_mask(faces_at)
-        if not s_e.any() and not s_v.any():
-            # nothing sharp (closed, no creases, no corners): every vertex keeps the smooth
-            # rule, no rule changes, so the blended masks are the smooth ones exactly
+        if self.smooth:
             self.child_h = np.zeros(2 * p.ne, cr.F32)
             self.pe = np.zeros(p.ne)
             self.w_self, self.w_nbr, self.w_face = smooth
@@ -166,9 +172,9 @@ class Refinement:
         per outgoing halfedge (2E,) or None."""
         raise NotImplementedError
 
-    def points(self, x):
-        """Child values (vertex, edge, then face points) of vertex data x (V, d) float64,
-        C-contiguous: (n_child_vertices, d)."""
+    def points(self, x, out):
+        """Write the child values (vertex, edge, then face points) of vertex data x (V, d)
+        float64, C-contiguous, into ``out`` (n_child_vertices, d)."""
         raise NotImplementedError
 
     def edge_operator(self, faces):
@@ -202,7 +208,9 @@ class Refinement:
         """Child values (vertex, edge, then face points) of vertex data x (V rows, float)."""
         x = np.asarray(x, np.float64)
         flat = x.ndim == 1
-        out = self.points(np.ascontiguousarray(x.reshape(len(x), -1)))
+        x2 = np.ascontiguousarray(x.reshape(len(x), -1))
+        out = np.empty((self.p.nv + self.p.ne + self.n_face_points, x2.shape[1]))
+        self.points(x2, out)
         return out[:, 0].copy() if flat else out
 
     def operator(self):
@@ -228,9 +236,12 @@ class Refinement:
         from .._kernels import subdivide as ks
 
         p = self.p
-        nxt, prv, tail, face, v_he, f_he = ks.refine_connectivity(p.record, self.is_loop)
+        n_child_h = 2 * (2 * p.ne + p.n_corners)
+        c = ks.Child(*(np.empty(n, INDEX) for n in (n_child_h,) * 4 + (
+            p.nv + p.ne + self.n_face_points, 4 * p.nf if self.is_loop else p.n_corners)))
+        ks.refine_connectivity(p.record, self.is_loop, c)
         positions = self.apply(p.mesh.positions)
-        child = cls._from_arrays(positions, nxt, prv, tail, face, v_he, f_he, adopt=True)
+        child = cls._from_arrays(positions, *c, adopt=True)
         self.transfer_corner_data(child)
         self.transfer_edge_and_vertex_data(child)
         for name, arr in p.mesh.face_data.items():
@@ -249,8 +260,8 @@ class Refinement:
             if not np.issubdtype(vals.dtype, np.floating):
                 continue
             flat = vals.reshape(len(vals), -1)
-            out = ks.corner_values(p.record, self.is_loop,
-                                   np.ascontiguousarray(flat, np.float64))
+            out = np.zeros((child.n_halfedge_slots, flat.shape[1]))
+            ks.corner_values(p.record, self.is_loop, np.ascontiguousarray(flat, np.float64), out)
             child.corner_data[name] = out.reshape((len(out),) + vals.shape[1:])
 
     def transfer_edge_and_vertex_data(self, child):

@@ -40,14 +40,15 @@ class Refinement(rf.Refinement):
         n = faces_at
         n_safe = np.maximum(n, 1.0)
         inv_n2 = 1.0 / (n_safe * n_safe)
-        return ((n - 2.0) / n_safe, inv_n2[p.tail],
-                np.where(p.face >= 0, inv_n2[p.tail], 0.0))
+        nbr = inv_n2[p.tail]
+        # closed: every halfedge has a face, so the face weights are the neighbour weights
+        return (n - 2.0) / n_safe, nbr, nbr if self.closed else np.where(p.face >= 0, nbr, 0.0)
 
-    def points(self, x):
+    def points(self, x, out):
         from .._kernels import subdivide as ks
 
         w_face = np.ascontiguousarray(self.w_face, np.float64)
-        return ks.catmark_points(self.p.record, self.w_self, self.w_nbr, w_face, self.pe, x)
+        ks.catmark_points(self.p.record, self.w_self, self.w_nbr, w_face, self.pe, x, out)
 
     def face_operator(self):
         import scipy.sparse as sp

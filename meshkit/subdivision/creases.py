@@ -36,8 +36,8 @@ def parent_sharpness(mesh, boundary):
     s_e = np.zeros(ne, F32)
     if "crease" in mesh.edge_data:
         s_e[:] = np.minimum(np.nan_to_num(mesh.edge_data["crease"], nan=0.0), 10.0)
-    hf = mesh.he_face.reshape(-1, 2)
-    s_e[(hf < 0).any(axis=1)] = SHARP_INFINITE
+    hf = mesh.he_face
+    s_e[(hf[0::2] < 0) | (hf[1::2] < 0)] = SHARP_INFINITE
     s_v = np.zeros(nv, F32)
     if "corner" in mesh.vertex_data:
         s_v[:] = np.minimum(np.nan_to_num(mesh.vertex_data["corner"], nan=0.0), 10.0)

@@ -54,14 +54,16 @@ class Refinement(rf.Refinement):
 
     def _edge_weights(self):
         """Edge-point weights of the endpoints and of the opposite vertices (crease blend)."""
+        if self.smooth:    # pe = 0: the same values, without the arithmetic
+            return np.full(self.p.ne, 0.375), np.full(self.p.ne, 0.125)
         return rf.edge_point_weights(self.pe, 0.375, 0.125)
 
-    def points(self, x):
+    def points(self, x, out):
         from .._kernels import subdivide as ks
 
         p = self.p
         wv, wo = self._edge_weights()
-        return ks.loop_points(p.prev, p.tail, self.w_self, self.w_nbr, wv, wo, x)
+        ks.loop_points(p.prev, p.tail, self.w_self, self.w_nbr, wv, wo, x, out)
 
     def edge_operator(self, faces):
         import scipy.sparse as sp
