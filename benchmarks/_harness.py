@@ -106,6 +106,10 @@ class Group:
         self.rows.append(Row(self.case, impl, t, mem, note))
         return t
 
+    def add_measured(self, impl, seconds, note=""):
+        """Record a time measured elsewhere (an external program's own timing line)."""
+        self.rows.append(Row(self.case, impl, seconds, note=note))
+
     def time_of(self, impl):
         for r in self.rows:
             if r.impl == impl:

@@ -41,6 +41,23 @@ def faces_at_vertices(he_tail, he_face, out):
 
 
 @njit(cache=True)
+def catmark_smooth_weights(he_tail, he_face, faces_at, w_self, w_nbr, w_face):
+    """Catmull-Clark's smooth vertex mask for n = faces_at[v] (V,) float64: w_self (V,)
+    ``(n - 2) / n``, and per outgoing halfedge (2E,) the neighbour weight w_nbr and the face
+    weight w_face (0 on the boundary), both ``1 / n^2`` (n taken as at least 1). w_face may
+    be w_nbr itself on a closed mesh."""
+    nv = faces_at.size
+    for v in range(nv):
+        n = faces_at[v]
+        w_self[v] = (n - 2.0) / max(n, 1.0)
+    for h in range(he_tail.size):
+        n = max(faces_at[he_tail[h]], 1.0)
+        w = 1.0 / (n * n)
+        w_nbr[h] = w
+        w_face[h] = w if he_face[h] >= 0 else 0.0
+
+
+@njit(cache=True)
 def refine_connectivity(par, is_loop, child):
     """Write the child half-edge arrays of one Loop (``is_loop``) or Catmull-Clark level into
     the :class:`Child` record: ``he_next, he_prev, he_tail, he_face`` (2 (2E + C),) int32,
@@ -63,7 +80,7 @@ def refine_connectivity(par, is_loop, child):
             kn = o + (i + 1 if i + 1 < deg else 0)
             kp = o + (i - 1 if i > 0 else deg - 1)
             h = corners[k]
-            hp = he_prev[h]
+            hp = corners[kp]                          # prev(h), read from the face's corners
             out_h = 4 * (h >> 1) + 3 * (h & 1)        # tail(h) -> edge point of h
             in_h = 4 * (hp >> 1) + 2 - (hp & 1)       # edge point of prev(h) -> tail(h)
             spoke = 2 * (2 * ne + k)                  # edge point of h -> inward
@@ -199,9 +216,10 @@ def _pairwise_sum(a, lo, n):
 
 
 @njit(cache=True)
-def face_means(vals, offsets, out):
-    """out[f] = np.add.reduceat(vals, offsets[:-1])[f] / deg(f), rounded the same: the first
-    value plus numpy's pairwise sum of the rest (a plain sum below 8 terms). vals (C, d)."""
+def face_means(vals, rows, offsets, out):
+    """out[f] = the mean of ``vals[rows[c]]`` over the corners c of face f, rounded like
+    ``np.add.reduceat(vals[rows], offsets[:-1]) / deg``: the first value plus numpy's pairwise
+    sum of the others (a plain sum below 8 of them). vals (n, d), rows (C,) int, out (F, d)."""
     nf = offsets.size - 1
     d = vals.shape[1]
     buf = np.empty(0)
@@ -209,17 +227,18 @@ def face_means(vals, offsets, out):
         o = offsets[f]
         deg = offsets[f + 1] - o
         if deg <= 8:
+            r0 = rows[o]
             for j in range(d):
                 rest = 0.0
                 for i in range(o + 1, o + deg):
-                    rest += vals[i, j]
-                out[f, j] = (vals[o, j] + rest) / deg
+                    rest += vals[rows[i], j]
+                out[f, j] = (vals[r0, j] + rest) / deg
             continue
         if buf.size < deg:
             buf = np.empty(deg)
         for j in range(d):
             for i in range(deg):
-                buf[i] = vals[o + i, j]
+                buf[i] = vals[rows[o + i], j]
             out[f, j] = (buf[0] + _pairwise_sum(buf, 1, deg - 1)) / deg
 
 
@@ -267,14 +286,14 @@ def loop_points(he_prev, he_tail, w_self, w_nbr, wv, wo, x, out):
 
 
 @njit(cache=True)
-def catmark_points(par, w_self, w_nbr, w_face, pe, x, out):
+def catmark_points(par, w_self, w_nbr, w_face, pe, x, out, scratch):
     """Catmull-Clark child values of vertex data x (V, d) float64 into ``out`` (V + E + F, d):
     vertex points, edge points, face points.
 
     Face point: the mean of the face's corners; edge point e (ends a, b, faces f1, f2):
     ``pe 0.5 (x[a] + x[b]) + (1 - pe) 0.25 (x[a] + x[b] + fp[f1] + fp[f2])``; vertex point v:
     ``w_self[v] x[v] + sum_h w_nbr[h] x[tip(h)] + sum_h w_face[h] fp[face(h)]`` (each sum in
-    halfedge order).
+    halfedge order). ``scratch`` (V, d) float64, zeros: the second sum.
     """
     he_tail, he_face, corners, offsets = par.he_tail, par.he_face, par.corners, par.offsets
     nv = w_self.size
@@ -282,13 +301,11 @@ def catmark_points(par, w_self, w_nbr, w_face, pe, x, out):
     nf = offsets.size - 1
     d = x.shape[1]
     fp0 = nv + ne
-    corner_x = np.empty((corners.size, d))
+    corner_vertex = np.empty(corners.size, np.int32)
     for k in range(corners.size):
-        t = he_tail[corners[k]]
-        for j in range(d):
-            corner_x[k, j] = x[t, j]
-    face_means(corner_x, offsets, out[fp0:])
-    acc = np.zeros((nv, d))
+        corner_vertex[k] = he_tail[corners[k]]
+    face_means(x, corner_vertex, offsets, out[fp0:])
+    acc = scratch
     for v in range(nv):
         for j in range(d):
             out[v, j] = 0.0
@@ -333,7 +350,7 @@ def corner_values(par, is_loop, vals, out):
     mean = np.empty(d)
     means = np.empty((0, d)) if is_loop else np.empty((nf, d))
     if not is_loop:
-        face_means(vals, offsets, means)
+        face_means(vals, np.arange(nc), offsets, means)
     for f in range(nf):
         o = offsets[f]
         deg = offsets[f + 1] - o
@@ -346,7 +363,7 @@ def corner_values(par, is_loop, vals, out):
             kp = o + (i - 1 if i > 0 else deg - 1)
             kpn = k                                   # the corner after kp
             h = corners[k]
-            hp = par.he_prev[h]
+            hp = corners[kp]
             out_h = 4 * (h >> 1) + 3 * (h & 1)
             in_h = 4 * (hp >> 1) + 2 - (hp & 1)
             spoke = 2 * (2 * ne + k)

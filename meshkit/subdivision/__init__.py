@@ -100,7 +100,8 @@ def subdivide(mesh, scheme="loop", levels=1, *, weights="loop", boundary="edge_o
                         crease_rule=crease_rule, feature_angle=feature_angle,
                         return_operator=return_operator, progress=progress)
     levels = int(levels)
-    mesh.check_positions()
+    if not np.isfinite(mesh.positions).all():   # one flat pass; the check names the vertex
+        mesh.check_positions()
     current = mesh if mesh.is_compact else mesh.compacted()
     check_mesh(current, key)
     check_size(current, key, levels)

@@ -36,19 +36,20 @@ class Refinement(rf.Refinement):
 
     # -- masks ------------------------------------------------------------------------------------
     def smooth_vertex_mask(self, faces_at):
+        from .._kernels import subdivide as ks
+
         p = self.p
-        n = faces_at
-        n_safe = np.maximum(n, 1.0)
-        inv_n2 = 1.0 / (n_safe * n_safe)
-        nbr = inv_n2[p.tail]
-        # closed: every halfedge has a face, so the face weights are the neighbour weights
-        return (n - 2.0) / n_safe, nbr, nbr if self.closed else np.where(p.face >= 0, nbr, 0.0)
+        w_self, w_nbr = np.empty(p.nv), np.empty(2 * p.ne)
+        w_face = w_nbr if self.closed else np.empty(2 * p.ne)
+        ks.catmark_smooth_weights(p.tail, p.face, faces_at, w_self, w_nbr, w_face)
+        return w_self, w_nbr, w_face
 
     def points(self, x, out):
         from .._kernels import subdivide as ks
 
         w_face = np.ascontiguousarray(self.w_face, np.float64)
-        ks.catmark_points(self.p.record, self.w_self, self.w_nbr, w_face, self.pe, x, out)
+        ks.catmark_points(self.p.record, self.w_self, self.w_nbr, w_face, self.pe, x, out,
+                          np.zeros((self.p.nv, x.shape[1])))
 
     def face_operator(self):
         import scipy.sparse as sp
