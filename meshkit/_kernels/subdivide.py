@@ -144,119 +144,30 @@ def refine_connectivity(par, is_loop, child):
         c_vhe[nv + e] = 4 * e + 1 if he_face[2 * e + 1] < 0 else 4 * e + 2
 
 
-@njit(cache=True)
-def _pairwise_block(a, lo, n):
-    # numpy's pairwise summation of a[lo:lo + n] for n <= 128: a plain sum below 8 terms,
-    # else 8 interleaved partial sums combined as a tree
-    if n < 8:
-        res = 0.0
-        for i in range(lo, lo + n):
-            res += a[i]
-        return res
-    r0, r1, r2, r3 = a[lo], a[lo + 1], a[lo + 2], a[lo + 3]
-    r4, r5, r6, r7 = a[lo + 4], a[lo + 5], a[lo + 6], a[lo + 7]
-    i = 8
-    while i < n - (n % 8):
-        r0 += a[lo + i]
-        r1 += a[lo + i + 1]
-        r2 += a[lo + i + 2]
-        r3 += a[lo + i + 3]
-        r4 += a[lo + i + 4]
-        r5 += a[lo + i + 5]
-        r6 += a[lo + i + 6]
-        r7 += a[lo + i + 7]
-        i += 8
-    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
-    while i < n:
-        res += a[lo + i]
-        i += 1
-    return res
-
-
-@njit(cache=True)
-def _pairwise_sum(a, lo, n):
-    # numpy's pairwise summation (np.add.reduce, reduceat) of a[lo:lo + n]: above 128 terms it
-    # halves (at a multiple of 8) and adds the halves' sums; the recursion runs on a small
-    # explicit stack (a recursive kernel cannot be loaded back from numba's cache)
-    if n <= 128:
-        return _pairwise_block(a, lo, n)
-    los = np.empty(64, np.int64)
-    ns = np.empty(64, np.int64)
-    stage = np.zeros(64, np.int64)
-    left = np.empty(64)
-    top = 0
-    los[0] = lo
-    ns[0] = n
-    ret = 0.0
-    while top >= 0:
-        m = ns[top]
-        if m <= 128:
-            ret = _pairwise_block(a, los[top], m)
-            top -= 1
-            continue
-        n2 = m // 2
-        n2 -= n2 % 8
-        if stage[top] == 0:
-            stage[top] = 1
-            los[top + 1] = los[top]
-            ns[top + 1] = n2
-            stage[top + 1] = 0
-            top += 1
-        elif stage[top] == 1:
-            left[top] = ret
-            stage[top] = 2
-            los[top + 1] = los[top] + n2
-            ns[top + 1] = m - n2
-            stage[top + 1] = 0
-            top += 1
-        else:
-            ret = left[top] + ret
-            top -= 1
-    return ret
+#: faces with more corners than this get their means from numpy (see :func:`face_means`)
+MAX_PLAIN_DEGREE = 8
 
 
 @njit(cache=True)
 def face_means(vals, rows, offsets, out):
     """out[f] = the mean of ``vals[rows[c]]`` over the corners c of face f, rounded like
-    ``np.add.reduceat(vals[rows], offsets[:-1]) / deg``: the first value plus numpy's pairwise
-    sum of the others (a plain sum below 8 of them). vals (n, d), rows (C,) int, out (F, d)."""
+    ``np.add.reduceat(vals[rows], offsets[:-1]) / deg`` (the first value plus the plain sum of
+    the others) for faces of up to :data:`MAX_PLAIN_DEGREE` corners; larger faces are left
+    for the caller (numpy sums 8 or more terms pairwise). vals (n, d), rows (C,) int,
+    out (F, d)."""
     nf = offsets.size - 1
     d = vals.shape[1]
-    buf = np.empty(0)
     for f in range(nf):
         o = offsets[f]
         deg = offsets[f + 1] - o
-        if deg <= 8:
-            r0 = rows[o]
-            for j in range(d):
-                rest = 0.0
-                for i in range(o + 1, o + deg):
-                    rest += vals[rows[i], j]
-                out[f, j] = (vals[r0, j] + rest) / deg
+        if deg > MAX_PLAIN_DEGREE:
             continue
-        if buf.size < deg:
-            buf = np.empty(deg)
+        r0 = rows[o]
         for j in range(d):
-            for i in range(deg):
-                buf[i] = vals[rows[o + i], j]
-            out[f, j] = (buf[0] + _pairwise_sum(buf, 1, deg - 1)) / deg
-
-
-@njit(cache=True)
-def _vertex_points(he_tail, w_self, w_nbr, x, out):
-    # out[v] = w_self[v] x[v] + sum over the outgoing halfedges h of v, in halfedge order,
-    # of w_nbr[h] x[tip(h)]: the order of np.bincount's scatter
-    nv = w_self.size
-    d = x.shape[1]
-    for v in range(nv):
-        for j in range(d):
-            out[v, j] = 0.0
-    for h in range(he_tail.size):
-        v = he_tail[h]
-        t = he_tail[h ^ 1]
-        w = w_nbr[h]
-        for j in range(d):
-            out[v, j] += w * x[t, j]
+            rest = 0.0
+            for i in range(o + 1, o + deg):
+                rest += vals[rows[i], j]
+            out[f, j] = (vals[r0, j] + rest) / deg
 
 
 @njit(cache=True)
@@ -265,13 +176,19 @@ def loop_points(he_prev, he_tail, w_self, w_nbr, wv, wo, x, out):
     points first.
 
     Vertex point v: ``w_self[v] x[v] + sum_h w_nbr[h] x[tip(h)]`` over its outgoing
-    halfedges; edge point e (ends a, b, opposite vertices c, d):
-    ``(x[a] + x[b]) wv[e] + (x[c] + x[d]) wo[e]``.
+    halfedges in halfedge order (the order of np.bincount's scatter); edge point e (ends a,
+    b, opposite vertices c, d): ``(x[a] + x[b]) wv[e] + (x[c] + x[d]) wo[e]``.
     """
     nv = w_self.size
     ne = he_tail.size // 2
     d = x.shape[1]
-    _vertex_points(he_tail, w_self, w_nbr, x, out)
+    out[:nv] = 0.0
+    for h in range(he_tail.size):
+        v = he_tail[h]
+        t = he_tail[h ^ 1]
+        w = w_nbr[h]
+        for j in range(d):
+            out[v, j] += w * x[t, j]
     for v in range(nv):
         for j in range(d):
             out[v, j] = w_self[v] * x[v, j] + out[v, j]
@@ -282,33 +199,24 @@ def loop_points(he_prev, he_tail, w_self, w_nbr, wv, wo, x, out):
         dd = he_tail[he_prev[2 * e + 1]]
         for j in range(d):
             out[nv + e, j] = (x[a, j] + x[b, j]) * wv[e] + (x[c, j] + x[dd, j]) * wo[e]
-    return out
 
 
 @njit(cache=True)
-def catmark_points(par, w_self, w_nbr, w_face, pe, x, out, scratch):
-    """Catmull-Clark child values of vertex data x (V, d) float64 into ``out`` (V + E + F, d):
-    vertex points, edge points, face points.
+def catmark_points(he_tail, he_face, w_self, w_nbr, w_face, pe, x, out, scratch):
+    """Catmull-Clark vertex and edge points of vertex data x (V, d) float64 into ``out``
+    (V + E + F, d), whose last F rows already hold the face points (:func:`face_means`).
 
-    Face point: the mean of the face's corners; edge point e (ends a, b, faces f1, f2):
+    Edge point e (ends a, b, faces f1, f2):
     ``pe 0.5 (x[a] + x[b]) + (1 - pe) 0.25 (x[a] + x[b] + fp[f1] + fp[f2])``; vertex point v:
     ``w_self[v] x[v] + sum_h w_nbr[h] x[tip(h)] + sum_h w_face[h] fp[face(h)]`` (each sum in
     halfedge order). ``scratch`` (V, d) float64, zeros: the second sum.
     """
-    he_tail, he_face, corners, offsets = par.he_tail, par.he_face, par.corners, par.offsets
     nv = w_self.size
     ne = he_tail.size // 2
-    nf = offsets.size - 1
     d = x.shape[1]
     fp0 = nv + ne
-    corner_vertex = np.empty(corners.size, np.int32)
-    for k in range(corners.size):
-        corner_vertex[k] = he_tail[corners[k]]
-    face_means(x, corner_vertex, offsets, out[fp0:])
     acc = scratch
-    for v in range(nv):
-        for j in range(d):
-            out[v, j] = 0.0
+    out[:nv] = 0.0
     for h in range(he_tail.size):
         v = he_tail[h]
         t = he_tail[h ^ 1]
@@ -333,35 +241,26 @@ def catmark_points(par, w_self, w_nbr, w_face, pe, x, out, scratch):
         for j in range(d):
             ab = x[a, j] + x[b, j]
             out[nv + e, j] = p * (0.5 * ab) + q * (0.25 * ((ab + out[f1, j]) + out[f2, j]))
-    return
 
 
 @njit(cache=True)
-def corner_values(par, is_loop, vals, out):
+def corner_values(par, is_loop, vals, means, out):
     """Child corner data into ``out`` (2 (2E + C), d), zeros, of parent corner data ``vals``
-    (C, d) float64 in corner order, interpolated linearly inside each parent face: a child corner at a parent
-    vertex keeps that corner's value, at an edge point takes the midpoint of its edge in the
-    face, at a Catmull-Clark face point the mean over the face; boundary halfedges 0."""
+    (C, d) float64 in corner order, interpolated linearly inside each parent face: a child
+    corner at a parent vertex keeps that corner's value, at an edge point takes the midpoint
+    of its edge in the face, at a Catmull-Clark face point the face's mean ``means`` (F, d)
+    (unused for Loop); boundary halfedges stay 0."""
     corners, offsets = par.corners, par.offsets
     ne = par.he_next.size // 2
     nf = offsets.size - 1
-    nc = corners.size
     d = vals.shape[1]
-    mean = np.empty(d)
-    means = np.empty((0, d)) if is_loop else np.empty((nf, d))
-    if not is_loop:
-        face_means(vals, np.arange(nc), offsets, means)
     for f in range(nf):
         o = offsets[f]
         deg = offsets[f + 1] - o
-        if not is_loop:
-            for j in range(d):
-                mean[j] = means[f, j]
         for i in range(deg):
             k = o + i
             kn = o + (i + 1 if i + 1 < deg else 0)
             kp = o + (i - 1 if i > 0 else deg - 1)
-            kpn = k                                   # the corner after kp
             h = corners[k]
             hp = corners[kp]
             out_h = 4 * (h >> 1) + 3 * (h & 1)
@@ -369,12 +268,11 @@ def corner_values(par, is_loop, vals, out):
             spoke = 2 * (2 * ne + k)
             for j in range(d):
                 mid_k = 0.5 * (vals[k, j] + vals[kn, j])
-                mid_p = 0.5 * (vals[kp, j] + vals[kpn, j])
+                mid_p = 0.5 * (vals[kp, j] + vals[k, j])
                 out[out_h, j] = vals[k, j]
                 out[spoke, j] = mid_k
                 out[in_h, j] = mid_p
                 if is_loop:
                     out[spoke + 1, j] = mid_p
                 else:
-                    out[2 * (2 * ne + kp) + 1, j] = mean[j]
-    return out
+                    out[2 * (2 * ne + kp) + 1, j] = means[f, j]

@@ -47,9 +47,10 @@ class Refinement(rf.Refinement):
     def points(self, x, out):
         from .._kernels import subdivide as ks
 
-        w_face = np.ascontiguousarray(self.w_face, np.float64)
-        ks.catmark_points(self.p.record, self.w_self, self.w_nbr, w_face, self.pe, x, out,
-                          np.zeros((self.p.nv, x.shape[1])))
+        p = self.p
+        p.face_means(x, p.tail[p.corners], out[p.nv + p.ne:])
+        ks.catmark_points(p.tail, p.face, self.w_self, self.w_nbr, self.w_face, self.pe, x,
+                          out, np.zeros((p.nv, x.shape[1])))
 
     def face_operator(self):
         import scipy.sparse as sp
