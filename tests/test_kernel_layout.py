@@ -9,7 +9,7 @@ import pytest
 _KERNELS = Path(__file__).resolve().parents[1] / "meshkit" / "_kernels"
 # the modules of the topology / simplification / remeshing layer
 _LAYER = ["layout", "status", "nav", "topology", "validate", "geom", "features", "flips", "heap",
-          "quadric", "qem", "remesh"]
+          "quadric", "qem", "remesh", "subdivide"]
 
 
 def _tree(name):

@@ -149,12 +149,12 @@ MAX_PLAIN_DEGREE = 8
 
 
 @njit(cache=True)
-def face_means(vals, rows, offsets, out):
-    """out[f] = the mean of ``vals[rows[c]]`` over the corners c of face f, rounded like
-    ``np.add.reduceat(vals[rows], offsets[:-1]) / deg`` (the first value plus the plain sum of
-    the others) for faces of up to :data:`MAX_PLAIN_DEGREE` corners; larger faces are left
-    for the caller (numpy sums 8 or more terms pairwise). vals (n, d), rows (C,) int,
-    out (F, d)."""
+def face_means(vals, index, rows, offsets, out):
+    """out[f] = the mean of ``vals[index[rows[c]]]`` over the corners c of face f, rounded
+    like ``np.add.reduceat(vals[index[rows]], offsets[:-1]) / deg`` (the first value plus the
+    plain sum of the others) for faces of up to :data:`MAX_PLAIN_DEGREE` corners; larger
+    faces are left for the caller (numpy sums 8 or more terms pairwise). vals (n, d),
+    index and rows int, rows (C,), out (F, d)."""
     nf = offsets.size - 1
     d = vals.shape[1]
     for f in range(nf):
@@ -162,11 +162,11 @@ def face_means(vals, rows, offsets, out):
         deg = offsets[f + 1] - o
         if deg > MAX_PLAIN_DEGREE:
             continue
-        r0 = rows[o]
+        r0 = index[rows[o]]
         for j in range(d):
             rest = 0.0
             for i in range(o + 1, o + deg):
-                rest += vals[rows[i], j]
+                rest += vals[index[rows[i]], j]
             out[f, j] = (vals[r0, j] + rest) / deg
 
 

@@ -100,18 +100,20 @@ class Parent:
     def deg(self):
         return np.diff(self.offsets)
 
-    def face_means(self, vals, rows, out):
-        """Mean over each face of ``vals[rows]`` (rows (C,) per corner) into ``out`` (F, d),
-        rounded exactly like ``np.add.reduceat(vals[rows], offsets[:-1]) / deg``."""
+    def face_means(self, vals, index, rows, out):
+        """Mean over each face of ``vals[index[rows]]`` (rows (C,) per corner) into ``out``
+        (F, d), rounded exactly like ``np.add.reduceat(vals[index[rows]], offsets[:-1]) /
+        deg``."""
         from .._kernels import subdivide as ks
 
-        ks.face_means(vals, rows, self.offsets, out)
+        ks.face_means(vals, index, rows, self.offsets, out)
         big = np.flatnonzero(self.deg > ks.MAX_PLAIN_DEGREE)
         if len(big):      # numpy's own pairwise sums for the large faces
             lo, hi = self.offsets[big], self.offsets[big + 1]
             sel = np.concatenate([np.arange(a, b) for a, b in zip(lo, hi)])
             starts = np.concatenate([[0], np.cumsum(hi - lo)[:-1]])
-            out[big] = np.add.reduceat(vals[rows[sel]], starts, axis=0) / self.deg[big][:, None]
+            out[big] = (np.add.reduceat(vals[index[rows[sel]]], starts, axis=0)
+                        / self.deg[big][:, None])
         return out
 
     @cached_property
@@ -277,7 +279,8 @@ class Refinement:
             flat = np.ascontiguousarray(flat, np.float64)
             means = np.empty((0 if self.is_loop else p.nf, flat.shape[1]))
             if not self.is_loop:
-                p.face_means(flat, np.arange(p.n_corners), means)
+                rows = np.arange(p.n_corners)
+                p.face_means(flat, rows, rows, means)
             out = np.zeros((child.n_halfedge_slots, flat.shape[1]))
             ks.corner_values(p.record, self.is_loop, flat, means, out)
             child.corner_data[name] = out.reshape((len(out),) + vals.shape[1:])

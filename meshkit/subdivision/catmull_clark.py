@@ -48,7 +48,7 @@ class Refinement(rf.Refinement):
         from .._kernels import subdivide as ks
 
         p = self.p
-        p.face_means(x, p.tail[p.corners], out[p.nv + p.ne:])
+        p.face_means(x, p.tail, p.corners, out[p.nv + p.ne:])
         ks.catmark_points(p.tail, p.face, self.w_self, self.w_nbr, self.w_face, self.pe, x,
                           out, np.zeros((p.nv, x.shape[1])))
 
