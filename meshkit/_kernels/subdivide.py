@@ -15,7 +15,6 @@ from ``f_he``) and ``offsets`` (F + 1,) int64 (face f owns ``corners[offsets[f]:
 
 from collections import namedtuple
 
-import numpy as np
 from numba import njit
 
 #: the parent's arrays a refinement reads (a module-level record, see the module docstring)
@@ -63,13 +62,12 @@ def refine_connectivity(par, is_loop, child):
     the :class:`Child` record: ``he_next, he_prev, he_tail, he_face`` (2 (2E + C),) int32,
     ``v_he`` (V + E [+ F],) int32, ``f_he`` (4F,) int32 for Loop, (C,) int32 for
     Catmull-Clark. Every entry is written."""
-    he_next, he_prev, he_tail, he_face = par.he_next, par.he_prev, par.he_tail, par.he_face
+    he_next, he_tail, he_face = par.he_next, par.he_tail, par.he_face
     corners, offsets = par.corners, par.offsets
     nh = he_next.size
     ne = nh // 2
     nv = par.v_he.size
     nf = offsets.size - 1
-    nc = corners.size
     c_next, c_prev, c_tail, c_face = child.he_next, child.he_prev, child.he_tail, child.he_face
     c_vhe, c_fhe = child.v_he, child.f_he
     for f in range(nf):

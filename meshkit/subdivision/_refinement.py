@@ -63,16 +63,6 @@ def edge_point_weights(pe, end, other):
     return 0.5 * pe + end * (1 - pe), other * (1 - pe)
 
 
-def scatter_sum(index, weights, values, n):
-    """out[i] = sum of weights * values over entries with index i; values (m,) or (m, d)."""
-    if values.ndim == 1:
-        return np.bincount(index, weights=weights * values, minlength=n)
-    out = np.empty((n, values.shape[1]))
-    for j in range(values.shape[1]):
-        out[:, j] = np.bincount(index, weights=weights * values[:, j], minlength=n)
-    return out
-
-
 class Parent:
     """Arrays of a compact parent mesh that both schemes use (the numpy-side ones on demand)."""
 

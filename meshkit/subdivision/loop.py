@@ -11,8 +11,9 @@ Masks (parent vertex v of valence n, neighbours e_i; edge a-b with opposite vert
 ``weights="loop"`` (default) is Loop's 1987 beta(n) = (5/8 - (3/8 + cos(2 pi/n)/4)^2)/n, as
 OpenSubdiv, pmp-library, CGAL, OpenMesh, pymeshlab and trimesh use; ``weights="warren"`` is
 Warren's beta = 3/16 for n = 3 and 3/(8n) otherwise, as libigl (``igl.loop``) and gpytoolbox use.
-The two agree only at valence 3 and 6. Only the masks and the triangle wiring are here; the
-rest of a level is :mod:`meshkit.subdivision._refinement`.
+The two agree only at valence 3 and 6. Only the masks are here; the rest of a level (the
+child wiring: three corner triangles and a centre one per face) is
+:mod:`meshkit.subdivision._refinement`.
 """
 
 import numpy as np
