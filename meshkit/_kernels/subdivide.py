@@ -160,12 +160,15 @@ def face_means(vals, index, rows, offsets, out):
         deg = offsets[f + 1] - o
         if deg > MAX_PLAIN_DEGREE:
             continue
+        for j in range(d):
+            out[f, j] = 0.0
+        for i in range(o + 1, o + deg):       # the sum of the others, per column in order
+            r = index[rows[i]]
+            for j in range(d):
+                out[f, j] += vals[r, j]
         r0 = index[rows[o]]
         for j in range(d):
-            rest = 0.0
-            for i in range(o + 1, o + deg):
-                rest += vals[index[rows[i]], j]
-            out[f, j] = (vals[r0, j] + rest) / deg
+            out[f, j] = (vals[r0, j] + out[f, j]) / deg
 
 
 @njit(cache=True)

@@ -178,3 +178,30 @@ def test_pymeshlab_agrees_on_face_and_edge_points_not_on_vertex_points(make):
     lengths = mk.geometry.edge_lengths(m)
     assert d_ours * scale > 1e-3 * lengths.mean()    # the vertex rules really differ
     assert d_ours * scale < 0.06 * lengths.max()
+
+
+@pytest.mark.parametrize("n", [5, 8, 9, 12, 150])
+def test_face_points_of_large_polygons_are_their_centroids(n):
+    # prism with n-gon caps: faces above 8 corners take a different summation path
+    t = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    rng = np.random.default_rng(n)
+    v = np.concatenate([np.c_[np.cos(t), np.sin(t), np.zeros(n)],
+                        np.c_[np.cos(t), np.sin(t), np.ones(n)]]) + 0.01 * rng.random((2 * n, 3))
+    faces = [list(range(n))[::-1], list(range(n, 2 * n))] + [
+        [i, (i + 1) % n, n + (i + 1) % n, n + i] for i in range(n)]
+    m = mk.Mesh.from_faces(v, faces)
+    uv = rng.random((m.n_halfedge_slots, 2))
+    m.corner_data["uv"] = uv
+    out = mk.subdivide(m, "catmull-clark").validate()
+    _, f = m.to_faces()
+    nv, ne = m.n_vertices, m.n_edges
+    centroids = np.array([v[list(face)].mean(axis=0) for face in f])
+    np.testing.assert_allclose(out.positions[nv + ne:], centroids, rtol=0, atol=1e-14)
+    # the child corners at a face point carry the mean of the face's UVs
+    _, offsets, hes = m.face_loops()
+    child_uv = out.corner_data["uv"]
+    for face in range(m.n_faces):
+        mean_uv = uv[hes[offsets[face]:offsets[face + 1]]].mean(axis=0)
+        at_fp = np.flatnonzero((out.he_tail == nv + ne + face) & (out.he_face >= 0))
+        np.testing.assert_allclose(child_uv[at_fp], np.broadcast_to(mean_uv, (len(at_fp), 2)),
+                                   rtol=0, atol=1e-14)
