@@ -203,14 +203,15 @@ def loop_points(he_prev, he_tail, w_self, w_nbr, wv, wo, x, out):
 
 
 @njit(cache=True)
-def catmark_points(he_tail, he_face, w_self, w_nbr, w_face, pe, x, out, scratch):
+def catmark_points(he_tail, he_face, w_self, w_nbr, w_face, pe, x, out, scratch, per_vertex):
     """Catmull-Clark vertex and edge points of vertex data x (V, d) float64 into ``out``
     (V + E + F, d), whose last F rows already hold the face points (:func:`face_means`).
 
     Edge point e (ends a, b, faces f1, f2):
     ``pe 0.5 (x[a] + x[b]) + (1 - pe) 0.25 (x[a] + x[b] + fp[f1] + fp[f2])``; vertex point v:
     ``w_self[v] x[v] + sum_h w_nbr[h] x[tip(h)] + sum_h w_face[h] fp[face(h)]`` (each sum in
-    halfedge order). ``scratch`` (V, d) float64, zeros: the second sum.
+    halfedge order). ``scratch`` (V, d) float64, zeros: the second sum. w_nbr and w_face are
+    (2E,) per outgoing halfedge, or with ``per_vertex`` (V,) per tail vertex.
     """
     nv = w_self.size
     ne = he_tail.size // 2
@@ -222,11 +223,11 @@ def catmark_points(he_tail, he_face, w_self, w_nbr, w_face, pe, x, out, scratch)
         v = he_tail[h]
         t = he_tail[h ^ 1]
         f = he_face[h]
-        w = w_nbr[h]
+        w = w_nbr[v] if per_vertex else w_nbr[h]
         for j in range(d):
             out[v, j] += w * x[t, j]
         if f >= 0:
-            w = w_face[h]
+            w = w_face[v] if per_vertex else w_face[h]
             for j in range(d):
                 acc[v, j] += w * out[fp0 + f, j]
     for v in range(nv):

@@ -219,20 +219,26 @@ class Refinement:
         self.points(x2, out)
         return out[:, 0].copy() if flat else out
 
+    def halfedge_weights(self):
+        """Neighbour and face-point weights (2E,) float64 per outgoing halfedge (face weights
+        None for a scheme without face points)."""
+        return self.w_nbr, self.w_face
+
     def operator(self):
         """Sparse S (n_child_vertices, V) with child = S @ parent for vertex data."""
         import scipy.sparse as sp
 
         p = self.p
         v = np.arange(p.nv)
-        vertex = sp.csr_matrix((np.concatenate([self.w_self, self.w_nbr]),
+        w_nbr, w_face = self.halfedge_weights()
+        vertex = sp.csr_matrix((np.concatenate([self.w_self, w_nbr]),
                                 (np.concatenate([v, p.tail]), np.concatenate([v, p.tip]))),
                                shape=(p.nv, p.nv))
         faces = self.face_operator()
         if faces is not None:
             inner = p.face >= 0
             vertex = vertex + sp.csr_matrix(
-                (self.w_face[inner], (p.tail[inner], p.face[inner])), shape=(p.nv, p.nf)) @ faces
+                (w_face[inner], (p.tail[inner], p.face[inner])), shape=(p.nv, p.nf)) @ faces
         rows = [vertex, self.edge_operator(faces)]
         return sp.vstack(rows if faces is None else rows + [faces]).tocsr()
 

@@ -39,18 +39,33 @@ class Refinement(rf.Refinement):
         from .._kernels import subdivide as ks
 
         p = self.p
+        if self.smooth:
+            # nothing sharp, so closed: the neighbour and face weights of every outgoing
+            # halfedge are 1 / n^2 of its tail; the kernel reads them per vertex
+            n_safe = np.maximum(faces_at, 1.0)
+            self.w_vertex = 1.0 / (n_safe * n_safe)
+            return (faces_at - 2.0) / n_safe, None, None
         w_self, w_nbr = np.empty(p.nv), np.empty(2 * p.ne)
         w_face = w_nbr if self.closed else np.empty(2 * p.ne)
         ks.catmark_smooth_weights(p.tail, p.face, faces_at, w_self, w_nbr, w_face)
         return w_self, w_nbr, w_face
+
+    def halfedge_weights(self):
+        if self.w_nbr is None:
+            w = self.w_vertex[self.p.tail]
+            return w, w
+        return self.w_nbr, self.w_face
 
     def points(self, x, out):
         from .._kernels import subdivide as ks
 
         p = self.p
         p.face_means(x, p.tail, p.corners, out[p.nv + p.ne:])
-        ks.catmark_points(p.tail, p.face, self.w_self, self.w_nbr, self.w_face, self.pe, x,
-                          out, np.zeros((p.nv, x.shape[1])))
+        per_vertex = self.w_nbr is None
+        w_nbr = self.w_vertex if per_vertex else self.w_nbr
+        w_face = self.w_vertex if per_vertex else self.w_face
+        ks.catmark_points(p.tail, p.face, self.w_self, w_nbr, w_face, self.pe, x, out,
+                          np.zeros((p.nv, x.shape[1])), per_vertex)
 
     def face_operator(self):
         import scipy.sparse as sp
