@@ -63,6 +63,11 @@ def edge_point_weights(pe, end, other):
     return 0.5 * pe + end * (1 - pe), other * (1 - pe)
 
 
+def _rows(a):
+    """``a`` (n, ...) as an (n, d) array (a view where possible; d = 1 for (n,))."""
+    return a.reshape(len(a), int(np.prod(a.shape[1:], dtype=np.int64)))
+
+
 class Parent:
     """Arrays of a compact parent mesh that both schemes use (the numpy-side ones on demand)."""
 
@@ -214,7 +219,7 @@ class Refinement:
         """Child values (vertex, edge, then face points) of vertex data x (V rows, float)."""
         x = np.asarray(x, np.float64)
         flat = x.ndim == 1
-        x2 = np.ascontiguousarray(x.reshape(len(x), -1))
+        x2 = np.ascontiguousarray(_rows(x))
         out = np.empty((self.p.nv + self.p.ne + self.n_face_points, x2.shape[1]))
         self.points(x2, out)
         return out[:, 0].copy() if flat else out
@@ -271,7 +276,7 @@ class Refinement:
             vals = arr[p.corners]
             if not np.issubdtype(vals.dtype, np.floating):
                 continue
-            flat = vals.reshape(len(vals), -1)
+            flat = _rows(vals)
             flat = np.ascontiguousarray(flat, np.float64)
             means = np.empty((0 if self.is_loop else p.nf, flat.shape[1]))
             if not self.is_loop:
