@@ -223,3 +223,14 @@ def count_uv_seams(m):
     same = np.isclose(uv[h], uv[m.he_next[t]]).all(axis=1) & np.isclose(
         uv[t], uv[m.he_next[h]]).all(axis=1)
     return int(np.count_nonzero(~same))
+
+
+@pytest.mark.parametrize("scheme", ["loop", "catmull-clark"])
+def test_empty_and_isolated_vertices(scheme):
+    empty = mk.subdivide(mk.Mesh.from_faces(np.zeros((0, 3)), np.zeros((0, 3), int)), scheme)
+    assert (empty.n_vertices, empty.n_faces) == (0, 0)
+    # isolated vertices stay where they are (and in order), the triangle is refined
+    v = np.random.default_rng(0).random((6, 3))
+    out = mk.subdivide(mk.Mesh.from_faces(v, [[0, 1, 2]]), scheme, 2).validate()
+    np.testing.assert_array_equal(out.positions[3:6], v[3:6])
+    assert out.n_faces == (16 if scheme == "loop" else 12)
