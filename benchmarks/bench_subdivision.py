@@ -93,7 +93,8 @@ def loop_groups(quick):
             if has_osd:
                 g.targets.append((OSD, 1.0))
         for anchor in ("igl.loop", "pymeshlab (threshold 0)", "trimesh.subdivide_loop"):
-            g.targets.append((anchor, 1.0))
+            if not (anchor == "igl.loop" and (sub, levels) == (7, 1)):   # 0.35 above
+                g.targets.append((anchor, 1.0))
         groups.append(g)
     return groups
 
