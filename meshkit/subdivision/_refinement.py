@@ -276,6 +276,10 @@ class Refinement:
             vals = arr[p.corners]
             if not np.issubdtype(vals.dtype, np.floating):
                 continue
+            if vals.dtype != np.float64:
+                # float32 / float16 data is averaged in its own precision (stored as float64)
+                child.corner_data[name] = self._corner_values_numpy(vals, child.n_halfedge_slots)
+                continue
             flat = _rows(vals)
             flat = np.ascontiguousarray(flat, np.float64)
             means = np.empty((0 if self.is_loop else p.nf, flat.shape[1]))
@@ -285,6 +289,30 @@ class Refinement:
             out = np.zeros((child.n_halfedge_slots, flat.shape[1]))
             ks.corner_values(p.record, self.is_loop, flat, means, out)
             child.corner_data[name] = out.reshape((len(out),) + vals.shape[1:])
+
+    def _corner_values_numpy(self, vals, n_child_h):
+        """:func:`meshkit._kernels.subdivide.corner_values` in numpy, with the arithmetic in
+        the dtype of ``vals`` (C, ...) (float64 output)."""
+        p = self.p
+        start = np.repeat(p.offsets[:-1], p.deg)
+        deg = np.repeat(p.deg, p.deg)
+        k = np.arange(p.n_corners)
+        kn = start + (k - start + 1) % deg
+        kp = start + (k - start - 1) % deg
+        h, hp = p.corners, p.corners[kp]
+        mid = 0.5 * (vals[k] + vals[kn])
+        spoke = 2 * (2 * p.ne + k)
+        out = np.zeros((n_child_h,) + vals.shape[1:])
+        out[first_half(h)] = vals
+        out[spoke] = mid
+        out[second_half(hp)] = mid[kp]
+        if self.is_loop:
+            out[spoke + 1] = mid[kp]
+        else:
+            d = p.deg[:, None] if vals.ndim == 2 else p.deg
+            means = np.add.reduceat(vals, p.offsets[:-1], axis=0) / d
+            out[spoke[kp] + 1] = means[p.corner_face]
+        return out
 
     def transfer_edge_and_vertex_data(self, child):
         """Creases, vertex sharpness and other edge / vertex attributes of the child."""
