@@ -15,6 +15,7 @@ from ``f_he``) and ``offsets`` (F + 1,) int64 (face f owns ``corners[offsets[f]:
 
 from collections import namedtuple
 
+import numpy as np
 from numba import njit
 
 #: the parent's arrays a refinement reads (a module-level record, see the module docstring)
@@ -203,31 +204,33 @@ def loop_points(he_prev, he_tail, w_self, w_nbr, wv, wo, x, out):
 
 
 @njit(cache=True)
-def catmark_points(he_tail, he_face, w_self, w_nbr, w_face, pe, x, out, scratch, per_vertex):
+def catmark_points(he_tail, he_face, w_self, w_nbr, w_face, pe, x, out, smooth):
     """Catmull-Clark vertex and edge points of vertex data x (V, d) float64 into ``out``
     (V + E + F, d), whose last F rows already hold the face points (:func:`face_means`).
 
     Edge point e (ends a, b, faces f1, f2):
     ``pe 0.5 (x[a] + x[b]) + (1 - pe) 0.25 (x[a] + x[b] + fp[f1] + fp[f2])``; vertex point v:
     ``w_self[v] x[v] + sum_h w_nbr[h] x[tip(h)] + sum_h w_face[h] fp[face(h)]`` (each sum in
-    halfedge order). ``scratch`` (V, d) float64, zeros: the second sum. w_nbr and w_face are
-    (2E,) per outgoing halfedge, or with ``per_vertex`` (V,) per tail vertex.
+    halfedge order). w_nbr, w_face and pe (E,) are per outgoing halfedge (2E,); with
+    ``smooth`` (nothing sharp) w_nbr and w_face are (V,) per tail vertex and pe is 0.
     """
     nv = w_self.size
     ne = he_tail.size // 2
     d = x.shape[1]
     fp0 = nv + ne
-    acc = scratch
+    # the second sum goes into the edge-point rows while they are free
+    acc = out[nv:2 * nv] if nv <= ne else np.empty((nv, d))
+    acc[:] = 0.0
     out[:nv] = 0.0
     for h in range(he_tail.size):
         v = he_tail[h]
         t = he_tail[h ^ 1]
         f = he_face[h]
-        w = w_nbr[v] if per_vertex else w_nbr[h]
+        w = w_nbr[v] if smooth else w_nbr[h]
         for j in range(d):
             out[v, j] += w * x[t, j]
         if f >= 0:
-            w = w_face[v] if per_vertex else w_face[h]
+            w = w_face[v] if smooth else w_face[h]
             for j in range(d):
                 acc[v, j] += w * out[fp0 + f, j]
     for v in range(nv):
@@ -238,7 +241,7 @@ def catmark_points(he_tail, he_face, w_self, w_nbr, w_face, pe, x, out, scratch,
         b = he_tail[2 * e + 1]
         f1 = fp0 + max(he_face[2 * e], 0)
         f2 = fp0 + max(he_face[2 * e + 1], 0)
-        p = pe[e]
+        p = 0.0 if smooth else pe[e]
         q = 1 - p
         for j in range(d):
             ab = x[a, j] + x[b, j]

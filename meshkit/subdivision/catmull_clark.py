@@ -61,11 +61,10 @@ class Refinement(rf.Refinement):
 
         p = self.p
         p.face_means(x, p.tail, p.corners, out[p.nv + p.ne:])
-        per_vertex = self.w_nbr is None
-        w_nbr = self.w_vertex if per_vertex else self.w_nbr
-        w_face = self.w_vertex if per_vertex else self.w_face
-        ks.catmark_points(p.tail, p.face, self.w_self, w_nbr, w_face, self.pe, x, out,
-                          np.zeros((p.nv, x.shape[1])), per_vertex)
+        smooth = self.w_nbr is None       # per-vertex weights, pe = 0
+        w_nbr = self.w_vertex if smooth else self.w_nbr
+        w_face = self.w_vertex if smooth else self.w_face
+        ks.catmark_points(p.tail, p.face, self.w_self, w_nbr, w_face, self.pe, x, out, smooth)
 
     def face_operator(self):
         import scipy.sparse as sp
