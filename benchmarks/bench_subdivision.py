@@ -80,7 +80,8 @@ def loop_groups(quick):
         mesh = mk.Mesh.from_faces(v, f)
         g = Group(f"loop x{levels} {len(f) // 1000}k tri")
         rep = 3
-        g.add("meshkit", lambda: mk.subdivide(mesh, "loop", levels), repeat=rep)
+        # as many repeats as osd_ref's (the anchor with the tightest target)
+        g.add("meshkit", lambda: mk.subdivide(mesh, "loop", levels), repeat=7)
         g.add("igl.loop", lambda: igl.loop(v, f, levels), repeat=rep)
         g.add("pymeshlab (threshold 0)", lambda ms: ms.meshing_surface_subdivision_loop(
             loopweight="Loop", iterations=levels, threshold=pymeshlab.PureValue(0)),
@@ -109,7 +110,7 @@ def catmull_clark_groups(quick):
     groups = []
     for levels in (1, 2):
         g = Group(f"catmull-clark x{levels} {len(f) // 1000}k quads")
-        g.add("meshkit", lambda: mk.subdivide(mesh, "catmull-clark", levels), repeat=3)
+        g.add("meshkit", lambda: mk.subdivide(mesh, "catmull-clark", levels), repeat=7)
         g.add("pymeshlab", lambda ms: ms.meshing_surface_subdivision_catmull_clark(
             iterations=levels), repeat=3, setup=lambda: _pymeshlab_set(v, f, polygons=True))
         has_osd = _add_osd(g, mesh, "catmark", levels)
