@@ -12,8 +12,8 @@ Masks (parent vertex v of valence n, face points f_i, neighbours e_i):
 
 Triangles use the same rules (OpenSubdiv TRI_SUB_CATMARK); after one level every face is a quad.
 Face-varying data (corner UVs) is interpolated bilinearly inside each face (FVAR_LINEAR_ALL).
-Only the masks and the quad wiring are here; the rest of a level is
-:mod:`meshkit.subdivision._refinement`.
+Only the masks are here; the rest of a level (the child wiring: one quad per parent corner)
+is :mod:`meshkit.subdivision._refinement`.
 """
 
 import numpy as np
@@ -23,6 +23,8 @@ from . import _refinement as rf
 
 class Refinement(rf.Refinement):
     """One Catmull-Clark level (see :class:`meshkit.subdivision._refinement.Refinement`)."""
+
+    is_loop = False
 
     @property
     def n_face_points(self):
@@ -34,26 +36,35 @@ class Refinement(rf.Refinement):
 
     # -- masks ------------------------------------------------------------------------------------
     def smooth_vertex_mask(self, faces_at):
-        p = self.p
-        n = faces_at
-        n_safe = np.maximum(n, 1.0)
-        inv_n2 = 1.0 / (n_safe * n_safe)
-        return ((n - 2.0) / n_safe, inv_n2[p.tail],
-                np.where(p.face >= 0, inv_n2[p.tail], 0.0))
+        from .._kernels import subdivide as ks
 
-    def face_points(self, x):
         p = self.p
-        return p.face_means(x[p.tail[p.corners]])
+        if self.smooth:
+            # nothing sharp, so closed: the neighbour and face weights of every outgoing
+            # halfedge are 1 / n^2 of its tail; the kernel reads them per vertex
+            n_safe = np.maximum(faces_at, 1.0)
+            self.w_vertex = 1.0 / (n_safe * n_safe)
+            return (faces_at - 2.0) / n_safe, None, None
+        w_self, w_nbr = np.empty(p.nv), np.empty(2 * p.ne)
+        w_face = w_nbr if self.closed else np.empty(2 * p.ne)
+        ks.catmark_smooth_weights(p.tail, p.face, faces_at, w_self, w_nbr, w_face)
+        return w_self, w_nbr, w_face
 
-    def edge_points(self, x, fp):
-        a, b = self.p.edge_ends
-        f1, f2 = self.p.edge_faces
-        f1, f2 = np.maximum(f1, 0), np.maximum(f2, 0)
-        pe = self.pe if x.ndim == 1 else self.pe[:, None]
-        # the mask of edge_operator, summed as crease midpoint and smooth point blended
-        mid = 0.5 * (x[a] + x[b])
-        smooth = 0.25 * (x[a] + x[b] + fp[f1] + fp[f2])
-        return rf.blend(pe, mid, smooth)
+    def halfedge_weights(self):
+        if self.w_nbr is None:
+            w = self.w_vertex[self.p.tail]
+            return w, w
+        return self.w_nbr, self.w_face
+
+    def points(self, x, out):
+        from .._kernels import subdivide as ks
+
+        p = self.p
+        p.face_means(x, p.tail, p.corners, out[p.nv + p.ne:])
+        smooth = self.w_nbr is None       # per-vertex weights, pe = 0
+        w_nbr = self.w_vertex if smooth else self.w_nbr
+        w_face = self.w_vertex if smooth else self.w_face
+        ks.catmark_points(p.tail, p.face, self.w_self, w_nbr, w_face, self.pe, x, out, smooth)
 
     def face_operator(self):
         import scipy.sparse as sp
@@ -78,21 +89,6 @@ class Refinement(rf.Refinement):
                                (np.concatenate([e[ok1], e[ok2]]),
                                 np.concatenate([f1[ok1], f2[ok2]]))), shape=(p.ne, p.nf))
         return ends + sides @ faces
-
-    # -- face wiring: corner k's quad is vertex -> ep(h) -> face point -> ep(prev h) --------------
-    def corner_faces(self, k):
-        return k
-
-    def wire_faces(self, c):
-        p = self.p
-        to_ep = c.spoke[p.prev_corner] + 1          # face point -> ep(prev h)
-        c.next[c.spoke] = to_ep
-        c.next[to_ep] = c.in_h
-        c.tail[to_ep] = p.nv + p.ne + p.corner_face
-        c.face[to_ep] = c.k
-        c.v_he[p.nv + p.ne:] = 2 * (2 * p.ne + p.offsets[:-1]) + 1
-        c.f_he = c.out_h                            # child face k: corner k's quad
-        c.corner_values["face"].append(to_ep)
 
 
 def refine(mesh, *, boundary="edge_only", crease_rule="uniform"):
