@@ -12,7 +12,10 @@ are :mod:`.quadric`'s, the priority queue is :mod:`.heap`'s.
 from collections import namedtuple
 
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from . import NOALLOC
 from .layout import E_SLOTS, F_LIVE
@@ -519,27 +522,72 @@ def init_costs(conn, surf, fe, opts, plan, valid):
         plan[e, PLAN_DROPPED] = 0.0 if ok else 1.0
 
 
+@intrinsic
+def _prefetch_at(typingctx, arr, i, j):
+    """Like :func:`.nav.prefetch`, for element (i, j) of a 2-d array: a later cache line of a
+    row wider than one line (a vertex's 128-byte position + quadric row)."""
+    if not isinstance(arr, types.Array) or arr.ndim != 2 or not (
+            isinstance(i, types.Integer) and isinstance(j, types.Integer)):
+        return None
+
+    def codegen(context, builder, signature, args):
+        aty = signature.args[0]
+        a = context.make_array(aty)(context, builder, args[0])
+        idx = [context.cast(builder, args[1], signature.args[1], types.intp),
+               context.cast(builder, args[2], signature.args[2], types.intp)]
+        ptr = cgutils.get_item_pointer(context, builder, aty, a, idx,
+                                       wraparound=False, boundscheck=False)
+        i8p = ir.IntType(8).as_pointer()
+        i32 = ir.IntType(32)
+        fnty = ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32])
+        fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.prefetch.p0i8")
+        # read, keep in all cache levels, data cache
+        builder.call(fn, [builder.bitcast(ptr, i8p), i32(0), i32(3), i32(1)])
+        return context.get_dummy_value()
+
+    return types.void(arr, i, j), codegen
+
+
 @njit(inline="always")
-def _prefetch_steps(he_next, he_tail, he_face, positions, ga, gb):
-    """One step of the look-ahead walks around both endpoints of the next candidate (tails of
-    ga and gb): start loading the neighbour's position and the next halfedge's lines (read
-    here one step later). Returns the next halfedges (negative: no walk).
+def _prefetch_steps(he_next, he_tail, he_face, positions, Q, plan, fnormal, vclass, ga, gb):
+    """Two steps of the look-ahead walks around both endpoints of the next candidate (tails of
+    ga and gb): start loading what its checks, its collapse and its re-planning will read
+    around the ring: the neighbour's whole position + quadric row (both cache lines) and
+    class, the plan row of the edge to it, the cached normal of the face after it, and the
+    next halfedge's lines (read here one step later). Returns the next halfedges (negative:
+    no walk). The loop calls this four times per collapse, so eight steps cover the rings of
+    both endpoints of the next candidate at usual valences.
 
     The walk may run over halfedges the current collapse just removed: removed halfedges keep
     their (in-range) links, so it only ever reads valid memory, and prefetches never change
     results."""
-    if ga >= 0:
-        prefetch(positions, he_tail[ga ^ 1])
-        prefetch(he_face, ga)
-        ga = he_next[ga ^ 1]
-        prefetch(he_next, ga ^ 1)
-        prefetch(he_tail, ga ^ 1)
-    if gb >= 0:
-        prefetch(positions, he_tail[gb ^ 1])
-        prefetch(he_face, gb)
-        gb = he_next[gb ^ 1]
-        prefetch(he_next, gb ^ 1)
-        prefetch(he_tail, gb ^ 1)
+    for _ in range(2):
+        if ga >= 0:
+            f = he_face[ga]
+            if f >= 0:
+                prefetch(fnormal, f)
+            u = he_tail[ga ^ 1]
+            prefetch(vclass, u)
+            prefetch(positions, u)
+            _prefetch_at(Q, u, Q_SIZE - 1)
+            prefetch(plan, ga >> 1)
+            ga = he_next[ga ^ 1]
+            prefetch(he_next, ga ^ 1)
+            prefetch(he_tail, ga ^ 1)
+            prefetch(he_face, ga)
+        if gb >= 0:
+            f = he_face[gb]
+            if f >= 0:
+                prefetch(fnormal, f)
+            u = he_tail[gb ^ 1]
+            prefetch(vclass, u)
+            prefetch(positions, u)
+            _prefetch_at(Q, u, Q_SIZE - 1)
+            prefetch(plan, gb >> 1)
+            gb = he_next[gb ^ 1]
+            prefetch(he_next, gb ^ 1)
+            prefetch(he_tail, gb ^ 1)
+            prefetch(he_face, gb)
     return ga, gb
 
 
@@ -651,7 +699,8 @@ def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scrat
                 prefetch(positions, b2)
                 prefetch(v_he, a2)
                 prefetch(v_he, b2)
-                ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, ga_n, gb_n)
+                ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, Q, plan, fnormal,
+                                             vclass, ga_n, gb_n)
         if not _collapse_geometry_ok(he_next, he_tail, he_face, positions, fnormal, opts, h,
                                      plan[e, PLAN_X:PLAN_X + 3], scratch_f):
             plan[e, PLAN_DROPPED] = 1.0
@@ -680,7 +729,8 @@ def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scrat
         f2 = he_face[h ^ 1]
         c_v = he_tail[hp] if f1 >= 0 else -1
         d_v = he_tail[tp] if f2 >= 0 else -1
-        ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, ga_n, gb_n)
+        ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, Q, plan, fnormal,
+                                     vclass, ga_n, gb_n)
         collapse_edge_unchecked(conn, h, out)
         done += 1
         stats[STAT_COLLAPSES] += 1
@@ -696,7 +746,8 @@ def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scrat
                 heap_remove(heap, hpos, hsize, out[k])
         if has_uv:
             _uv_after_collapse(he_next, he_face, v_he, uv, interp, b, hn, tp, out, scratch_f)
-        ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, ga_n, gb_n)
+        ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, Q, plan, fnormal,
+                                     vclass, ga_n, gb_n)
         # cached normals of the faces that moved with the survivor: those the geometry check
         # computed (the same expression, so the same values), or computed again
         n_new = np.int64(scratch_f[SF_RING_STATE + RS_N_NORMALS])
@@ -708,7 +759,8 @@ def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scrat
                 fnormal[f, 2] = new_normals[4 * k + 3]
         else:
             _face_normals_at(he_next, he_prev, he_tail, he_face, v_he, positions, fnormal, b)
-        ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, ga_n, gb_n)
+        ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, Q, plan, fnormal,
+                                     vclass, ga_n, gb_n)
         # new plans for the survivor's edges, then for those of the third vertices of the
         # removed triangles if losing an edge changed their feature class (two smooth
         # endpoints have no feature edge: no class can change): one re-planning in a loop
