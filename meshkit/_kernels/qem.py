@@ -549,14 +549,15 @@ def _prefetch_at(typingctx, arr, i, j):
 
 
 @njit(inline="always")
-def _prefetch_steps(he_next, he_tail, he_face, positions, Q, plan, fnormal, vclass, ga, gb):
+def _prefetch_steps(he_next, he_tail, he_face, positions, Q, plan, fnormal, vclass, e_next,
+                    ga, gb):
     """Two steps of the look-ahead walks around both endpoints of the next candidate (tails of
     ga and gb): start loading what its checks, its collapse and its re-planning will read
     around the ring: the neighbour's whole position + quadric row (both cache lines) and
     class, the plan row of the edge to it, the cached normal of the face after it, and the
     next halfedge's lines (read here one step later). Returns the next halfedges (negative:
-    no walk). The loop calls this four times per collapse, so eight steps cover the rings of
-    both endpoints of the next candidate at usual valences.
+    no walk, or the walk came back to the candidate's edge ``e_next``: its ring is done). The
+    loop calls this four times per collapse: up to eight steps around each endpoint.
 
     The walk may run over halfedges the current collapse just removed: removed halfedges keep
     their (in-range) links, so it only ever reads valid memory, and prefetches never change
@@ -572,9 +573,12 @@ def _prefetch_steps(he_next, he_tail, he_face, positions, Q, plan, fnormal, vcla
             _prefetch_at(Q, u, Q_SIZE - 1)
             prefetch(plan, ga >> 1)
             ga = he_next[ga ^ 1]
-            prefetch(he_next, ga ^ 1)
-            prefetch(he_tail, ga ^ 1)
-            prefetch(he_face, ga)
+            if ga >> 1 == e_next:     # back at the candidate's edge: this ring is done
+                ga = -1
+            else:
+                prefetch(he_next, ga ^ 1)
+                prefetch(he_tail, ga ^ 1)
+                prefetch(he_face, ga)
         if gb >= 0:
             f = he_face[gb]
             if f >= 0:
@@ -585,9 +589,12 @@ def _prefetch_steps(he_next, he_tail, he_face, positions, Q, plan, fnormal, vcla
             _prefetch_at(Q, u, Q_SIZE - 1)
             prefetch(plan, gb >> 1)
             gb = he_next[gb ^ 1]
-            prefetch(he_next, gb ^ 1)
-            prefetch(he_tail, gb ^ 1)
-            prefetch(he_face, gb)
+            if gb >> 1 == e_next:     # back at the candidate's edge: this ring is done
+                gb = -1
+            else:
+                prefetch(he_next, gb ^ 1)
+                prefetch(he_tail, gb ^ 1)
+                prefetch(he_face, gb)
     return ga, gb
 
 
@@ -700,7 +707,7 @@ def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scrat
                 prefetch(v_he, a2)
                 prefetch(v_he, b2)
                 ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, Q, plan, fnormal,
-                                             vclass, ga_n, gb_n)
+                                             vclass, e_next, ga_n, gb_n)
         if not _collapse_geometry_ok(he_next, he_tail, he_face, positions, fnormal, opts, h,
                                      plan[e, PLAN_X:PLAN_X + 3], scratch_f):
             plan[e, PLAN_DROPPED] = 1.0
@@ -730,7 +737,7 @@ def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scrat
         c_v = he_tail[hp] if f1 >= 0 else -1
         d_v = he_tail[tp] if f2 >= 0 else -1
         ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, Q, plan, fnormal,
-                                     vclass, ga_n, gb_n)
+                                     vclass, e_next, ga_n, gb_n)
         collapse_edge_unchecked(conn, h, out)
         done += 1
         stats[STAT_COLLAPSES] += 1
@@ -747,7 +754,7 @@ def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scrat
         if has_uv:
             _uv_after_collapse(he_next, he_face, v_he, uv, interp, b, hn, tp, out, scratch_f)
         ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, Q, plan, fnormal,
-                                     vclass, ga_n, gb_n)
+                                     vclass, e_next, ga_n, gb_n)
         # cached normals of the faces that moved with the survivor: those the geometry check
         # computed (the same expression, so the same values), or computed again
         n_new = np.int64(scratch_f[SF_RING_STATE + RS_N_NORMALS])
@@ -760,7 +767,7 @@ def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scrat
         else:
             _face_normals_at(he_next, he_prev, he_tail, he_face, v_he, positions, fnormal, b)
         ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, Q, plan, fnormal,
-                                     vclass, ga_n, gb_n)
+                                     vclass, e_next, ga_n, gb_n)
         # new plans for the survivor's edges, then for those of the third vertices of the
         # removed triangles if losing an edge changed their feature class (two smooth
         # endpoints have no feature edge: no class can change): one re-planning in a loop
