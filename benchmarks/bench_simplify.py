@@ -1,9 +1,34 @@
-"""Simplification to 10% side by side: meshkit, fast-simplification and pymeshlab's quadric edge
-collapse on icospheres of 328k and 1.3M triangles (plain, and with 0.2% radial noise)."""
+"""Simplification to 10% side by side: meshkit, fast-simplification, meshlib's decimateMesh
+(when the ``meshlib`` package is installed) and pymeshlab's quadric edge collapse on icospheres
+of 328k and 1.3M triangles (plain, and with 0.2% radial noise)."""
 
 import numpy as np
 
 from ._harness import Group, Row
+
+
+def _meshlib():
+    """meshlib's (mrmeshpy, mrmeshnumpy) modules, or None when it is not installed (it is a
+    benchmark-only dependency: ``pip install meshlib``)."""
+    try:
+        import meshlib.mrmeshnumpy as mn
+        import meshlib.mrmeshpy as mm
+    except ImportError:
+        return None
+    return mm, mn
+
+
+def _meshlib_decimate(mm, mn, v, f, target):
+    """meshlib's decimateMesh down to ``target`` faces (its default settings otherwise, so
+    with its parallel subdivision into parts; no error bound), vertices and faces back as
+    arrays (conversions included, as for the other anchors)."""
+    m = mn.meshFromFacesVerts(np.ascontiguousarray(f, np.int32), np.ascontiguousarray(v))
+    s = mm.DecimateSettings()
+    s.maxError = float("inf")
+    s.packMesh = True
+    s.maxDeletedFaces = m.topology.numValidFaces() - target
+    mm.decimateMesh(m, s)
+    return mn.getNumpyVerts(m), mn.getNumpyFaces(m.topology)
 
 
 def _sphere(sub, noise):
@@ -25,6 +50,7 @@ def groups(quick):
     from meshkit.crossval import face_list_quality, hausdorff
 
     mk.simplify(mk.shapes.icosphere(2), ratio=0.5)
+    ml = _meshlib()
     cases = [(6, 0.0), (6, 0.002)] if quick else [(7, 0.0), (7, 0.002), (8, 0.0), (8, 0.002)]
     groups = []
     for sub, noise in cases:
@@ -57,6 +83,11 @@ def groups(quick):
 
         g.add("meshkit", run_mk, repeat=rep)
         g.add("fast-simplification", run_fs, repeat=rep)
+        if ml is not None:
+            def run_ml():
+                outputs["meshlib decimateMesh"] = _meshlib_decimate(*ml, v, f, target)
+
+            g.add("meshlib decimateMesh", run_ml, repeat=rep)
         g.add("pymeshlab", run_pml, repeat=1, setup=pml_setup)
         for row in g.rows:
             ov, of = outputs[row.impl]
@@ -64,7 +95,11 @@ def groups(quick):
             min_ang, sliv, nm, fold = face_list_quality(ov, np.asarray(of))
             row.note = (f"H mean {hmean:.2e}  min angle {min_ang:5.2f}  <10 deg "
                         f"{100 * sliv:5.2f}%  non-manifold {nm}  folded {fold}")
-        g.targets += [("fast-simplification", 1.5), ("pymeshlab", 0.15)]
+        if ml is None:
+            g.rows.append(Row(g.case, "meshlib decimateMesh", float("nan"),
+                              note="skipped: meshlib not installed (pip install meshlib)"))
+        # issue #21: at most fast-simplification's time on the noisy spheres, 0.9x on the clean
+        g.targets += [("fast-simplification", 1.0 if noise else 0.9), ("pymeshlab", 0.15)]
         groups.append(g)
     return groups + cold_start_groups(quick)
 
