@@ -72,10 +72,6 @@ class RemeshReport:
                 f"{q['min_angle']:.1f} deg")
 
 
-def _normals(pos, tris):
-    return np.cross(pos[tris[:, 1]] - pos[tris[:, 0]], pos[tris[:, 2]] - pos[tris[:, 0]])
-
-
 def _feature_edges(mesh, preserve_boundary, preserve_creases, feature_angle):
     from ._kernels import features as kf
 
@@ -580,24 +576,20 @@ def _smooth_and_project(run):
     one of its faces by more than acos(:data:`_COS_FOLD`) = 60 degrees (a fold in the
     making, on thin or strongly curved parts) goes back to where it was, over up to
     :data:`_UNFOLD_ROUNDS` rounds."""
+    from ._kernels import remesh as kr
+
     m = run.mesh
     m._touch()
     pos = run.arrays()[0]
-    tris = m.he_tail[m.face_corner_matrix()]
+    conn = m._conn()
     before = pos.copy()
-    n0 = _normals(before, tris)
+    n0 = np.empty((len(m._f_he), 3))
+    kr.face_normals(conn, before, n0)
     _smooth(run)
     if run.opts.project:
         _project(run)
-    for _ in range(_UNFOLD_ROUNDS):
-        n1 = _normals(pos, tris)
-        dot = np.einsum("ij,ij->i", n0, n1)
-        bad = dot < _COS_FOLD * np.linalg.norm(n0, axis=1) * np.linalg.norm(n1, axis=1)
-        bad |= ~(np.linalg.norm(n1, axis=1) > 0)
-        if not bad.any():
-            break
-        vs = np.unique(tris[bad])
-        pos[vs] = before[vs]
+    kr.undo_folds(conn, pos, before, n0, _COS_FOLD, _UNFOLD_ROUNDS,
+                  np.empty(len(pos), np.uint8))
     m._touch()
 
 

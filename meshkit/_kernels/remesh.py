@@ -20,7 +20,7 @@ from . import topology as tk
 from .features import CORNER, LINE, SMOOTH, merge_collapsed_edges
 from .flips import flippable_quad
 from .geom import dist2, tri_normal
-from .layout import E_SLOTS
+from .layout import E_SLOTS, F_SLOTS, V_SLOTS
 from .status import OK, OUT_OF_CAPACITY
 
 @njit(**NOALLOC)
@@ -227,7 +227,7 @@ def collapse_valence(conn, pos, size, feat, crease, vclass, val, target, hi_rati
 def valences(conn, pos, val, target):
     """Valence of every vertex and its ideal valence: 6 inside; on the boundary the number of
     60-degree wedges its face angles sum to, plus one (4 on a straight boundary, 3 at a
-    right-angled corner), at least 2."""
+    right-angled corner), at least 2 (the angles are summed only at boundary vertices)."""
     he_next = conn.he_next
     he_tail = conn.he_tail
     he_face = conn.he_face
@@ -240,12 +240,20 @@ def valences(conn, pos, val, target):
         g = g0
         k = 0
         bd = False
-        total = 0.0
         while True:
             k += 1
             if he_face[g] < 0:
                 bd = True
-            else:
+            g = he_next[g ^ 1]
+            if g == g0:
+                break
+        val[v] = k
+        if not bd:
+            target[v] = 6
+            continue
+        total = 0.0
+        while True:
+            if he_face[g] >= 0:
                 u = he_tail[g ^ 1]
                 w = he_tail[he_next[he_next[g]]]
                 cx, cy, cz = tri_normal(pos, pos[v, 0], pos[v, 1], pos[v, 2], u, w)
@@ -256,11 +264,79 @@ def valences(conn, pos, val, target):
             g = he_next[g ^ 1]
             if g == g0:
                 break
-        val[v] = k
-        if bd:
-            target[v] = max(2, int(np.round(total / (np.pi / 3.0))) + 1)
-        else:
-            target[v] = 6
+        target[v] = max(2, int(np.round(total / (np.pi / 3.0))) + 1)
+
+
+@njit(**NOALLOC)
+def face_normals(conn, pos, normals):
+    """Unnormalized normal (p1 - p0) x (p2 - p0) of every live face into ``normals`` ((face
+    capacity, 3) float64; rows of dead faces untouched), p0 the tail of the face's f_he."""
+    he_next = conn.he_next
+    he_tail = conn.he_tail
+    f_he = conn.f_he
+    f_dead = conn.f_dead
+    for f in range(conn.counts[F_SLOTS]):
+        if f_dead[f]:
+            continue
+        h = f_he[f]
+        h1 = he_next[h]
+        i = he_tail[h]
+        nx, ny, nz = tri_normal(pos, pos[i, 0], pos[i, 1], pos[i, 2], he_tail[h1],
+                                he_tail[he_next[h1]])
+        normals[f, 0] = nx
+        normals[f, 1] = ny
+        normals[f, 2] = nz
+
+
+@njit(**NOALLOC)
+def undo_folds(conn, pos, before, normals, cos_fold, rounds, mark):
+    """Put back (to ``before``) the vertices of every live face whose normal turned by more
+    than acos(cos_fold) from ``normals`` (:func:`face_normals` of ``before``) or became
+    zero, and again, up to ``rounds`` times or until no face is turned. The test is
+    dot(n0, n1) < cos_fold |n0| |n1|, summed in the order numpy's einsum / norm use
+    ((x0 y0 + x2 y2) + x1 y1 for the dot, left to right for the norms), so it decides
+    exactly as the array version did. ``mark``: (vertex capacity,) uint8 scratch. Returns
+    the number of rounds that put vertices back."""
+    he_next = conn.he_next
+    he_tail = conn.he_tail
+    f_he = conn.f_he
+    f_dead = conn.f_dead
+    nv = conn.counts[V_SLOTS]
+    nf = conn.counts[F_SLOTS]
+    done = 0
+    for _ in range(rounds):
+        for v in range(nv):
+            mark[v] = 0
+        bad_any = False
+        for f in range(nf):
+            if f_dead[f]:
+                continue
+            h = f_he[f]
+            h1 = he_next[h]
+            h2 = he_next[h1]
+            i = he_tail[h]
+            j = he_tail[h1]
+            k = he_tail[h2]
+            nx, ny, nz = tri_normal(pos, pos[i, 0], pos[i, 1], pos[i, 2], j, k)
+            mx = normals[f, 0]
+            my = normals[f, 1]
+            mz = normals[f, 2]
+            dot = (mx * nx + mz * nz) + my * ny
+            l0 = np.sqrt((mx * mx + my * my) + mz * mz)
+            l1 = np.sqrt((nx * nx + ny * ny) + nz * nz)
+            if dot < cos_fold * l0 * l1 or not l1 > 0.0:
+                bad_any = True
+                mark[i] = 1
+                mark[j] = 1
+                mark[k] = 1
+        if not bad_any:
+            break
+        for v in range(nv):
+            if mark[v]:
+                for c in range(3):
+                    pos[v, c] = before[v, c]
+        done += 1
+    return done
 
 
 @njit(**NOALLOC)
