@@ -89,11 +89,11 @@ def _feature_edges(mesh, preserve_boundary, preserve_creases, feature_angle):
 
 def _mean_edge_length(mesh):
     """Mean length of the live edges of a (possibly non-compact) mesh."""
-    ne = mesh.n_edge_slots
-    live = np.flatnonzero(~mesh._e_dead[:ne])
-    ends = mesh._he_tail[: 2 * ne].reshape(-1, 2)[live]
-    p = mesh.vertex_data.raw("position")
-    return float(np.linalg.norm(p[ends[:, 0]] - p[ends[:, 1]], axis=1).mean())
+    from ._kernels import remesh as kr
+
+    lengths = np.empty(len(mesh._e_dead))
+    n = kr.edge_lengths(mesh._conn(), mesh.vertex_data.raw("position"), lengths)
+    return float(lengths[:n].mean())
 
 
 def _mean_length(v, ev):

@@ -268,6 +268,27 @@ def valences(conn, pos, val, target):
 
 
 @njit(**NOALLOC)
+def edge_lengths(conn, pos, out):
+    """Lengths of the live edges in slot order into ``out`` (edge capacity,) float64, each
+    sqrt((dx^2 + dy^2) + dz^2) of tail minus tip, as numpy's norm sums it; returns their
+    number."""
+    he_tail = conn.he_tail
+    e_dead = conn.e_dead
+    n = 0
+    for e in range(conn.counts[E_SLOTS]):
+        if e_dead[e]:
+            continue
+        a = he_tail[2 * e]
+        b = he_tail[2 * e + 1]
+        dx = pos[a, 0] - pos[b, 0]
+        dy = pos[a, 1] - pos[b, 1]
+        dz = pos[a, 2] - pos[b, 2]
+        out[n] = np.sqrt((dx * dx + dy * dy) + dz * dz)
+        n += 1
+    return n
+
+
+@njit(**NOALLOC)
 def face_normals(conn, pos, normals):
     """Unnormalized normal (p1 - p0) x (p2 - p0) of every live face into ``normals`` ((face
     capacity, 3) float64; rows of dead faces untouched), p0 the tail of the face's f_he."""
