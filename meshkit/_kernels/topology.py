@@ -15,7 +15,6 @@ from numba import njit
 
 from . import NOALLOC
 from .layout import E_LIVE, E_SLOTS, F_LIVE, F_SLOTS, V_LIVE, V_SLOTS
-from .nav import is_boundary_vertex, link
 from .status import BAD_ELEMENT, OK, OUT_OF_CAPACITY, REFUSED
 
 
@@ -38,11 +37,6 @@ def _valence_at_least(he_next, v_he, v, k):
         h = he_next[h ^ 1]
         if h == h0:
             return False
-
-
-@njit(inline="always")
-def _is_live_edge(e_dead, counts, e):
-    return 0 <= e < counts[E_SLOTS] and not e_dead[e]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -74,7 +68,7 @@ def _can_flip_edge(conn, e):
     v_he = conn.v_he
     e_dead = conn.e_dead
     counts = conn.counts
-    if not _is_live_edge(e_dead, counts, e):
+    if not (0 <= e < counts[E_SLOTS] and not e_dead[e]):
         return False
     h = 2 * e
     t = h + 1
@@ -98,8 +92,8 @@ def _can_flip_edge(conn, e):
             break
     a = he_tail[h]
     b = he_tail[t]
-    min_a = 2 if is_boundary_vertex(he_face, v_he, a) else 3
-    min_b = 2 if is_boundary_vertex(he_face, v_he, b) else 3
+    min_a = 2 if (v_he[a] >= 0 and he_face[v_he[a]] < 0) else 3
+    min_b = 2 if (v_he[b] >= 0 and he_face[v_he[b]] < 0) else 3
     return _rotation_at_least(he_next, h, min_a + 1) and _rotation_at_least(he_next, t, min_b + 1)
 
 
@@ -130,12 +124,18 @@ def _flip_edge(conn, e):
     fb = he_face[t]
     he_tail[h] = he_tail[tp]     # d
     he_tail[t] = he_tail[hp]     # c
-    link(he_next, he_prev, h, hp)
-    link(he_next, he_prev, hp, tn)
-    link(he_next, he_prev, tn, h)
-    link(he_next, he_prev, t, tp)
-    link(he_next, he_prev, tp, hn)
-    link(he_next, he_prev, hn, t)
+    he_next[h] = hp
+    he_prev[hp] = h
+    he_next[hp] = tn
+    he_prev[tn] = hp
+    he_next[tn] = h
+    he_prev[h] = tn
+    he_next[t] = tp
+    he_prev[tp] = t
+    he_next[tp] = hn
+    he_prev[hn] = tp
+    he_next[hn] = t
+    he_prev[t] = hn
     he_face[tn] = fa
     he_face[hn] = fb
     f_he[fa] = h
@@ -161,7 +161,7 @@ def _can_split_edge(conn, e):
     he_face = conn.he_face
     e_dead = conn.e_dead
     counts = conn.counts
-    if not _is_live_edge(e_dead, counts, e):
+    if not (0 <= e < counts[E_SLOTS] and not e_dead[e]):
         return False
     h = 2 * e
     t = h + 1
@@ -193,7 +193,7 @@ def _split_edge(conn, e, out):
     counts = conn.counts
     for k in range(6):
         out[k] = -1
-    if not _is_live_edge(e_dead, counts, e):
+    if not (0 <= e < counts[E_SLOTS] and not e_dead[e]):
         return BAD_ELEMENT
     if not _can_split_edge(conn, e):
         return REFUSED
@@ -230,10 +230,14 @@ def _split_edge(conn, e, out):
     he_tail[t1] = b
     he_face[h1] = f1
     he_face[t1] = f2
-    link(he_next, he_prev, h, h1)
-    link(he_next, he_prev, h1, hn)
-    link(he_next, he_prev, tp, t1)
-    link(he_next, he_prev, t1, t)
+    he_next[h] = h1
+    he_prev[h1] = h
+    he_next[h1] = hn
+    he_prev[hn] = h1
+    he_next[tp] = t1
+    he_prev[t1] = tp
+    he_next[t1] = t
+    he_prev[t] = t1
     if v_he[b] == t:
         v_he[b] = t1
     # m points at a boundary halfedge if it is on the boundary
@@ -258,13 +262,19 @@ def _split_edge(conn, e, out):
         f_dead[g] = False
         he_tail[q] = c
         he_tail[qt] = m
-        link(he_next, he_prev, h, qt)
-        link(he_next, he_prev, qt, hp)
-        link(he_next, he_prev, hp, h)
+        he_next[h] = qt
+        he_prev[qt] = h
+        he_next[qt] = hp
+        he_prev[hp] = qt
+        he_next[hp] = h
+        he_prev[h] = hp
         he_face[qt] = f1
-        link(he_next, he_prev, h1, hn)
-        link(he_next, he_prev, hn, q)
-        link(he_next, he_prev, q, h1)
+        he_next[h1] = hn
+        he_prev[hn] = h1
+        he_next[hn] = q
+        he_prev[q] = hn
+        he_next[q] = h1
+        he_prev[h1] = q
         he_face[h1] = g
         he_face[hn] = g
         he_face[q] = g
@@ -289,13 +299,19 @@ def _split_edge(conn, e, out):
         f_dead[g2] = False
         he_tail[r] = d
         he_tail[rt] = m
-        link(he_next, he_prev, t, tn)
-        link(he_next, he_prev, tn, r)
-        link(he_next, he_prev, r, t)
+        he_next[t] = tn
+        he_prev[tn] = t
+        he_next[tn] = r
+        he_prev[r] = tn
+        he_next[r] = t
+        he_prev[t] = r
         he_face[r] = f2
-        link(he_next, he_prev, t1, rt)
-        link(he_next, he_prev, rt, tp)
-        link(he_next, he_prev, tp, t1)
+        he_next[t1] = rt
+        he_prev[rt] = t1
+        he_next[rt] = tp
+        he_prev[tp] = rt
+        he_next[tp] = t1
+        he_prev[t1] = tp
         he_face[t1] = g2
         he_face[rt] = g2
         he_face[tp] = g2
@@ -344,8 +360,8 @@ def _can_collapse_edge(conn, h):
     if c >= 0 and c == d:
         return False  # the two triangles of a pillow: nothing would be left
     # boundary rule
-    if f1 >= 0 and f2 >= 0 and is_boundary_vertex(he_face, v_he, a) and \
-            is_boundary_vertex(he_face, v_he, b):
+    if f1 >= 0 and f2 >= 0 and (v_he[a] >= 0 and he_face[v_he[a]] < 0) and \
+            (v_he[b] >= 0 and he_face[v_he[b]] < 0):
         return False
     # a triangle whose other two edges are both boundary would vanish into a dangling edge
     if tri1 and he_face[he_next[h] ^ 1] < 0 and he_face[he_prev[h] ^ 1] < 0:
@@ -383,8 +399,8 @@ def _can_collapse_edge(conn, h):
     # link condition on edges: the only possible edge of both links is c-d, present exactly
     # when triangles a c d and b c d exist, i.e. a and b are interior vertices of valence 3
     # (c and d are then consecutive around both): the last two faces of a tetrahedron
-    if c >= 0 and d >= 0 and val_a == 3 and not is_boundary_vertex(he_face, v_he, a) and \
-            not is_boundary_vertex(he_face, v_he, b) and not _valence_at_least(
+    if c >= 0 and d >= 0 and val_a == 3 and not (v_he[a] >= 0 and he_face[v_he[a]] < 0) and \
+            not (v_he[b] >= 0 and he_face[v_he[b]] < 0) and not _valence_at_least(
                 he_next, v_he, b, 4):
         return False
     return True
@@ -397,8 +413,10 @@ def _merge_into(he_next, he_prev, he_face, f_he, keep, outer):
     pn = he_prev[outer]
     nn = he_next[outer]
     of = he_face[outer]
-    link(he_next, he_prev, pn, keep)
-    link(he_next, he_prev, keep, nn)
+    he_next[pn] = keep
+    he_prev[keep] = pn
+    he_next[keep] = nn
+    he_prev[nn] = keep
     he_face[keep] = of
     if of >= 0 and f_he[of] == outer:
         f_he[of] = keep
@@ -470,7 +488,8 @@ def collapse_edge_unchecked(conn, h, out):
         out[1] = hp >> 1
         out[3] = f1
     else:
-        link(he_next, he_prev, hp, hn)
+        he_next[hp] = hn
+        he_prev[hn] = hp
         if f1 >= 0 and f_he[f1] == h:
             f_he[f1] = hn
     if tri2:
@@ -487,7 +506,10 @@ def collapse_edge_unchecked(conn, h, out):
         out[4] = f2
     else:
         # read the neighbours again: removing h's triangle may have relinked them
-        link(he_next, he_prev, he_prev[t], he_next[t])
+        p2 = he_prev[t]
+        n2 = he_next[t]
+        he_next[p2] = n2
+        he_prev[n2] = p2
         if f2 >= 0 and f_he[f2] == t:
             f_he[f2] = he_next[t]
     # b's outgoing halfedge: a's boundary halfedge if a was on the boundary (b inherits it),
@@ -506,46 +528,41 @@ def collapse_edge_unchecked(conn, h, out):
 
 
 # ---------------------------------------------------------------------------------------------
-# public kernels (cached, called from Python one operation at a time). The bulk kernels call the
-# inline implementations above, so the operator is compiled into their loops: calling a
-# separate compiled function costs as much as the operator itself (array arguments are passed
-# and reference-counted one by one).
+# public kernels (cached, called from Python one operation at a time, and from the remeshing
+# passes). Each compiles its implementation's body directly (``njit(...)(impl.py_func)``)
+# rather than inlining it into a one-line wrapper: an inlined copy costs numba a copy and
+# re-run of the callee's IR passes, a third of the compile. The bulk loops of simplification
+# inline the implementations above instead, so the operator is compiled into their loops.
 # ---------------------------------------------------------------------------------------------
 
-@njit(**NOALLOC)
-def can_flip_edge(conn, e):
-    """See :func:`_can_flip_edge`."""
-    return _can_flip_edge(conn, e)
+#: See :func:`_can_flip_edge`.
+can_flip_edge = njit(**NOALLOC)(_can_flip_edge.py_func)
 
+#: See :func:`_flip_edge`.
+flip_edge = njit(**NOALLOC)(_flip_edge.py_func)
 
-@njit(**NOALLOC)
-def flip_edge(conn, e):
-    """See :func:`_flip_edge`."""
-    return _flip_edge(conn, e)
+#: See :func:`_can_split_edge`.
+can_split_edge = njit(**NOALLOC)(_can_split_edge.py_func)
 
+#: See :func:`_split_edge`.
+split_edge = njit(**NOALLOC)(_split_edge.py_func)
 
-@njit(**NOALLOC)
-def can_split_edge(conn, e):
-    """See :func:`_can_split_edge`."""
-    return _can_split_edge(conn, e)
+#: See :func:`_can_collapse_edge`.
+can_collapse_edge = njit(**NOALLOC)(_can_collapse_edge.py_func)
 
-
-@njit(**NOALLOC)
-def split_edge(conn, e, out):
-    """See :func:`_split_edge`."""
-    return _split_edge(conn, e, out)
-
-
-@njit(**NOALLOC)
-def can_collapse_edge(conn, h):
-    """See :func:`_can_collapse_edge`."""
-    return _can_collapse_edge(conn, h)
+# the collapse itself, compiled once for :func:`collapse_edge`
+_collapse_unchecked = njit(**NOALLOC)(collapse_edge_unchecked.py_func)
 
 
 @njit(**NOALLOC)
 def collapse_edge(conn, h, out):
-    """See :func:`_collapse_edge`."""
-    return _collapse_edge(conn, h, out)
+    """See :func:`_collapse_edge` (the check and the collapse are separately compiled
+    kernels, each compiled once)."""
+    if not can_collapse_edge(conn, h):
+        for k in range(5):
+            out[k] = -1
+        return REFUSED
+    return _collapse_unchecked(conn, h, out)
 
 
 # ---------------------------------------------------------------------------------------------
