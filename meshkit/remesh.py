@@ -583,13 +583,10 @@ def _smooth_and_project(run):
     pos = run.arrays()[0]
     conn = m._conn()
     before = pos.copy()
-    n0 = np.empty((len(m._f_he), 3))
-    kr.face_normals(conn, before, n0)
     _smooth(run)
     if run.opts.project:
         _project(run)
-    kr.undo_folds(conn, pos, before, n0, _COS_FOLD, _UNFOLD_ROUNDS,
-                  np.empty(len(pos), np.uint8))
+    kr.undo_folds(conn, pos, before, _COS_FOLD, _UNFOLD_ROUNDS, np.empty(len(pos), np.uint8))
     m._touch()
 
 

@@ -23,6 +23,10 @@ from .geom import dist2, tri_normal
 from .layout import E_SLOTS, F_SLOTS, V_SLOTS
 from .status import OK, OUT_OF_CAPACITY
 
+# the after-collapse edge rule, compiled once for both collapse passes
+_merge_edges = njit(**NOALLOC)(merge_collapsed_edges.py_func)
+
+
 @njit(**NOALLOC)
 def split_long(conn, pos, size, feat, crease, vclass, ratio, start, out):
     """Split every edge longer than ``ratio`` times its target at its midpoint, the halves too
@@ -60,12 +64,13 @@ def split_long(conn, pos, size, feat, crease, vclass, ratio, start, out):
     return -1
 
 
-@njit(inline="always")
+@njit(**NOALLOC)
 def _move_ok(conn, pos, size, v, other, x, y, z, hi_ratio):
     """Checks of moving vertex v to (x, y, z) as it merges with its neighbour ``other``: no
     edge to another neighbour longer than hi_ratio times its target (``size[v]`` stands for
     the merged vertex's size), and none of v's faces that survive the merge (those without
-    ``other``) turning by more than ~60 degrees or becoming degenerate."""
+    ``other``) turning by more than ~60 degrees or becoming degenerate. A kernel of its own
+    (not inlined): both collapse passes call it, so it compiles once."""
     he_next = conn.he_next
     he_tail = conn.he_tail
     he_face = conn.he_face
@@ -143,7 +148,7 @@ def collapse_short(conn, pos, size, feat, crease, vclass, lo_ratio, hi_ratio, ou
             tp = he_prev[h ^ 1]
             st = tk.collapse_edge(conn, h, out)
             if st == OK:
-                merge_collapsed_edges(feat, crease, out, hn >> 1, tp >> 1)
+                _merge_edges(feat, crease, out, hn >> 1, tp >> 1)
                 n += 1
                 break
     return n
@@ -191,8 +196,12 @@ def collapse_valence(conn, pos, size, feat, crease, vclass, val, target, hi_rati
                  + abs(val[d] - 1 - target[d]))
         if after >= before:
             continue
-        if (_on_boundary(he_face, he_next, v_he, a)
-                or _on_boundary(he_face, he_next, v_he, b)):
+        inner = True
+        for v in (a, b):        # one inlined _on_boundary in a loop (compile time)
+            if _on_boundary(he_face, he_next, v_he, v):
+                inner = False
+                break
+        if not inner:
             continue
         # the merged vertex goes to the midpoint (smoothing and projection follow)
         x = 0.5 * (pos[a, 0] + pos[b, 0])
@@ -211,7 +220,7 @@ def collapse_valence(conn, pos, size, feat, crease, vclass, val, target, hi_rati
         hn = he_next[2 * e]
         tp = he_prev[2 * e + 1]
         if tk.collapse_edge(conn, 2 * e, out) == OK:
-            merge_collapsed_edges(feat, crease, out, hn >> 1, tp >> 1)
+            _merge_edges(feat, crease, out, hn >> 1, tp >> 1)
             pos[b, 0] = x
             pos[b, 1] = y
             pos[b, 2] = z
@@ -264,7 +273,8 @@ def valences(conn, pos, val, target):
             g = he_next[g ^ 1]
             if g == g0:
                 break
-        target[v] = max(2, int(np.round(total / (np.pi / 3.0))) + 1)
+        # round() is round-half-even like np.round, and compiles without its ndigits path
+        target[v] = max(2, round(total / (np.pi / 3.0)) + 1)
 
 
 @njit(**NOALLOC)
@@ -289,35 +299,14 @@ def edge_lengths(conn, pos, out):
 
 
 @njit(**NOALLOC)
-def face_normals(conn, pos, normals):
-    """Unnormalized normal (p1 - p0) x (p2 - p0) of every live face into ``normals`` ((face
-    capacity, 3) float64; rows of dead faces untouched), p0 the tail of the face's f_he."""
-    he_next = conn.he_next
-    he_tail = conn.he_tail
-    f_he = conn.f_he
-    f_dead = conn.f_dead
-    for f in range(conn.counts[F_SLOTS]):
-        if f_dead[f]:
-            continue
-        h = f_he[f]
-        h1 = he_next[h]
-        i = he_tail[h]
-        nx, ny, nz = tri_normal(pos, pos[i, 0], pos[i, 1], pos[i, 2], he_tail[h1],
-                                he_tail[he_next[h1]])
-        normals[f, 0] = nx
-        normals[f, 1] = ny
-        normals[f, 2] = nz
-
-
-@njit(**NOALLOC)
-def undo_folds(conn, pos, before, normals, cos_fold, rounds, mark):
+def undo_folds(conn, pos, before, cos_fold, rounds, mark):
     """Put back (to ``before``) the vertices of every live face whose normal turned by more
-    than acos(cos_fold) from ``normals`` (:func:`face_normals` of ``before``) or became
-    zero, and again, up to ``rounds`` times or until no face is turned. The test is
-    dot(n0, n1) < cos_fold |n0| |n1|, summed in the order numpy's einsum / norm use
-    ((x0 y0 + x2 y2) + x1 y1 for the dot, left to right for the norms), so it decides
-    exactly as the array version did. ``mark``: (vertex capacity,) uint8 scratch. Returns
-    the number of rounds that put vertices back."""
+    than acos(cos_fold) from its normal at ``before`` or became zero, and again, up to
+    ``rounds`` times or until no face is turned. Normals are (p1 - p0) x (p2 - p0), p0 the
+    tail of the face's f_he; the test is dot(n0, n1) < cos_fold |n0| |n1|, summed in the
+    order numpy's einsum / norm use ((x0 y0 + x2 y2) + x1 y1 for the dot, left to right for
+    the norms), so it decides exactly as the array version did. ``mark``: (vertex
+    capacity,) uint8 scratch. Returns the number of rounds that put vertices back."""
     he_next = conn.he_next
     he_tail = conn.he_tail
     f_he = conn.f_he
@@ -334,14 +323,18 @@ def undo_folds(conn, pos, before, normals, cos_fold, rounds, mark):
                 continue
             h = f_he[f]
             h1 = he_next[h]
-            h2 = he_next[h1]
             i = he_tail[h]
             j = he_tail[h1]
-            k = he_tail[h2]
-            nx, ny, nz = tri_normal(pos, pos[i, 0], pos[i, 1], pos[i, 2], j, k)
-            mx = normals[f, 0]
-            my = normals[f, 1]
-            mz = normals[f, 2]
+            k = he_tail[he_next[h1]]
+            # before (m), now (n): one inlined tri_normal in a loop (compile time)
+            mx = my = mz = nx = ny = nz = 0.0
+            for r in range(2):
+                p = before if r == 0 else pos
+                x, y, z = tri_normal(p, p[i, 0], p[i, 1], p[i, 2], j, k)
+                if r == 0:
+                    mx, my, mz = x, y, z
+                else:
+                    nx, ny, nz = x, y, z
             dot = (mx * nx + mz * nz) + my * ny
             l0 = np.sqrt((mx * mx + my * my) + mz * mz)
             l1 = np.sqrt((nx * nx + ny * ny) + nz * nz)
