@@ -1,7 +1,11 @@
-"""Isotropic remeshing side by side: meshkit and pymeshlab's meshing_isotropic_explicit_remeshing
-at the same target length (the mean input edge) and 10 iterations, on a noisy icosphere
-(328k triangles; 82k with --quick) and the bunny (../shared/data/pmp/bunny.off, if present)."""
+"""Isotropic remeshing side by side: meshkit, pymeshlab's meshing_isotropic_explicit_remeshing
+(10 iterations) and meshlib's remesh (plain, and with 10 final relax iterations: the
+target anchor, meshkit <= 2x its time) at the same target length (the mean input edge), on a
+noisy icosphere (328k triangles; 82k with --quick) and the bunny
+(../shared/data/pmp/bunny.off, if present). meshlib (``pip install meshlib``) is a
+benchmark-only dependency: without it its rows are skipped with a note."""
 
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +24,18 @@ def _noisy_sphere(sub):
     return v, np.asarray(t.faces, np.int64)
 
 
+def _meshlib():
+    """meshlib's modules (mrmeshpy, mrmeshnumpy), or None with a note when not installed."""
+    try:
+        import meshlib.mrmeshnumpy as mn
+        import meshlib.mrmeshpy as mr
+    except ImportError:
+        print("bench_remesh: meshlib not installed (pip install meshlib): its rows are skipped",
+              file=sys.stderr)
+        return None
+    return mr, mn
+
+
 def groups(quick):
     import pymeshlab
 
@@ -28,6 +44,7 @@ def groups(quick):
     from meshkit.remesh import remesh_quality
 
     mk.remesh(mk.shapes.icosphere(2), iterations=1)
+    ml = _meshlib()
     cases = [("noisy icosphere", _noisy_sphere(6 if quick else 7))]
     if _BUNNY.exists() and not quick:
         b = mk.read(_BUNNY)
@@ -56,8 +73,30 @@ def groups(quick):
             results["pymeshlab"] = mk.Mesh.from_faces(c.vertex_matrix(), c.face_matrix(),
                                                       repair=True)
 
+        def ml_setup():
+            mr, mn = ml
+            return mn.meshFromFacesVerts(np.ascontiguousarray(f, np.int32),
+                                         np.ascontiguousarray(v, np.float32))
+
+        def ml_run(relax):
+            def run(m):
+                mr, mn = ml
+                s = mr.RemeshSettings()
+                s.targetEdgeLen = L
+                s.finalRelaxIters = relax
+                s.packMesh = True       # a compact result, as meshkit's
+                mr.remesh(m, s)
+                results[f"ml{relax}"] = (mn.getNumpyVerts(m), mn.getNumpyFaces(m.topology))
+            return run
+
         g.add("meshkit", run_mk, repeat=1)
         g.add("pymeshlab", run_pml, repeat=1, setup=pml_setup)
+        if ml is not None:
+            for relax, impl in ((0, "meshlib"), (10, "meshlib +10 relax")):
+                g.add(impl, ml_run(relax), repeat=3, setup=ml_setup)
+                ov, of = results.pop(f"ml{relax}")
+                results[impl] = mk.Mesh.from_faces(np.asarray(ov, np.float64),
+                                                   np.asarray(of, np.int64), repair=True)
         for row in g.rows:
             m = results[row.impl]
             feat = (np.asarray(m.edge_data["feature"]) > 0) if "feature" in m.edge_data else None
@@ -65,8 +104,11 @@ def groups(quick):
             ov, of = m.to_faces()
             _, hmean = hausdorff((v, f), (ov, np.asarray(of)), samples=50_000)
             fold = face_list_quality(ov, np.asarray(of))[3]
-            row.note = (f"CV {q['edge_cv']:.3f}  valence-6 {100 * q['valence6']:5.1f}%  min angle "
-                        f"{q['min_angle']:5.1f}  H mean {hmean:.1e}  folded {fold}")
+            row.note = (f"{m.n_faces // 1000}k tri  CV {q['edge_cv']:.3f}  valence-6 "
+                        f"{100 * q['valence6']:5.1f}%  min angle {q['min_angle']:5.1f}  "
+                        f"H mean {hmean:.1e}  folded {fold}")
         g.targets.append(("pymeshlab", 1.0))
+        if ml is not None:
+            g.targets.append(("meshlib +10 relax", 2.0))
         out.append(g)
     return out
