@@ -363,7 +363,7 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
         for _ in range(_RELAX):
             _relax(run)
         _clean_up(run)
-    out, report = _finish(run, t_start)
+    out, report = _finish(run, t_start, report=return_report)
     return (out, report) if return_report else out
 
 
@@ -678,9 +678,10 @@ def _flip_min_angle(run):
     kfl.delaunay_flips(m._conn(), pos, feat, _NO_UV, steep, buf, ibuf, _NO_QUEUE)
 
 
-def _finish(run, t_start):
+def _finish(run, t_start, report=True):
     """The compact result (feature flags as float, crease only if the input had it, the
-    working attributes dropped) and its report."""
+    working attributes dropped) and its report (None unless ``report``: its quality
+    measures take a pass over the result)."""
     m = run.mesh
     m.compact()
     feature_out = np.asarray(m.edge_data["feature"]).astype(np.float64)
@@ -689,6 +690,8 @@ def _finish(run, t_start):
     m.edge_data["feature"] = feature_out
     if not run.had_crease:
         del m.edge_data["crease"]
+    if not report:
+        return m, None
     report = RemeshReport(faces_in=run.faces_in, faces_out=m.n_faces, edge_length=run.L,
                           iterations=run.opts.iterations,
                           feature_edges=int(np.count_nonzero(feature_out)),

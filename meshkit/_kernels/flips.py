@@ -12,7 +12,7 @@ import numpy as np
 from numba import njit
 
 from . import NOALLOC
-from .geom import angle_beyond, cross_at, dot3, min_angle_cos
+from .geom import angle_beyond, cross_at, min_angle_cos
 from .layout import E_SLOTS
 from .status import OK
 from .topology import flip_edge
@@ -149,10 +149,11 @@ def delaunay_flips(conn, positions, feat, uv, opts, tmp, quad, queued):
                         i, j, l = d, b, c
                 mm = cross_at(positions, i, j, l, nk)
                 if orient == ORIENT_EACH:
-                    if mm <= 0.0 or dot3(nk, n1) <= 0.0:
+                    if mm <= 0.0 or (nk[0] * n1[0] + nk[1] * n1[1] + nk[2] * n1[2]) <= 0.0:
                         turned = True
                         break
-                elif dot3(nk, n1) + dot3(nk, n2) <= 0.0:
+                elif ((nk[0] * n1[0] + nk[1] * n1[1] + nk[2] * n1[2])
+                      + (nk[0] * n2[0] + nk[1] * n2[1] + nk[2] * n2[2])) <= 0.0:
                     turned = True
                     break
             if turned:
@@ -233,12 +234,15 @@ def valence_flips(conn, pos, feat, val, target, buf, ibuf):
             continue
         # no flip across a bend: the new pair of triangles may bend by at most 20 degrees, or
         # by no more than the old pair did (so no flip can fold the surface)
-        nn_new = dot3(m1, m1) * dot3(m2, m2)
-        nn_old = dot3(n1, n1) * dot3(n2, n2)
+        # (dot products written out: an inlined helper per use costs compile time)
+        nn_new = ((m1[0] * m1[0] + m1[1] * m1[1] + m1[2] * m1[2])
+                  * (m2[0] * m2[0] + m2[1] * m2[1] + m2[2] * m2[2]))
+        nn_old = ((n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2])
+                  * (n2[0] * n2[0] + n2[1] * n2[1] + n2[2] * n2[2]))
         if nn_new <= 0.0 or nn_old <= 0.0:
             continue
-        c_new = dot3(m1, m2) / np.sqrt(nn_new)
-        c_old = dot3(n1, n2) / np.sqrt(nn_old)
+        c_new = (m1[0] * m2[0] + m1[1] * m2[1] + m1[2] * m2[2]) / np.sqrt(nn_new)
+        c_old = (n1[0] * n2[0] + n1[1] * n2[1] + n1[2] * n2[2]) / np.sqrt(nn_old)
         if c_new < min(c_old, COS_BEND):
             continue
         if flip_edge(conn, e) == OK:
