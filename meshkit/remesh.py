@@ -72,10 +72,6 @@ class RemeshReport:
                 f"{q['min_angle']:.1f} deg")
 
 
-def _normals(pos, tris):
-    return np.cross(pos[tris[:, 1]] - pos[tris[:, 0]], pos[tris[:, 2]] - pos[tris[:, 0]])
-
-
 def _feature_edges(mesh, preserve_boundary, preserve_creases, feature_angle):
     from ._kernels import features as kf
 
@@ -93,11 +89,11 @@ def _feature_edges(mesh, preserve_boundary, preserve_creases, feature_angle):
 
 def _mean_edge_length(mesh):
     """Mean length of the live edges of a (possibly non-compact) mesh."""
-    ne = mesh.n_edge_slots
-    live = np.flatnonzero(~mesh._e_dead[:ne])
-    ends = mesh._he_tail[: 2 * ne].reshape(-1, 2)[live]
-    p = mesh.vertex_data.raw("position")
-    return float(np.linalg.norm(p[ends[:, 0]] - p[ends[:, 1]], axis=1).mean())
+    from ._kernels import remesh as kr
+
+    lengths = np.empty(len(mesh._e_dead))
+    n = kr.edge_lengths(mesh._conn(), mesh.vertex_data.raw("position"), lengths)
+    return float(lengths[:n].mean())
 
 
 def _mean_length(v, ev):
@@ -367,7 +363,7 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
         for _ in range(_RELAX):
             _relax(run)
         _clean_up(run)
-    out, report = _finish(run, t_start)
+    out, report = _finish(run, t_start, report=return_report)
     return (out, report) if return_report else out
 
 
@@ -580,24 +576,17 @@ def _smooth_and_project(run):
     one of its faces by more than acos(:data:`_COS_FOLD`) = 60 degrees (a fold in the
     making, on thin or strongly curved parts) goes back to where it was, over up to
     :data:`_UNFOLD_ROUNDS` rounds."""
+    from ._kernels import remesh as kr
+
     m = run.mesh
     m._touch()
     pos = run.arrays()[0]
-    tris = m.he_tail[m.face_corner_matrix()]
+    conn = m._conn()
     before = pos.copy()
-    n0 = _normals(before, tris)
     _smooth(run)
     if run.opts.project:
         _project(run)
-    for _ in range(_UNFOLD_ROUNDS):
-        n1 = _normals(pos, tris)
-        dot = np.einsum("ij,ij->i", n0, n1)
-        bad = dot < _COS_FOLD * np.linalg.norm(n0, axis=1) * np.linalg.norm(n1, axis=1)
-        bad |= ~(np.linalg.norm(n1, axis=1) > 0)
-        if not bad.any():
-            break
-        vs = np.unique(tris[bad])
-        pos[vs] = before[vs]
+    kr.undo_folds(conn, pos, before, _COS_FOLD, _UNFOLD_ROUNDS, np.empty(len(pos), np.uint8))
     m._touch()
 
 
@@ -689,9 +678,10 @@ def _flip_min_angle(run):
     kfl.delaunay_flips(m._conn(), pos, feat, _NO_UV, steep, buf, ibuf, _NO_QUEUE)
 
 
-def _finish(run, t_start):
+def _finish(run, t_start, report=True):
     """The compact result (feature flags as float, crease only if the input had it, the
-    working attributes dropped) and its report."""
+    working attributes dropped) and its report (None unless ``report``: its quality
+    measures take a pass over the result)."""
     m = run.mesh
     m.compact()
     feature_out = np.asarray(m.edge_data["feature"]).astype(np.float64)
@@ -700,6 +690,8 @@ def _finish(run, t_start):
     m.edge_data["feature"] = feature_out
     if not run.had_crease:
         del m.edge_data["crease"]
+    if not report:
+        return m, None
     report = RemeshReport(faces_in=run.faces_in, faces_out=m.n_faces, edge_length=run.L,
                           iterations=run.opts.iterations,
                           feature_edges=int(np.count_nonzero(feature_out)),
