@@ -426,113 +426,90 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, n_
     for p in range(n_patches):
         base = p * g
         for i in range(r):
-            for j in range(r):
-                if 1 <= i <= r - 2 and 1 <= j <= r - 2:
-                    # inner cell: both triangles kept, twins arithmetic (the side cells'
-                    # corners facing inner cells keep theirs: grid_side_match), new edges at
-                    # slot corners 1, 2, 4 (in that order in both orientations)
-                    if prev_c4 < 0 or row_c1[j] < 0:
-                        return 1, e
-                    f = nf
-                    nf += 2
-                    # unsigned indices: numba then skips the negative-index wraparound
-                    # test on each of the ~30 stores (measured: 20% of this loop)
-                    h0 = np.uint64(prev_c4 ^ 1)
-                    h1 = np.uint64(2 * e)
-                    h2 = np.uint64(2 * e + 2)
-                    h3 = np.uint64(2 * e + 3)
-                    h4 = np.uint64(2 * e + 4)
-                    h5 = np.uint64(row_c1[j] ^ 1)
-                    e += 3
-                    a = base + i * R + j
-                    va = labels[a]
-                    vb = labels[a + R]
-                    vc = labels[a + R + 1]
-                    vd = labels[a + 1]
-                    ui0 = inv_r[i]
-                    ui1 = inv_r[i + 1]
-                    vj0 = inv_r[j]
-                    vj1 = inv_r[j + 1]
-                    if reverse:
-                        # faces (c, b, a) and (d, c, a): slot corners 1, 0, 2 and 4, 3, 5
-                        f_he[np.uint64(f)] = h1
-                        f_he[np.uint64(f + 1)] = h4
-                        he_next[h1] = np.int64(h0)
-                        he_next[h0] = np.int64(h2)
-                        he_next[h2] = np.int64(h1)
-                        he_prev[h1] = np.int64(h2)
-                        he_prev[h0] = np.int64(h1)
-                        he_prev[h2] = np.int64(h0)
-                        he_next[h4] = np.int64(h3)
-                        he_next[h3] = np.int64(h5)
-                        he_next[h5] = np.int64(h4)
-                        he_prev[h4] = np.int64(h5)
-                        he_prev[h3] = np.int64(h4)
-                        he_prev[h5] = np.int64(h3)
-                        he_tail[h0] = vb
-                        he_tail[h1] = vc
-                        he_tail[h2] = va
-                        he_tail[h3] = vc
-                        he_tail[h4] = vd
-                        he_tail[h5] = va
-                        uv[h0, 0] = ui1
-                        uv[h0, 1] = vj0
-                        uv[h1, 0] = ui1
-                        uv[h1, 1] = vj1
-                        uv[h2, 0] = ui0
-                        uv[h2, 1] = vj0
-                        uv[h3, 0] = ui1
-                        uv[h3, 1] = vj1
-                        uv[h4, 0] = ui0
-                        uv[h4, 1] = vj1
+            j = 0
+            while j < r:
+                if j == 1 and 1 <= i <= r - 2:
+                    # the inner cells j = 1 .. r - 2 of an inner row: both triangles kept,
+                    # twins arithmetic (the side cells' corners facing inner cells keep
+                    # theirs: grid_side_match), new edges at slot corners 1, 2, 4 (in that
+                    # order in both orientations). Halfedges h0 .. h5 of slot corners 0 .. 5;
+                    # face T0 is the cycle x0 -> x1 -> h2, T1 the cycle y0 -> y1 -> h5; the
+                    # tails follow from the orientation (offsets picked above).
+                    for j in range(1, r - 1):
+                        c1 = row_c1[j]
+                        if prev_c4 < 0 or c1 < 0:
+                            return 1, e
+                        # unsigned indices: numba then skips the negative-index wraparound
+                        # test on each of the ~40 stores
+                        h0 = np.uint64(prev_c4 ^ 1)
+                        h1 = np.uint64(2 * e)
+                        h2 = h1 + np.uint64(2)
+                        h3 = h1 + np.uint64(3)
+                        h4 = h1 + np.uint64(4)
+                        h5 = np.uint64(c1 ^ 1)
+                        x0 = h1 if reverse else h0
+                        x1 = h0 if reverse else h1
+                        y0 = h4 if reverse else h3
+                        y1 = h3 if reverse else h4
+                        za = h5 if reverse else h3          # the corner of T1 at a
+                        f = np.uint64(nf)
+                        nf += 2
+                        e += 3
+                        a = np.uint64(base + i * R + j)
+                        va = labels[a]
+                        vb = labels[a + np.uint64(R)]
+                        vc = labels[a + np.uint64(R + 1)]
+                        vd = labels[a + np.uint64(1)]
+                        ui0 = inv_r[i]
+                        ui1 = inv_r[i + 1]
+                        vj0 = inv_r[j]
+                        vj1 = inv_r[j + 1]
+                        f_he[f] = np.int64(x0)
+                        f_he[f + np.uint64(1)] = np.int64(y0)
+                        he_next[x0] = np.int64(x1)
+                        he_next[x1] = np.int64(h2)
+                        he_next[h2] = np.int64(x0)
+                        he_prev[x0] = np.int64(h2)
+                        he_prev[x1] = np.int64(x0)
+                        he_prev[h2] = np.int64(x1)
+                        he_next[y0] = np.int64(y1)
+                        he_next[y1] = np.int64(h5)
+                        he_next[h5] = np.int64(y0)
+                        he_prev[y0] = np.int64(h5)
+                        he_prev[y1] = np.int64(y0)
+                        he_prev[h5] = np.int64(y1)
+                        # tails: T0 (x0, x1, h2) = (a, b, c) or (c, b, a); T1 (y0, y1, h5) =
+                        # (a, c, d) or (d, c, a)
+                        he_tail[x0] = vc if reverse else va
+                        he_tail[x1] = vb
+                        he_tail[h2] = va if reverse else vc
+                        he_tail[y0] = vd if reverse else va
+                        he_tail[y1] = vc
+                        he_tail[h5] = va if reverse else vd
+                        uv[x0, 0] = ui1 if reverse else ui0
+                        uv[x0, 1] = vj1 if reverse else vj0
+                        uv[x1, 0] = ui1
+                        uv[x1, 1] = vj0
+                        uv[h2, 0] = ui0 if reverse else ui1
+                        uv[h2, 1] = vj0 if reverse else vj1
+                        uv[y0, 0] = ui0
+                        uv[y0, 1] = vj1 if reverse else vj0
+                        uv[y1, 0] = ui1
+                        uv[y1, 1] = vj1
                         uv[h5, 0] = ui0
-                        uv[h5, 1] = vj0
-                        v_he[va] = np.int64(h5)
-                    else:
-                        # faces (a, b, c) and (a, c, d): slot corners 0, 1, 2 and 3, 4, 5
-                        f_he[np.uint64(f)] = h0
-                        f_he[np.uint64(f + 1)] = h3
-                        he_next[h0] = np.int64(h1)
-                        he_next[h1] = np.int64(h2)
-                        he_next[h2] = np.int64(h0)
-                        he_prev[h0] = np.int64(h2)
-                        he_prev[h1] = np.int64(h0)
-                        he_prev[h2] = np.int64(h1)
-                        he_next[h3] = np.int64(h4)
-                        he_next[h4] = np.int64(h5)
-                        he_next[h5] = np.int64(h3)
-                        he_prev[h3] = np.int64(h5)
-                        he_prev[h4] = np.int64(h3)
-                        he_prev[h5] = np.int64(h4)
-                        he_tail[h0] = va
-                        he_tail[h1] = vb
-                        he_tail[h2] = vc
-                        he_tail[h3] = va
-                        he_tail[h4] = vc
-                        he_tail[h5] = vd
-                        uv[h0, 0] = ui0
-                        uv[h0, 1] = vj0
-                        uv[h1, 0] = ui1
-                        uv[h1, 1] = vj0
-                        uv[h2, 0] = ui1
-                        uv[h2, 1] = vj1
-                        uv[h3, 0] = ui0
-                        uv[h3, 1] = vj0
-                        uv[h4, 0] = ui1
-                        uv[h4, 1] = vj1
-                        uv[h5, 0] = ui0
-                        uv[h5, 1] = vj1
-                        v_he[va] = np.int64(h3)
-                    he_face[h0] = f
-                    he_face[h1] = f
-                    he_face[h2] = f
-                    he_face[h3] = f + 1
-                    he_face[h4] = f + 1
-                    he_face[h5] = f + 1
-                    face_patch[np.uint64(f)] = p
-                    face_patch[np.uint64(f + 1)] = p
-                    prev_c4 = np.int64(h4)
-                    row_c1[j] = np.int64(h1)
+                        uv[h5, 1] = vj0 if reverse else vj1
+                        v_he[va] = np.int64(za)
+                        he_face[x0] = f
+                        he_face[x1] = f
+                        he_face[h2] = f
+                        he_face[y0] = f + np.uint64(1)
+                        he_face[y1] = f + np.uint64(1)
+                        he_face[h5] = f + np.uint64(1)
+                        face_patch[f] = p
+                        face_patch[f + np.uint64(1)] = p
+                        prev_c4 = np.int64(h4)
+                        row_c1[j] = np.int64(h1)
+                    j = r - 1
                     continue
                 # a cell on a patch side: corner by corner; the arithmetic twins (kept,
                 # grid_side_match) of slot corners 0, 5, 3 come before them (left cell,
@@ -602,6 +579,7 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, n_
                             n_out[v] += 1
                 row_c1[j] = hc[1]
                 prev_c4 = hc[4]
+                j += 1
     # boundary halfedges: the twins of the corners without one (all listed in fix_twin)
     for k in range(nfix):
         if fix_twin[k] != -1:
