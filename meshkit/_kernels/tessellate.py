@@ -203,7 +203,7 @@ def grid_samples(nets, bu, dbu, bv, dbv, S, Su, Sv):
                     Sv[k, i, j, d] = rows[6 + d, j]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, normals, still):
     """Positions and summed unit normals of the welded vertices from the grids of G patches
     of one degree (m, n), in one pass over the samples.
@@ -255,6 +255,10 @@ def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, norm
     vx = np.empty(R)
     vy = np.empty(R)
     vz = np.empty(R)
+    cx = np.empty(R)
+    cy = np.empty(R)
+    cz = np.empty(R)
+    cl = np.empty(R)
     ns = 0
     # all patches in order: the samples come in order, so a label's first sample is the one
     # where the label appears first (labels are numbered in that order)
@@ -283,8 +287,9 @@ def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, norm
         _patch_tables(net, bu, dbu, T, Tu)
         for i in range(R):
             _grid_row(T, Tu, bvT, dbvT, i, sx, sy, sz, ux, uy, uz, vx, vy, vz)
+            # unit normals along the row, in a loop without branches (it vectorizes); the
+            # samples where the normal is tiny are redone below
             for j in range(R):
-                s = p * g + i * R + j
                 ax = ux[j] * inv_s
                 ay = uy[j] * inv_s
                 az = uz[j] * inv_s
@@ -295,9 +300,48 @@ def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, norm
                 ny = az * bx - ax * bz
                 nz = ax * by - ay * bx
                 ln = np.sqrt(nx * nx + ny * ny + nz * nz)
-                ok = True
+                cx[j] = nx / ln
+                cy[j] = ny / ln
+                cz[j] = nz / ln
+                cl[j] = ln
+            j = 0
+            while j < R:
+                if j == 1 and in_order and 1 <= i < r:
+                    # the inner samples of an inner row, in order: when they are new
+                    # vertices numbered next_lab, next_lab + 1, ... (true unless a caller's
+                    # labels say otherwise: weld_grid joins side samples only; the labels of
+                    # samples in order grow by at most one per sample, so the first and last
+                    # decide) and no normal needs the fallback, they are copied in a loop
+                    # without branches
+                    s = p * g + i * R + 1
+                    fast = labels[s] == next_lab and labels[s + r - 2] == next_lab + r - 2
+                    for jj in range(1, r):
+                        fast = fast and not cl[jj] <= tiny
+                    if fast:
+                        for jj in range(1, r):
+                            lab = next_lab + jj - 1
+                            positions[lab, 0] = sx[jj]
+                            positions[lab, 1] = sy[jj]
+                            positions[lab, 2] = sz[jj]
+                            normals[lab, 0] = cx[jj]
+                            normals[lab, 1] = cy[jj]
+                            normals[lab, 2] = cz[jj]
+                        next_lab += r - 1
+                        j = r
+                        continue
+                s = p * g + i * R + j
+                ln = cl[j]
+                nx = cx[j]
+                ny = cy[j]
+                nz = cz[j]
                 if ln <= tiny:
                     # collapsed edge: the limit normal from the mixed derivative
+                    ax = ux[j] * inv_s
+                    ay = uy[j] * inv_s
+                    az = uz[j] * inv_s
+                    bx = vx[j] * inv_s
+                    by = vy[j] * inv_s
+                    bz = vz[j] * inv_s
                     wx = wy = wz = 0.0
                     for l in range(n1):
                         dd = dbv[j, l]
@@ -323,13 +367,11 @@ def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, norm
                     if ln <= tiny:
                         still[ns] = s
                         ns += 1
-                        ok = False
-                if ok:
-                    nx /= ln
-                    ny /= ln
-                    nz /= ln
-                else:
-                    nx = ny = nz = 0.0
+                        nx = ny = nz = 0.0
+                    else:
+                        nx /= ln
+                        ny /= ln
+                        nz /= ln
                 lab = labels[s]
                 is_first = (lab == next_lab) if in_order else (first[lab] == s)
                 if is_first:
@@ -345,6 +387,7 @@ def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, norm
                     normals[lab, 0] += nx
                     normals[lab, 1] += ny
                     normals[lab, 2] += nz
+                j += 1
     return ns
 
 
