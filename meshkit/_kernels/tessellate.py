@@ -304,31 +304,7 @@ def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, norm
                 cy[j] = ny / ln
                 cz[j] = nz / ln
                 cl[j] = ln
-            j = 0
-            while j < R:
-                if j == 1 and in_order and 1 <= i < r:
-                    # the inner samples of an inner row, in order: when they are new
-                    # vertices numbered next_lab, next_lab + 1, ... (true unless a caller's
-                    # labels say otherwise: weld_grid joins side samples only; the labels of
-                    # samples in order grow by at most one per sample, so the first and last
-                    # decide) and no normal needs the fallback, they are copied in a loop
-                    # without branches
-                    s = p * g + i * R + 1
-                    fast = labels[s] == next_lab and labels[s + r - 2] == next_lab + r - 2
-                    for jj in range(1, r):
-                        fast = fast and not cl[jj] <= tiny
-                    if fast:
-                        for jj in range(1, r):
-                            lab = next_lab + jj - 1
-                            positions[lab, 0] = sx[jj]
-                            positions[lab, 1] = sy[jj]
-                            positions[lab, 2] = sz[jj]
-                            normals[lab, 0] = cx[jj]
-                            normals[lab, 1] = cy[jj]
-                            normals[lab, 2] = cz[jj]
-                        next_lab += r - 1
-                        j = r
-                        continue
+            for j in range(R):
                 s = p * g + i * R + j
                 ln = cl[j]
                 nx = cx[j]
@@ -387,7 +363,6 @@ def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, norm
                     normals[lab, 0] += nx
                     normals[lab, 1] += ny
                     normals[lab, 2] += nz
-                j += 1
     return ns
 
 
@@ -409,6 +384,20 @@ def welded_rows(normals, multi, normalize):
             normals[v, 0] = x / ln
             normals[v, 1] = y / ln
             normals[v, 2] = z / ln
+
+
+@njit(cache=True)
+def _rank(a, x):
+    """Number of entries of the sorted array ``a`` below x (``np.searchsorted(a, x)``)."""
+    lo = 0
+    hi = a.size
+    while lo < hi:
+        mid = (lo + hi) >> 1
+        if a[mid] < x:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
 
 
 @njit(cache=True)
@@ -591,7 +580,7 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, n_
                         ft = tw // 3
                         if not tri_ok[ft]:
                             return 1, e
-                        ft -= np.searchsorted(dropped, ft)
+                        ft -= _rank(dropped, ft)
                         pos = rev_m[tw % 3] if reverse else tw % 3
                         if 3 * f + m < 3 * ft + pos:
                             hs[m] = 2 * e
@@ -629,7 +618,7 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, n_
             continue
         s = fix_slot[k]
         pos = rev_m[s % 3] if reverse else s % 3
-        h = f_he[s // 3 - np.searchsorted(dropped, s // 3)]
+        h = f_he[s // 3 - _rank(dropped, s // 3)]
         for _ in range(pos):
             h = he_next[h]
         bh = h ^ 1
@@ -647,7 +636,7 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, n_
             continue
         s = fix_slot[k]
         pos = rev_m[s % 3] if reverse else s % 3
-        h = f_he[s // 3 - np.searchsorted(dropped, s // 3)]
+        h = f_he[s // 3 - _rank(dropped, s // 3)]
         for _ in range(pos):
             h = he_next[h]
         bh = h ^ 1
