@@ -1112,6 +1112,8 @@ def _cell_error(nets):
     from ._kernels import tessellate as kt
 
     nets = np.ascontiguousarray(nets, np.float64)
+    if not nets.flags.writeable:
+        nets = nets.copy()          # one compiled signature (a read-only net is another)
     m, n = nets.shape[1] - 1, nets.shape[2] - 1
     s = _ERROR_SAMPLES
     bs, _ = _basis(m, s)
