@@ -203,7 +203,7 @@ def grid_samples(nets, bu, dbu, bv, dbv, S, Su, Sv):
                     Sv[k, i, j, d] = rows[6 + d, j]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True)
 def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, normals, still):
     """Positions and summed unit normals of the welded vertices from the grids of G patches
     of one degree (m, n), in one pass over the samples.
@@ -255,10 +255,6 @@ def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, norm
     vx = np.empty(R)
     vy = np.empty(R)
     vz = np.empty(R)
-    cx = np.empty(R)
-    cy = np.empty(R)
-    cz = np.empty(R)
-    cl = np.empty(R)
     ns = 0
     # all patches in order: the samples come in order, so a label's first sample is the one
     # where the label appears first (labels are numbered in that order)
@@ -287,9 +283,8 @@ def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, norm
         _patch_tables(net, bu, dbu, T, Tu)
         for i in range(R):
             _grid_row(T, Tu, bvT, dbvT, i, sx, sy, sz, ux, uy, uz, vx, vy, vz)
-            # unit normals along the row, in a loop without branches (it vectorizes); the
-            # samples where the normal is tiny are redone below
             for j in range(R):
+                s = p * g + i * R + j
                 ax = ux[j] * inv_s
                 ay = uy[j] * inv_s
                 az = uz[j] * inv_s
@@ -300,24 +295,9 @@ def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, norm
                 ny = az * bx - ax * bz
                 nz = ax * by - ay * bx
                 ln = np.sqrt(nx * nx + ny * ny + nz * nz)
-                cx[j] = nx / ln
-                cy[j] = ny / ln
-                cz[j] = nz / ln
-                cl[j] = ln
-            for j in range(R):
-                s = p * g + i * R + j
-                ln = cl[j]
-                nx = cx[j]
-                ny = cy[j]
-                nz = cz[j]
+                ok = True
                 if ln <= tiny:
                     # collapsed edge: the limit normal from the mixed derivative
-                    ax = ux[j] * inv_s
-                    ay = uy[j] * inv_s
-                    az = uz[j] * inv_s
-                    bx = vx[j] * inv_s
-                    by = vy[j] * inv_s
-                    bz = vz[j] * inv_s
                     wx = wy = wz = 0.0
                     for l in range(n1):
                         dd = dbv[j, l]
@@ -343,11 +323,13 @@ def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, norm
                     if ln <= tiny:
                         still[ns] = s
                         ns += 1
-                        nx = ny = nz = 0.0
-                    else:
-                        nx /= ln
-                        ny /= ln
-                        nz /= ln
+                        ok = False
+                if ok:
+                    nx /= ln
+                    ny /= ln
+                    nz /= ln
+                else:
+                    nx = ny = nz = 0.0
                 lab = labels[s]
                 is_first = (lab == next_lab) if in_order else (first[lab] == s)
                 if is_first:
