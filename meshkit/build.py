@@ -243,9 +243,18 @@ def _edge_problem_message(tail, head, problems):
             "open there.")
 
 
-def _repair_fans(kb, corners, nxt, prv, twin, n_in_vertices, messages):
+def _next_corners(face_start, n_corners):
+    """(n_corners,) int64: the next corner of every corner inside its face."""
+    nxt = np.arange(1, n_corners + 1, dtype=np.int64)
+    ends = face_start[1:] > face_start[:-1]
+    nxt[face_start[1:][ends] - 1] = face_start[:-1][ends]
+    return nxt
+
+
+def _repair_fans(kb, corners, face_start, twin, n_in_vertices, messages):
     """Split vertices into one copy per fan, re-pairing edges between the copies, until the
-    pairing and the fans agree.
+    pairing and the fans agree; returns (fan vertex of every corner, origin of every extra
+    vertex, number of corners left unpaired).
 
     Each round pairs directed edges by their current (fan) vertices, leaving every non-manifold
     group unpaired, then regroups corners into fans. New pairs join corners of one fan only and
@@ -255,19 +264,21 @@ def _repair_fans(kb, corners, nxt, prv, twin, n_in_vertices, messages):
     """
     n_corners = len(corners)
     fan_vertex = np.empty(n_corners, INDEX)
-    scratch = np.empty(n_corners, INDEX)
-    extra = kb.vertex_fans(corners, prv, twin, n_in_vertices, fan_vertex)
+    problems = np.empty(n_corners, INDEX)
+    scratch = np.empty(2 * n_corners, INDEX)
+    extra = kb.vertex_fans(corners, face_start, twin, n_in_vertices, fan_vertex)
     n_fans = n_in_vertices + len(extra)
     while True:
-        kb.pair_halfedges(fan_vertex, nxt, n_fans, twin, scratch)
-        extra = kb.vertex_fans(corners, prv, twin, n_in_vertices, fan_vertex)
+        _, n_unpaired = kb.pair_halfedges(fan_vertex, face_start, n_fans, twin, problems,
+                                          scratch)
+        extra = kb.vertex_fans(corners, face_start, twin, n_in_vertices, fan_vertex)
         if n_in_vertices + len(extra) == n_fans:
             break
         n_fans = n_in_vertices + len(extra)
     if len(extra):
         messages.append(f"split {len(np.unique(extra))} non-manifold vertex(es) into "
                         f"{len(extra)} extra vertex copies")
-    return fan_vertex, extra
+    return fan_vertex, extra, n_unpaired
 
 
 def build_arrays(vertices, faces, *, repair=False, vertex_data=None, face_data=None,
@@ -303,9 +314,7 @@ def build_arrays(vertices, faces, *, repair=False, vertex_data=None, face_data=N
     dropped = np.empty(0, np.int64)
 
     flags = np.empty(n_in_faces, np.int8)
-    nxt = np.empty(n_in_corners, INDEX)
-    prv = np.empty(n_in_corners, INDEX)
-    n_bad = kb.face_corners(corners, face_start, n_in_vertices, nxt, prv, flags)
+    n_bad = kb.face_flags(corners, face_start, n_in_vertices, flags)
     if n_bad and not repair:
         f = int(np.flatnonzero(flags)[0])
         verts = corners[face_start[f]:face_start[f + 1]].tolist()
@@ -337,20 +346,16 @@ def build_arrays(vertices, faces, *, repair=False, vertex_data=None, face_data=N
             dropped = np.union1d(dropped, np.setdiff1d(np.arange(n_in_faces), kept_faces))
             messages.append(f"dropped {len(dup)} duplicate face(s) (same vertices as an "
                             f"earlier face)")
-        if n_bad or len(dup):
-            nxt = np.empty(len(corners), INDEX)
-            prv = np.empty(len(corners), INDEX)
-            kb.face_corners(corners, face_start, n_in_vertices, nxt, prv,
-                            np.empty(len(face_start) - 1, np.int8))
 
     n_corners = len(corners)
     twin = np.empty(n_corners, INDEX)
-    problems = np.empty(n_corners, INDEX)
-    n_problems = kb.pair_halfedges(corners, nxt, n_in_vertices, twin, problems)
+    problems = np.empty(n_corners, INDEX)   # np.empty: pages are touched only if written
+    n_problems, n_unpaired = kb.pair_halfedges(corners, face_start, n_in_vertices, twin,
+                                               problems, np.empty(2 * n_corners, INDEX))
     cut = []
     if n_problems:
         problems = problems[:n_problems]
-        head = corners[nxt]
+        head = corners[_next_corners(face_start, n_corners)]
         if not repair:
             raise NonManifoldError(_edge_problem_message(corners, head, problems),
                                    edges=[(int(corners[i]), int(head[i])) for i in problems[:10]])
@@ -358,13 +363,12 @@ def build_arrays(vertices, faces, *, repair=False, vertex_data=None, face_data=N
         messages.append(f"cut the surface open along {n_problems} non-manifold edge(s)")
 
     if repair:
-        tail, extra = _repair_fans(kb, corners, nxt, prv, twin, n_in_vertices, messages)
+        tail, extra, n_unpaired = _repair_fans(kb, corners, face_start, twin, n_in_vertices,
+                                               messages)
     else:
         tail, extra = corners, np.empty(0, INDEX)
-    vertex_origin = np.concatenate([np.arange(n_in_vertices), extra]).astype(np.int64)
-    n_vertices = len(vertex_origin)
+    n_vertices = n_in_vertices + len(extra)
 
-    n_unpaired = int(np.count_nonzero(twin < 0))
     n_edges = (n_corners + n_unpaired) // 2
     n_faces = len(face_start) - 1
     he_next = np.empty(2 * n_edges, INDEX)
@@ -381,12 +385,15 @@ def build_arrays(vertices, faces, *, repair=False, vertex_data=None, face_data=N
     if n_bad:
         # only reachable without repair (repair splits every vertex into single fans)
         fan_vertex = np.empty(n_corners, INDEX)
-        extra = kb.vertex_fans(corners, prv, twin, n_in_vertices, fan_vertex)
+        extra = kb.vertex_fans(corners, face_start, twin, n_in_vertices, fan_vertex)
         vs = np.unique(extra)
         raise NonManifoldError(
             f"non-manifold input: {len(vs)} vertex(es) where faces meet in several fans, e.g. "
             f"vertex {', '.join(map(str, vs[:5].tolist()))}. Load with repair=True (CLI: --repair) to split them.",
             vertices=vs[:10].tolist())
+    vertex_origin = None
+    if repair or vertex_data or len(extra):
+        vertex_origin = np.concatenate([np.arange(n_in_vertices), extra]).astype(np.int64)
     if len(extra):
         positions = positions[vertex_origin]
     v_attrs, f_attrs, c_attrs = {}, {}, {}

@@ -12,41 +12,45 @@ from .nav import find_root
 
 
 @njit(cache=True)
-def face_corners(corners, face_start, n_vertices, nxt, prv, flags):
-    """Next and previous corner of every corner inside its face, and per face a flag:
-    0 fine, 1 fewer than 3 corners, 2 a vertex repeated in the face.
-
-    The repeated-vertex check stamps each vertex with the last face that used it, so the whole
-    pass is linear in the number of corners (a face of 10^6 corners costs 10^6 steps, not 10^12).
+def face_flags(corners, face_start, n_vertices, flags):
+    """Per face a flag: 0 fine, 1 fewer than 3 corners, 2 a vertex repeated in the face.
     Returns the number of flagged faces.
+
+    Faces of up to 8 corners compare their corners pairwise; a larger face stamps each vertex
+    with the last face that used it (an (n_vertices,) array made on the first such face), so
+    the pass stays linear in the number of corners.
     """
     n_faces = face_start.size - 1
     n_bad = 0
-    seen = np.empty(n_vertices, np.int64)
-    for v in range(n_vertices):
-        seen[v] = -1
+    seen = np.empty(0, np.int64)
     for f in range(n_faces):
         a = face_start[f]
         b = face_start[f + 1]
         flag = 0
         if b - a < 3:
             flag = 1
-        for i in range(a, b):
-            nxt[i] = i + 1
-            prv[i] = i - 1
-            ci = corners[i]
-            if seen[ci] == f:
-                if flag == 0:
-                    flag = 2
-            else:
-                seen[ci] = f
-        if b > a:
-            nxt[b - 1] = a
-            prv[a] = b - 1
+        if b - a <= 8:
+            for i in range(a + 1, b):
+                ci = corners[i]
+                for j in range(a, i):
+                    if corners[j] == ci:
+                        if flag == 0:
+                            flag = 2
+        else:
+            if seen.size == 0:
+                seen = np.full(n_vertices, -1, np.int64)
+            for i in range(a, b):
+                ci = corners[i]
+                if seen[ci] == f:
+                    if flag == 0:
+                        flag = 2
+                else:
+                    seen[ci] = f
         flags[f] = flag
         if flag:
             n_bad += 1
     return n_bad
+
 
 
 @njit(cache=True)
@@ -94,50 +98,64 @@ def clean_faces(corners, face_start, n_vertices):
 
 
 @njit(cache=True)
-def pair_halfedges(corners, nxt, n_vertices, twin, problems):
-    """Match each directed edge u->v (corner i, v = corners[nxt[i]]) with one v->u.
+def pair_halfedges(corners, face_start, n_vertices, twin, problems, scratch):
+    """Match each directed edge u->v (corner i and the next corner of its face) with one v->u.
 
     An undirected edge is manifold when it carries at most one u->v and at most one v->u. For a
     non-manifold one, its lowest corner is written to ``problems`` and none of its halfedges is
     paired (they become boundary: the surface is cut open along that edge).
 
     Directed edges are bucketed by their lower vertex with a counting sort, so both directions of
-    an edge land in the same small, contiguous bucket. Returns the number of problems found.
+    an edge land in the same small, contiguous bucket; ``scratch`` ((2 * n_corners,) int32) holds
+    the buckets, each entry the corner and the other vertex side by side. Returns
+    (number of problems, number of corners left unpaired).
     """
     nc = corners.size
-    start = np.empty(n_vertices + 1, np.int32)
-    for v in range(n_vertices + 1):
-        start[v] = 0
-    for i in range(nc):
-        u = corners[i]
-        v = corners[nxt[i]]
-        start[min(u, v) + 1] += 1
-    pos = np.empty(n_vertices, np.int32)
-    for v in range(n_vertices):
-        pos[v] = start[v]
-        start[v + 1] += start[v]
-    order = np.empty(nc, np.int32)
-    other = np.empty(nc, np.int32)   # the higher vertex w, or -w - 1 for the w -> lower direction
-    for i in range(nc):
-        u = corners[i]
-        v = corners[nxt[i]]
-        if u < v:
-            k = pos[u]
-            pos[u] = k + 1
-            other[k] = v
-        else:
-            k = pos[v]
-            pos[v] = k + 1
-            other[k] = -u - 1
-        order[k] = i
-        twin[i] = -1
+    n_faces = face_start.size - 1
+    bucket = np.zeros(n_vertices + 1, np.int32)
+    for f in range(n_faces):
+        a = face_start[f]
+        b = face_start[f + 1]
+        if b == a:
+            continue
+        u = corners[b - 1]
+        for i in range(a, b):
+            v = corners[i]
+            bucket[min(u, v)] += 1
+            u = v
+    s = 0
+    for m in range(n_vertices):
+        s += bucket[m]
+        bucket[m] = s          # end of bucket m; the filling below moves it to the start
+    bucket[n_vertices] = nc
+    # back to front, so every bucket holds its corners in increasing order
+    for f in range(n_faces - 1, -1, -1):
+        a = face_start[f]
+        b = face_start[f + 1]
+        if b == a:
+            continue
+        v = corners[a]
+        for i in range(b - 1, a - 1, -1):
+            u = corners[i]
+            if u < v:
+                k = bucket[u] - 1
+                bucket[u] = k
+                scratch[2 * k] = v
+            else:
+                k = bucket[v] - 1
+                bucket[v] = k
+                scratch[2 * k] = -u - 1   # the w -> lower direction
+            scratch[2 * k + 1] = i
+            twin[i] = -1
+            v = u
     done = -n_vertices - 2  # marks entries already handled as part of an earlier group
     n_problems = 0
+    n_paired = 0
     for m in range(n_vertices):
-        s = start[m]
-        e = start[m + 1]
+        s = bucket[m]
+        e = bucket[m + 1]
         for k in range(s, e):
-            o = other[k]
+            o = scratch[2 * k]
             if o == done:
                 continue
             w = o if o >= 0 else -o - 1
@@ -146,33 +164,35 @@ def pair_halfedges(corners, nxt, n_vertices, twin, problems):
             fwd = -1
             bwd = -1
             for k2 in range(k, e):
-                o2 = other[k2]
+                o2 = scratch[2 * k2]
                 if o2 == w:
                     n_fwd += 1
-                    fwd = order[k2]
+                    fwd = scratch[2 * k2 + 1]
                 elif o2 == -w - 1:
                     n_bwd += 1
-                    bwd = order[k2]
+                    bwd = scratch[2 * k2 + 1]
                 else:
                     continue
-                other[k2] = done
+                scratch[2 * k2] = done
             if n_fwd > 1 or n_bwd > 1:
-                # entries of a bucket are in corner order: order[k] is the group's lowest corner
-                problems[n_problems] = order[k]
+                # a bucket is in corner order: its entry k is the group's lowest corner
+                problems[n_problems] = scratch[2 * k + 1]
                 n_problems += 1
             elif n_fwd == 1 and n_bwd == 1:
                 twin[fwd] = bwd
                 twin[bwd] = fwd
-    return n_problems
+                n_paired += 1
+    return n_problems, nc - 2 * n_paired
 
 
 @njit(cache=True)
-def vertex_fans(corners, prv, twin, n_vertices, fan_vertex):
+def vertex_fans(corners, face_start, twin, n_vertices, fan_vertex):
     """Group the corners around each vertex into fans (edge-connected sets of faces).
 
-    Corner i joins corner twin[prv[i]] (the next face around the same vertex). The first fan of
-    each vertex keeps the vertex index, every further fan gets a new index n_vertices,
-    n_vertices + 1, ... written to ``fan_vertex``. Returns the origin vertex of every new index.
+    Corner i joins corner twin[p] for the previous corner p of its face (the next face around
+    the same vertex). The first fan of each vertex keeps the vertex index, every further fan
+    gets a new index n_vertices, n_vertices + 1, ... written to ``fan_vertex``. Returns the
+    origin vertex of every new index.
     """
     nc = corners.size
     parent = np.empty(nc, np.int32)
@@ -180,19 +200,22 @@ def vertex_fans(corners, prv, twin, n_vertices, fan_vertex):
     for i in range(nc):
         parent[i] = i
         root_vertex[i] = -1
-    for i in range(nc):
-        j = twin[prv[i]]
-        if j != -1:
-            r1 = find_root(parent, i)
-            r2 = find_root(parent, j)
-            if r1 != r2:
-                if r1 < r2:
-                    parent[r2] = r1
-                else:
-                    parent[r1] = r2
-    claimed = np.empty(n_vertices, np.bool_)
-    for v in range(n_vertices):
-        claimed[v] = False
+    for f in range(face_start.size - 1):
+        a = face_start[f]
+        b = face_start[f + 1]
+        p = b - 1
+        for i in range(a, b):
+            j = twin[p]
+            p = i
+            if j != -1:
+                r1 = find_root(parent, i)
+                r2 = find_root(parent, j)
+                if r1 != r2:
+                    if r1 < r2:
+                        parent[r2] = r1
+                    else:
+                        parent[r1] = r2
+    claimed = np.zeros(n_vertices, np.bool_)
     extra = np.empty(nc, np.int32)
     n_extra = 0
     for i in range(nc):
@@ -219,25 +242,26 @@ def assemble(tail, face_start, twin, n_vertices,
 
     Edges are numbered in order of first corner; the face halfedge of corner i is 2e (or 2e+1
     for the second face of an edge); an unpaired corner's twin 2e+1 is a boundary halfedge.
-    ``v_he`` must come in filled with -1.
+    ``v_he`` must come in filled with -1. One pass over the faces numbers their corners and
+    writes their halfedges (a corner's twin, when it comes first, is numbered already).
     """
-    nc = tail.size
     n_faces = face_start.size - 1
     e = 0
     n_unpaired = 0
-    for i in range(nc):
-        j = twin[i]
-        if j == -1:
-            corner_he[i] = 2 * e
-            e += 1
-            n_unpaired += 1
-        elif i < j:
-            corner_he[i] = 2 * e
-            corner_he[j] = 2 * e + 1
-            e += 1
     for f in range(n_faces):
         a = face_start[f]
         b = face_start[f + 1]
+        for i in range(a, b):
+            j = twin[i]
+            if j == -1:
+                corner_he[i] = 2 * e
+                e += 1
+                n_unpaired += 1
+            elif i < j:
+                corner_he[i] = 2 * e
+                e += 1
+            else:
+                corner_he[i] = corner_he[j] + 1
         first = corner_he[a]
         f_he[f] = first
         prev_h = corner_he[b - 1]
@@ -253,9 +277,7 @@ def assemble(tail, face_start, twin, n_vertices,
             h = nh
     if n_unpaired == 0:
         return 0
-    n_bnd = np.empty(n_vertices, np.int32)
-    for v in range(n_vertices):
-        n_bnd[v] = 0
+    n_bnd = np.zeros(n_vertices, np.int32)
     for f in range(n_faces):
         a = face_start[f]
         b = face_start[f + 1]
@@ -273,7 +295,7 @@ def assemble(tail, face_start, twin, n_vertices,
             n_multi += 1
     if n_multi:
         return n_multi
-    for i in range(nc):
+    for i in range(tail.size):
         if twin[i] == -1:
             bh = corner_he[i] ^ 1
             nb = v_he[tail[i]]
@@ -285,11 +307,31 @@ def assemble(tail, face_start, twin, n_vertices,
 @njit(cache=True)
 def count_bad_fans(he_next, he_tail, v_he):
     """Vertices whose rotation from v_he does not visit all their outgoing halfedges (their
-    faces form several fans). Returns the number of such vertices."""
-    n_out = np.empty(v_he.size, np.int32)
+    faces form several fans). Returns the number of such vertices.
+
+    On arrays :func:`assemble` completed, h -> next(twin(h)) permutes the halfedges and keeps
+    their tail, so the rotations from every ``v_he`` together visit all halfedges exactly when
+    no vertex has a second fan: that one walk decides (at most n_halfedges steps); only when it
+    falls short are the outgoing halfedges counted per vertex to find the bad ones.
+    """
+    nh = he_tail.size
+    total = 0
     for v in range(v_he.size):
-        n_out[v] = 0
-    for h in range(he_tail.size):
+        h0 = v_he[v]
+        if h0 < 0:
+            continue
+        h = h0
+        while True:
+            total += 1
+            h = he_next[h ^ 1]
+            if h == h0 or total > nh:
+                break
+        if total > nh:
+            break
+    if total == nh:
+        return 0
+    n_out = np.zeros(v_he.size, np.int32)
+    for h in range(nh):
         n_out[he_tail[h]] += 1
     n_bad = 0
     for v in range(v_he.size):
@@ -306,6 +348,7 @@ def count_bad_fans(he_next, he_tail, v_he):
         if k != n_out[v]:
             n_bad += 1
     return n_bad
+
 
 
 @njit(cache=True)
