@@ -39,17 +39,30 @@ def _status(key):
     return float("nan")
 
 
-def peak_memory_mb(fn):
-    """Peak resident memory (MB) above the level before the call, via Linux's VmHWM reset."""
-    gc.collect()
+def reset_peak_memory():
+    """Reset Linux's VmHWM (peak resident set) to the current resident set; returns the
+    current resident set in MB, or NaN where /proc/self/clear_refs cannot be written."""
     try:
         with open("/proc/self/clear_refs", "w") as fh:
             fh.write("5")
     except OSError:
         return float("nan")
-    before = _status("VmRSS")
+    return _status("VmRSS")
+
+
+def peak_since_reset_mb(before):
+    """Peak resident memory (MB) since :func:`reset_peak_memory` returned ``before``."""
+    return _status("VmHWM") - before
+
+
+def peak_memory_mb(fn):
+    """Peak resident memory (MB) above the level before the call, via Linux's VmHWM reset."""
+    gc.collect()
+    before = reset_peak_memory()
+    if before != before:
+        return before
     result = fn()
-    peak = _status("VmHWM") - before
+    peak = peak_since_reset_mb(before)
     del result
     return peak
 
@@ -66,18 +79,39 @@ def probe_memory(module, function, args):
         return float("nan")
 
 
-def median_time(fn, repeat=5, warmup=1, setup=None):
-    """Median wall time of ``fn()`` (or ``fn(setup())`` with the setup not timed)."""
-    def once():
+def time_and_peak(fn, repeat=5, warmup=1, setup=None):
+    """(median wall time of ``fn()``, peak memory MB of its first timed call).
+
+    ``fn(setup())`` when a setup is given; the setup is neither timed nor counted in memory.
+    The peak is the resident set's high-water mark (Linux VmHWM, reset just before the call)
+    above the resident set before it, measured in this process: memory the allocator kept from
+    earlier calls (the warm-up, other implementations) is reused without raising the resident
+    set, so it is a lower bound on what the call needs from a fresh process. Reading it happens
+    outside the timed span.
+    """
+    peak = float("nan")
+
+    def once(measure=False):
+        nonlocal peak
         arg = setup() if setup is not None else None
         gc.collect()
+        before = reset_peak_memory() if measure else float("nan")
         t0 = time.perf_counter()
         fn(arg) if setup is not None else fn()
-        return time.perf_counter() - t0
+        dt = time.perf_counter() - t0
+        if measure and before == before:
+            peak = peak_since_reset_mb(before)
+        return dt
 
     for _ in range(warmup):
         once()
-    return statistics.median(once() for _ in range(repeat))
+    times = [once(measure=(i == 0)) for i in range(repeat)]
+    return statistics.median(times), peak
+
+
+def median_time(fn, repeat=5, warmup=1, setup=None):
+    """Median wall time of ``fn()`` (or ``fn(setup())`` with the setup not timed)."""
+    return time_and_peak(fn, repeat=repeat, warmup=warmup, setup=setup)[0]
 
 
 @dataclass
@@ -87,6 +121,9 @@ class Row:
     seconds: float
     memory_mb: float = float("nan")
     note: str = ""
+    #: how memory_mb was measured: "fresh" (a fresh process, benchmarks._memprobe) or
+    #: "in-process" (the first timed call, see time_and_peak)
+    memory_kind: str = "in-process"
 
 
 @dataclass
@@ -98,12 +135,17 @@ class Group:
     targets: list = field(default_factory=list)
 
     def add(self, impl, fn, repeat=5, memory=None, note="", setup=None):
-        """Time ``fn`` (called as ``fn(setup())`` when a setup is given, setup untimed);
-        ``memory`` = (module, function, args) of a probe for :mod:`benchmarks._memprobe` to
-        measure peak memory in a fresh process."""
-        t = median_time(fn, repeat=repeat, setup=setup)
-        mem = probe_memory(*memory) if memory else float("nan")
-        self.rows.append(Row(self.case, impl, t, mem, note))
+        """Time ``fn`` (called as ``fn(setup())`` when a setup is given, setup untimed) and
+        record its peak memory: in a fresh process when ``memory`` = (module, function, args)
+        names a probe for :mod:`benchmarks._memprobe`, else in-process on the first timed call
+        (:func:`time_and_peak`)."""
+        t, mem = time_and_peak(fn, repeat=repeat, setup=setup)
+        kind = "in-process"
+        if memory:
+            fresh = probe_memory(*memory)
+            if fresh == fresh:
+                mem, kind = fresh, "fresh"
+        self.rows.append(Row(self.case, impl, t, mem, note, kind))
         return t
 
     def time_of(self, impl):
@@ -115,17 +157,21 @@ class Group:
 
 def print_groups(groups, out=sys.stdout):
     w = max([len(g.case) for g in groups] + [10])
-    print(f"{'case':{w}}  {'implementation':28} {'median s':>10} {'peak MB':>9} "
+    print("peak MB: resident memory above the level before the call (Linux VmHWM reset); "
+          "f = in a fresh process,\n  else in this process on the first timed call (memory "
+          "the allocator kept from earlier runs is reused, so it can read lower)", file=out)
+    print(f"{'case':{w}}  {'implementation':28} {'median s':>10} {'peak MB':>10} "
           f"{'meshkit/this':>12}", file=out)
-    print("-" * (w + 66), file=out)
+    print("-" * (w + 67), file=out)
     verdicts = []
     for g in groups:
         mk_t = g.time_of("meshkit")
         for r in g.rows:
             ratio = "" if r.impl == "meshkit" or mk_t is None else f"{mk_t / r.seconds:12.3f}"
-            mem = "" if r.memory_mb != r.memory_mb else f"{r.memory_mb:9.1f}"
+            mem = "" if r.memory_mb != r.memory_mb else (
+                f"{r.memory_mb:8.1f} " + ("f" if r.memory_kind == "fresh" else " "))
             note = f"  {r.note}" if r.note else ""
-            print(f"{g.case:{w}}  {r.impl:28} {r.seconds:10.4f} {mem:>9} {ratio:>12}{note}",
+            print(f"{g.case:{w}}  {r.impl:28} {r.seconds:10.4f} {mem:>10} {ratio:>12}{note}",
                   file=out)
         for anchor, limit in g.targets:
             other = g.time_of(anchor)
