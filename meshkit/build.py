@@ -5,9 +5,11 @@ and returns plain arrays (a :class:`MeshArrays`); the Mesh wraps them. This modu
 :mod:`meshkit.mesh` and never imports it (docs/conventions.md, "Package layering").
 
 The work is done by numba kernels in :mod:`meshkit._kernels.build`: directed edges are bucketed by
-tail vertex with a counting sort and each one finds its twin in its head's bucket, corners are
-grouped into fans around each vertex with a union-find, and the arrays are written in one pass.
-Nothing loops over faces in Python.
+their lower vertex with a counting sort, so both directions of an edge meet in one small bucket;
+corners are grouped into fans around each vertex with a union-find (only when repairing or
+reporting), and the arrays are written in one pass over the faces. No kernel makes a per-corner
+next/previous array: each walks the faces through ``face_start``. Nothing loops over faces in
+Python.
 """
 
 from dataclasses import dataclass, field
@@ -314,7 +316,9 @@ def build_arrays(vertices, faces, *, repair=False, vertex_data=None, face_data=N
     dropped = np.empty(0, np.int64)
 
     flags = np.empty(n_in_faces, np.int8)
-    n_bad = kb.face_flags(corners, face_start, n_in_vertices, flags)
+    n_bad = kb.face_flags(corners, face_start, np.empty(0, np.int64), flags)
+    if n_bad < 0:   # a face of more than 8 corners: check with per-vertex stamps
+        n_bad = kb.face_flags(corners, face_start, np.full(n_in_vertices, -1, np.int64), flags)
     if n_bad and not repair:
         f = int(np.flatnonzero(flags)[0])
         verts = corners[face_start[f]:face_start[f + 1]].tolist()

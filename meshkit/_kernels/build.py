@@ -12,45 +12,38 @@ from .nav import find_root
 
 
 @njit(cache=True)
-def face_flags(corners, face_start, n_vertices, flags):
+def face_flags(corners, face_start, seen, flags):
     """Per face a flag: 0 fine, 1 fewer than 3 corners, 2 a vertex repeated in the face.
-    Returns the number of flagged faces.
+    Returns the number of flagged faces, or -1 when a face has more than 8 corners and ``seen``
+    is empty (call again with a full one).
 
-    Faces of up to 8 corners compare their corners pairwise; a larger face stamps each vertex
-    with the last face that used it (an (n_vertices,) array made on the first such face), so
-    the pass stays linear in the number of corners.
+    Faces of up to 8 corners compare their corners pairwise. A larger face stamps each vertex
+    with the last face that used it in ``seen`` ((n_vertices,) int64, filled with -1), so the
+    pass stays linear in the number of corners (a face of 10^6 corners costs 10^6 steps, not
+    10^12).
     """
-    n_faces = face_start.size - 1
     n_bad = 0
-    seen = np.empty(0, np.int64)
-    for f in range(n_faces):
+    for f in range(face_start.size - 1):
         a = face_start[f]
         b = face_start[f + 1]
-        flag = 0
-        if b - a < 3:
-            flag = 1
+        flag = 1 if b - a < 3 else 0
         if b - a <= 8:
             for i in range(a + 1, b):
-                ci = corners[i]
                 for j in range(a, i):
-                    if corners[j] == ci:
-                        if flag == 0:
-                            flag = 2
+                    if corners[j] == corners[i] and flag == 0:
+                        flag = 2
         else:
             if seen.size == 0:
-                seen = np.full(n_vertices, -1, np.int64)
+                return -1
             for i in range(a, b):
                 ci = corners[i]
-                if seen[ci] == f:
-                    if flag == 0:
-                        flag = 2
-                else:
-                    seen[ci] = f
+                if seen[ci] == f and flag == 0:
+                    flag = 2
+                seen[ci] = f
         flags[f] = flag
         if flag:
             n_bad += 1
     return n_bad
-
 
 
 @njit(cache=True)
@@ -112,12 +105,12 @@ def pair_halfedges(corners, face_start, n_vertices, twin, problems, scratch):
     """
     nc = corners.size
     n_faces = face_start.size - 1
-    bucket = np.zeros(n_vertices + 1, np.int32)
+    bucket = np.empty(n_vertices + 1, np.int32)
+    for m in range(n_vertices + 1):
+        bucket[m] = 0
     for f in range(n_faces):
         a = face_start[f]
         b = face_start[f + 1]
-        if b == a:
-            continue
         u = corners[b - 1]
         for i in range(a, b):
             v = corners[i]
@@ -132,8 +125,6 @@ def pair_halfedges(corners, face_start, n_vertices, twin, problems, scratch):
     for f in range(n_faces - 1, -1, -1):
         a = face_start[f]
         b = face_start[f + 1]
-        if b == a:
-            continue
         v = corners[a]
         for i in range(b - 1, a - 1, -1):
             u = corners[i]
@@ -215,7 +206,9 @@ def vertex_fans(corners, face_start, twin, n_vertices, fan_vertex):
                         parent[r2] = r1
                     else:
                         parent[r1] = r2
-    claimed = np.zeros(n_vertices, np.bool_)
+    claimed = np.empty(n_vertices, np.bool_)
+    for v in range(n_vertices):
+        claimed[v] = False
     extra = np.empty(nc, np.int32)
     n_extra = 0
     for i in range(nc):
@@ -277,7 +270,9 @@ def assemble(tail, face_start, twin, n_vertices,
             h = nh
     if n_unpaired == 0:
         return 0
-    n_bnd = np.zeros(n_vertices, np.int32)
+    n_bnd = np.empty(n_vertices, np.int32)
+    for v in range(n_vertices):
+        n_bnd[v] = 0
     for f in range(n_faces):
         a = face_start[f]
         b = face_start[f + 1]
@@ -306,13 +301,13 @@ def assemble(tail, face_start, twin, n_vertices,
 
 @njit(cache=True)
 def count_bad_fans(he_next, he_tail, v_he):
-    """Vertices whose rotation from v_he does not visit all their outgoing halfedges (their
-    faces form several fans). Returns the number of such vertices.
+    """0 when the rotation from every vertex's ``v_he`` visits all its outgoing halfedges,
+    else the number of halfedges these rotations miss (those of the vertices whose faces form
+    several fans).
 
     On arrays :func:`assemble` completed, h -> next(twin(h)) permutes the halfedges and keeps
-    their tail, so the rotations from every ``v_he`` together visit all halfedges exactly when
-    no vertex has a second fan: that one walk decides (at most n_halfedges steps); only when it
-    falls short are the outgoing halfedges counted per vertex to find the bad ones.
+    their tail, so the rotations are disjoint cycles and one walk of at most n_halfedges steps
+    decides.
     """
     nh = he_tail.size
     total = 0
@@ -321,34 +316,12 @@ def count_bad_fans(he_next, he_tail, v_he):
         if h0 < 0:
             continue
         h = h0
-        while True:
+        while total <= nh:
             total += 1
             h = he_next[h ^ 1]
-            if h == h0 or total > nh:
+            if h == h0:
                 break
-        if total > nh:
-            break
-    if total == nh:
-        return 0
-    n_out = np.zeros(v_he.size, np.int32)
-    for h in range(nh):
-        n_out[he_tail[h]] += 1
-    n_bad = 0
-    for v in range(v_he.size):
-        h0 = v_he[v]
-        if h0 < 0:
-            continue
-        k = 0
-        h = h0
-        while True:
-            k += 1
-            h = he_next[h ^ 1]
-            if h == h0 or k > n_out[v]:
-                break
-        if k != n_out[v]:
-            n_bad += 1
-    return n_bad
-
+    return nh - total if total <= nh else nh
 
 
 @njit(cache=True)
