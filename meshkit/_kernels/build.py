@@ -27,7 +27,13 @@ def face_flags(corners, face_start, seen, flags):
         a = face_start[f]
         b = face_start[f + 1]
         flag = 1 if b - a < 3 else 0
-        if b - a <= 8:
+        if b - a == 3:   # the common case, without loops
+            c0 = corners[a]
+            c1 = corners[a + 1]
+            c2 = corners[a + 2]
+            if c0 == c1 or c1 == c2 or c0 == c2:
+                flag = 2
+        elif b - a <= 8:
             for i in range(a + 1, b):
                 for j in range(a, i):
                     if corners[j] == corners[i] and flag == 0:
