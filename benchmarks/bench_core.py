@@ -1,5 +1,25 @@
 """Construction and I/O: Mesh.from_faces vs trimesh and pymeshlab, mk.read vs trimesh.load,
-import and first-call (numba) cost."""
+import and first-call (numba) cost.
+
+from_faces is timed two ways on the largest sphere. "after gc" (the harness's way): each
+implementation repeated on its own, gc.collect() before every call. "alternating": meshkit and
+trimesh(process=True) one after the other in one loop, gc.collect() before every call, so meshkit
+always runs on the heap trimesh just freed; the target is on this one. The notes of its rows give
+the median minor page faults per call (/proc/self/stat).
+
+Why meshkit is slower right after trimesh (``python -m benchmarks.from_faces_gap``: 1.3M
+triangles, 7 rounds of each state, one fresh process per allocator setting): it is the
+allocator's state, not the cache and not the number of page faults. Flushing 200 MB of cache
+before the call changes nothing; the call makes as many minor faults after trimesh as after gc
+(or fewer); but when this process is kept on 4 kB pages (prctl PR_SET_THP_DISABLE), or when
+glibc's malloc is pinned (M_MMAP_THRESHOLD fixed, so every large block is a fresh mapping; or
+M_TRIM_THRESHOLD huge, so freed heap is always reused), the two ways take the same time. That
+points at where glibc places meshkit's large temporaries after trimesh's frees: in heap ranges
+trimesh left behind, not (all) backed by 2 MB transparent huge pages, so the kernels'
+random-access passes (edge buckets, twin and halfedge scatter) pay more TLB misses (this machine
+has no hardware counters to show the misses themselves). Measured with 1.3M triangles: meshkit
+0.137 s after gc, 0.157 s right after trimesh (0.166 s either way on 4 kB pages).
+"""
 
 import os
 import subprocess
@@ -39,7 +59,59 @@ def from_faces_groups(quick):
         if sub == 8:
             g.targets.append(("trimesh(process=True)", 0.5))
         groups.append(g)
+        if sub == 8:
+            groups.append(alternating_group(V, F, rounds=7))
     return groups
+
+
+def _minor_faults():
+    try:
+        with open("/proc/self/stat") as fh:
+            return int(fh.read().rsplit(")", 1)[1].split()[7])
+    except (OSError, IndexError, ValueError):
+        return -1
+
+
+def alternating_group(V, F, rounds=7):
+    """meshkit and trimesh(process=True) timed one after the other in one loop (see the module
+    docstring): median seconds, peak memory of the first round in this process, median minor
+    page faults per call."""
+    import gc
+    import statistics
+    import time
+
+    import trimesh
+
+    import meshkit as mk
+
+    from ._harness import Row, peak_since_reset_mb, reset_peak_memory
+
+    impls = {"meshkit": lambda: mk.Mesh.from_faces(V, F),
+             "trimesh(process=True)": lambda: trimesh.Trimesh(V, F, process=True)}
+    times = {k: [] for k in impls}
+    faults = {k: [] for k in impls}
+    peak = {}
+    for r in range(rounds + 1):          # round 0 is the warm-up
+        for name, fn in impls.items():
+            gc.collect()
+            before = reset_peak_memory() if r == 1 else float("nan")
+            f0 = _minor_faults()
+            t0 = time.perf_counter()
+            result = fn()
+            dt = time.perf_counter() - t0
+            f1 = _minor_faults()
+            if r == 1:
+                peak[name] = peak_since_reset_mb(before)
+            del result
+            if r:
+                times[name].append(dt)
+                faults[name].append(f1 - f0)
+    g = Group(f"from_faces {len(F) // 1000}k tri, alternating with trimesh")
+    for name in impls:
+        g.rows.append(Row(g.case, name, statistics.median(times[name]), peak[name],
+                          f"{statistics.median(faults[name]):.0f} minor faults/call"))
+    g.targets.append(("trimesh(process=True)", 0.4))
+    return g
 
 
 def probe_from_faces(impl, sub):
