@@ -253,7 +253,7 @@ def _next_corners(face_start, n_corners):
     return nxt
 
 
-def _repair_fans(kb, corners, face_start, twin, n_in_vertices, messages):
+def _repair_fans(kb, corners, face_start, twin, n_in_vertices, messages, problems, scratch):
     """Split vertices into one copy per fan, re-pairing edges between the copies, until the
     pairing and the fans agree; returns (fan vertex of every corner, origin of every extra
     vertex, number of corners left unpaired).
@@ -266,8 +266,6 @@ def _repair_fans(kb, corners, face_start, twin, n_in_vertices, messages):
     """
     n_corners = len(corners)
     fan_vertex = np.empty(n_corners, INDEX)
-    problems = np.empty(n_corners, INDEX)
-    scratch = np.empty(2 * n_corners, INDEX)
     extra = kb.vertex_fans(corners, face_start, twin, n_in_vertices, fan_vertex)
     n_fans = n_in_vertices + len(extra)
     while True:
@@ -353,12 +351,13 @@ def build_arrays(vertices, faces, *, repair=False, vertex_data=None, face_data=N
 
     n_corners = len(corners)
     twin = np.empty(n_corners, INDEX)
-    problems = np.empty(n_corners, INDEX)   # np.empty: pages are touched only if written
+    problem_buf = np.empty(n_corners, INDEX)   # np.empty: pages are touched only if written
+    scratch = np.empty(2 * n_corners, INDEX)   # the edge buckets, later the corner halfedges
     n_problems, n_unpaired = kb.pair_halfedges(corners, face_start, n_in_vertices, twin,
-                                               problems, np.empty(2 * n_corners, INDEX))
+                                               problem_buf, scratch)
     cut = []
     if n_problems:
-        problems = problems[:n_problems]
+        problems = problem_buf[:n_problems].copy()
         head = corners[_next_corners(face_start, n_corners)]
         if not repair:
             raise NonManifoldError(_edge_problem_message(corners, head, problems),
@@ -368,7 +367,7 @@ def build_arrays(vertices, faces, *, repair=False, vertex_data=None, face_data=N
 
     if repair:
         tail, extra, n_unpaired = _repair_fans(kb, corners, face_start, twin, n_in_vertices,
-                                               messages)
+                                               messages, problem_buf, scratch)
     else:
         tail, extra = corners, np.empty(0, INDEX)
     n_vertices = n_in_vertices + len(extra)
@@ -381,7 +380,7 @@ def build_arrays(vertices, faces, *, repair=False, vertex_data=None, face_data=N
     he_face = np.empty(2 * n_edges, INDEX)
     v_he = np.full(n_vertices, -1, INDEX)
     f_he = np.empty(n_faces, INDEX)
-    corner_he = np.empty(n_corners, INDEX)
+    corner_he = scratch[:n_corners]   # the buckets are done with
     n_bad = kb.assemble(tail, face_start, twin, n_vertices, he_next, he_prev, he_tail, he_face,
                         v_he, f_he, corner_he)
     if n_bad == 0 and not repair:
