@@ -7,18 +7,20 @@ trimesh(process=True) one after the other in one loop, gc.collect() before every
 always runs on the heap trimesh just freed; the target is on this one. The notes of its rows give
 the median minor page faults per call (/proc/self/stat).
 
-Why meshkit is slower right after trimesh (``python -m benchmarks.from_faces_gap``: 1.3M
-triangles, 7 rounds of each state, one fresh process per allocator setting): it is the
-allocator's state, not the cache and not the number of page faults. Flushing 200 MB of cache
-before the call changes nothing; the call makes as many minor faults after trimesh as after gc
-(or fewer); but when this process is kept on 4 kB pages (prctl PR_SET_THP_DISABLE), or when
-glibc's malloc is pinned (M_MMAP_THRESHOLD fixed, so every large block is a fresh mapping; or
-M_TRIM_THRESHOLD huge, so freed heap is always reused), the two ways take the same time. That
-points at where glibc places meshkit's large temporaries after trimesh's frees: in heap ranges
-trimesh left behind, not (all) backed by 2 MB transparent huge pages, so the kernels'
-random-access passes (edge buckets, twin and halfedge scatter) pay more TLB misses (this machine
-has no hardware counters to show the misses themselves). Measured with 1.3M triangles: meshkit
-0.137 s after gc, 0.157 s right after trimesh (0.166 s either way on 4 kB pages).
+Why meshkit can be slower right after trimesh (``python -m benchmarks.from_faces_gap``: 1.3M
+triangles, 7-11 rounds of each state, one fresh process per allocator setting): the gap comes
+and goes between runs, and it is the backing of the temporaries by 2 MB transparent huge pages,
+not the cache and not the number of page faults. In runs that showed it (0.137 s after gc,
+0.157 s after trimesh; main's build 0.151 / 0.187 s), flushing 200 MB of cache before the call
+changed nothing and the call made as many minor faults after trimesh as after gc; with the
+process kept on 4 kB pages (prctl PR_SET_THP_DISABLE) both states take the same, slower time
+(0.156 s; main 0.165 s), the size of the gap; pinning glibc's malloc (M_MMAP_THRESHOLD fixed, or
+M_TRIM_THRESHOLD huge) also made the two states equal. So it depends on where glibc places the
+large temporaries after trimesh's frees and on whether the kernel finds free huge pages at that
+moment (a shared machine's memory fragmentation), and the kernels' random-access passes (edge
+buckets, twin and halfedge scatter) pay the TLB misses of 4 kB pages (no hardware counters on
+this machine to show them). Fewer fresh temporaries mean less exposure: later runs showed no
+gap at all (0.131 / 0.130 s).
 """
 
 import os
