@@ -5,9 +5,11 @@ and returns plain arrays (a :class:`MeshArrays`); the Mesh wraps them. This modu
 :mod:`meshkit.mesh` and never imports it (docs/conventions.md, "Package layering").
 
 The work is done by numba kernels in :mod:`meshkit._kernels.build`: directed edges are bucketed by
-tail vertex with a counting sort and each one finds its twin in its head's bucket, corners are
-grouped into fans around each vertex with a union-find, and the arrays are written in one pass.
-Nothing loops over faces in Python.
+their lower vertex with a counting sort, so both directions of an edge meet in one small bucket;
+corners are grouped into fans around each vertex with a union-find (only when repairing or
+reporting), and the arrays are written in one pass over the faces. No kernel makes a per-corner
+next/previous array: each walks the faces through ``face_start``. Nothing loops over faces in
+Python.
 """
 
 from dataclasses import dataclass, field
@@ -243,9 +245,18 @@ def _edge_problem_message(tail, head, problems):
             "open there.")
 
 
-def _repair_fans(kb, corners, nxt, prv, twin, n_in_vertices, messages):
+def _next_corners(face_start, n_corners):
+    """(n_corners,) int64: the next corner of every corner inside its face."""
+    nxt = np.arange(1, n_corners + 1, dtype=np.int64)
+    ends = face_start[1:] > face_start[:-1]
+    nxt[face_start[1:][ends] - 1] = face_start[:-1][ends]
+    return nxt
+
+
+def _repair_fans(kb, corners, face_start, twin, n_in_vertices, messages, problems, scratch):
     """Split vertices into one copy per fan, re-pairing edges between the copies, until the
-    pairing and the fans agree.
+    pairing and the fans agree; returns (fan vertex of every corner, origin of every extra
+    vertex, number of corners left unpaired).
 
     Each round pairs directed edges by their current (fan) vertices, leaving every non-manifold
     group unpaired, then regroups corners into fans. New pairs join corners of one fan only and
@@ -255,19 +266,19 @@ def _repair_fans(kb, corners, nxt, prv, twin, n_in_vertices, messages):
     """
     n_corners = len(corners)
     fan_vertex = np.empty(n_corners, INDEX)
-    scratch = np.empty(n_corners, INDEX)
-    extra = kb.vertex_fans(corners, prv, twin, n_in_vertices, fan_vertex)
+    extra = kb.vertex_fans(corners, face_start, twin, n_in_vertices, fan_vertex)
     n_fans = n_in_vertices + len(extra)
     while True:
-        kb.pair_halfedges(fan_vertex, nxt, n_fans, twin, scratch)
-        extra = kb.vertex_fans(corners, prv, twin, n_in_vertices, fan_vertex)
+        _, n_unpaired = kb.pair_halfedges(fan_vertex, face_start, n_fans, twin, problems,
+                                          scratch)
+        extra = kb.vertex_fans(corners, face_start, twin, n_in_vertices, fan_vertex)
         if n_in_vertices + len(extra) == n_fans:
             break
         n_fans = n_in_vertices + len(extra)
     if len(extra):
         messages.append(f"split {len(np.unique(extra))} non-manifold vertex(es) into "
                         f"{len(extra)} extra vertex copies")
-    return fan_vertex, extra
+    return fan_vertex, extra, n_unpaired
 
 
 def build_arrays(vertices, faces, *, repair=False, vertex_data=None, face_data=None,
@@ -303,9 +314,9 @@ def build_arrays(vertices, faces, *, repair=False, vertex_data=None, face_data=N
     dropped = np.empty(0, np.int64)
 
     flags = np.empty(n_in_faces, np.int8)
-    nxt = np.empty(n_in_corners, INDEX)
-    prv = np.empty(n_in_corners, INDEX)
-    n_bad = kb.face_corners(corners, face_start, n_in_vertices, nxt, prv, flags)
+    n_bad = kb.face_flags(corners, face_start, np.empty(0, np.int64), flags)
+    if n_bad < 0:   # a face of more than 8 corners: check with per-vertex stamps
+        n_bad = kb.face_flags(corners, face_start, np.full(n_in_vertices, -1, np.int64), flags)
     if n_bad and not repair:
         f = int(np.flatnonzero(flags)[0])
         verts = corners[face_start[f]:face_start[f + 1]].tolist()
@@ -337,20 +348,17 @@ def build_arrays(vertices, faces, *, repair=False, vertex_data=None, face_data=N
             dropped = np.union1d(dropped, np.setdiff1d(np.arange(n_in_faces), kept_faces))
             messages.append(f"dropped {len(dup)} duplicate face(s) (same vertices as an "
                             f"earlier face)")
-        if n_bad or len(dup):
-            nxt = np.empty(len(corners), INDEX)
-            prv = np.empty(len(corners), INDEX)
-            kb.face_corners(corners, face_start, n_in_vertices, nxt, prv,
-                            np.empty(len(face_start) - 1, np.int8))
 
     n_corners = len(corners)
     twin = np.empty(n_corners, INDEX)
-    problems = np.empty(n_corners, INDEX)
-    n_problems = kb.pair_halfedges(corners, nxt, n_in_vertices, twin, problems)
+    problem_buf = np.empty(n_corners, INDEX)   # np.empty: pages are touched only if written
+    scratch = np.empty(2 * n_corners, INDEX)   # the edge buckets, later the corner halfedges
+    n_problems, n_unpaired = kb.pair_halfedges(corners, face_start, n_in_vertices, twin,
+                                               problem_buf, scratch)
     cut = []
     if n_problems:
-        problems = problems[:n_problems]
-        head = corners[nxt]
+        problems = problem_buf[:n_problems].copy()
+        head = corners[_next_corners(face_start, n_corners)]
         if not repair:
             raise NonManifoldError(_edge_problem_message(corners, head, problems),
                                    edges=[(int(corners[i]), int(head[i])) for i in problems[:10]])
@@ -358,13 +366,12 @@ def build_arrays(vertices, faces, *, repair=False, vertex_data=None, face_data=N
         messages.append(f"cut the surface open along {n_problems} non-manifold edge(s)")
 
     if repair:
-        tail, extra = _repair_fans(kb, corners, nxt, prv, twin, n_in_vertices, messages)
+        tail, extra, n_unpaired = _repair_fans(kb, corners, face_start, twin, n_in_vertices,
+                                               messages, problem_buf, scratch)
     else:
         tail, extra = corners, np.empty(0, INDEX)
-    vertex_origin = np.concatenate([np.arange(n_in_vertices), extra]).astype(np.int64)
-    n_vertices = len(vertex_origin)
+    n_vertices = n_in_vertices + len(extra)
 
-    n_unpaired = int(np.count_nonzero(twin < 0))
     n_edges = (n_corners + n_unpaired) // 2
     n_faces = len(face_start) - 1
     he_next = np.empty(2 * n_edges, INDEX)
@@ -373,7 +380,7 @@ def build_arrays(vertices, faces, *, repair=False, vertex_data=None, face_data=N
     he_face = np.empty(2 * n_edges, INDEX)
     v_he = np.full(n_vertices, -1, INDEX)
     f_he = np.empty(n_faces, INDEX)
-    corner_he = np.empty(n_corners, INDEX)
+    corner_he = scratch[:n_corners]   # the buckets are done with
     n_bad = kb.assemble(tail, face_start, twin, n_vertices, he_next, he_prev, he_tail, he_face,
                         v_he, f_he, corner_he)
     if n_bad == 0 and not repair:
@@ -381,12 +388,15 @@ def build_arrays(vertices, faces, *, repair=False, vertex_data=None, face_data=N
     if n_bad:
         # only reachable without repair (repair splits every vertex into single fans)
         fan_vertex = np.empty(n_corners, INDEX)
-        extra = kb.vertex_fans(corners, prv, twin, n_in_vertices, fan_vertex)
+        extra = kb.vertex_fans(corners, face_start, twin, n_in_vertices, fan_vertex)
         vs = np.unique(extra)
         raise NonManifoldError(
             f"non-manifold input: {len(vs)} vertex(es) where faces meet in several fans, e.g. "
             f"vertex {', '.join(map(str, vs[:5].tolist()))}. Load with repair=True (CLI: --repair) to split them.",
             vertices=vs[:10].tolist())
+    vertex_origin = None
+    if repair or vertex_data or len(extra):
+        vertex_origin = np.concatenate([np.arange(n_in_vertices), extra]).astype(np.int64)
     if len(extra):
         positions = positions[vertex_origin]
     v_attrs, f_attrs, c_attrs = {}, {}, {}
