@@ -982,8 +982,9 @@ def _uniform_connectivity(P, r, labels, n_vertices, reverse):
     face_patch = ints[4 * nh + n_vertices + nf:4 * nh + n_vertices + 2 * nf]
     n_out = np.empty(n_vertices, np.int32)
     status, n_edges = kt.grid_halfedges(labels, P, r, tri_ok, fix_slot, fix_twin,
-                                        bool(reverse), n_out, he_next, he_prev,
-                                        he_tail, he_face, v_he, f_he, face_patch, uv)
+                                        bool(reverse), n_out, (he_next, he_prev, he_tail,
+                                                               he_face, v_he, f_he,
+                                                               face_patch, uv))
     if status or 2 * n_edges != nh:
         return None          # a vertex with two boundary fans, or faces in several fans
     return he_next, he_prev, he_tail, he_face, v_he, f_he, uv, face_patch

@@ -7,16 +7,15 @@ from pathlib import Path
 import pytest
 
 _KERNELS = Path(__file__).resolve().parents[1] / "meshkit" / "_kernels"
-# the modules of the topology / simplification / remeshing layer
-_LAYER = ["layout", "status", "nav", "topology", "validate", "geom", "features", "flips", "heap",
-          "quadric", "qem", "remesh", "subdivide"]
+# every kernel module
+_ALL = sorted(p.stem for p in _KERNELS.glob("*.py") if p.stem != "__init__")
 
 
 def _tree(name):
     return ast.parse((_KERNELS / f"{name}.py").read_text())
 
 
-@pytest.mark.parametrize("name", _LAYER)
+@pytest.mark.parametrize("name", _ALL)
 def test_kernel_modules_import_only_public_names(name):
     for node in ast.walk(_tree(name)):
         if isinstance(node, ast.ImportFrom) and node.level == 1:
@@ -24,7 +23,7 @@ def test_kernel_modules_import_only_public_names(name):
             assert not private, f"{name}.py imports {private} from .{node.module}"
 
 
-@pytest.mark.parametrize("name", _LAYER)
+@pytest.mark.parametrize("name", _ALL)
 def test_no_kernel_takes_more_than_12_parameters(name):
     for node in ast.walk(_tree(name)):
         if isinstance(node, ast.FunctionDef):

@@ -153,10 +153,12 @@ def _patch_tables(net, bu, dbu, T, Tu):
 
 
 @njit(cache=True, inline="always")
-def _grid_row(T, Tu, bvT, dbvT, i, sx, sy, sz, ux, uy, uz, vx, vy, vz):
-    """S, dS/du, dS/dv along grid row i ((r+1,) outputs per coordinate): S = T[i] B(v)^T,
-    Su = Tu[i] B(v)^T, Sv = T[i] B'(v)^T, summed over the control columns in order, in loops
-    over the row that vectorize. ``bvT``, ``dbvT``: (n+1, r+1) transposed basis matrices."""
+def _grid_row(T, Tu, bvT, dbvT, i, rows):
+    """S, dS/du, dS/dv along grid row i: ``rows`` = (sx, sy, sz, ux, uy, uz, vx, vy, vz), nine
+    (r+1,) float64 outputs, one per coordinate; S = T[i] B(v)^T, Su = Tu[i] B(v)^T,
+    Sv = T[i] B'(v)^T, summed over the control columns in order, in loops over the row that
+    vectorize. ``bvT``, ``dbvT``: (n+1, r+1) transposed basis matrices."""
+    sx, sy, sz, ux, uy, uz, vx, vy, vz = rows
     R = bvT.shape[1]
     for j in range(R):
         sx[j] = sy[j] = sz[j] = ux[j] = uy[j] = uz[j] = vx[j] = vy[j] = vz[j] = 0.0
@@ -194,8 +196,8 @@ def grid_samples(nets, bu, dbu, bv, dbv, S, Su, Sv):
     for k in range(nets.shape[0]):
         _patch_tables(nets[k], bu, dbu, T, Tu)
         for i in range(R):
-            _grid_row(T, Tu, bvT, dbvT, i, rows[0], rows[1], rows[2], rows[3], rows[4],
-                      rows[5], rows[6], rows[7], rows[8])
+            _grid_row(T, Tu, bvT, dbvT, i, (rows[0], rows[1], rows[2], rows[3], rows[4],
+                                            rows[5], rows[6], rows[7], rows[8]))
             for j in range(R):
                 for d in range(3):
                     S[k, i, j, d] = rows[d, j]
@@ -282,7 +284,7 @@ def grid_eval(nets, idx, bu, dbu, bv, dbv, labels, first, multi, positions, norm
         tiny = 1e-10
         _patch_tables(net, bu, dbu, T, Tu)
         for i in range(R):
-            _grid_row(T, Tu, bvT, dbvT, i, sx, sy, sz, ux, uy, uz, vx, vy, vz)
+            _grid_row(T, Tu, bvT, dbvT, i, (sx, sy, sz, ux, uy, uz, vx, vy, vz))
             for j in range(R):
                 s = p * g + i * R + j
                 ax = ux[j] * inv_s
@@ -383,8 +385,7 @@ def _rank(a, x):
 
 
 @njit(cache=True)
-def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, n_out,
-                   he_next, he_prev, he_tail, he_face, v_he, f_he, face_patch, uv):
+def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, n_out, out):
     """The half-edge arrays of the kept slot triangles (``tri_ok``), in one pass over them.
 
     Faces are numbered in slot order, edges in order of their first corner (face after face,
@@ -392,9 +393,10 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, n_
     boundary halfedges are the twins of the corners without a twin. Twins inside a patch are
     arithmetic (:func:`grid_slot_twin`); ``fix_slot`` (sorted) / ``fix_twin`` override them
     for the side corners (-1: boundary). With ``reverse`` each triangle's corners are
-    reversed. Writes ``uv`` ((n_halfedges, 2)): the grid parameters (i / r, j / r) of each face
-    corner, zero on boundary halfedges; ``face_patch`` per face. ``n_out`` ((n_vertices,)
-    int32) is scratch.
+    reversed. ``out`` = (he_next, he_prev, he_tail, he_face, v_he, f_he, face_patch, uv), the
+    outputs: the half-edge arrays (int32, the Mesh layout), ``face_patch`` ((n_faces,) int32)
+    and ``uv`` ((n_halfedges, 2) float64: the grid parameters (i / r, j / r) of each face
+    corner, zero on boundary halfedges). ``n_out`` ((n_vertices,) int32) is scratch.
 
     Returns
     -------
@@ -403,6 +405,7 @@ def grid_halfedges(labels, n_patches, r, tri_ok, fix_slot, fix_twin, reverse, n_
         one outgoing boundary halfedge; 3 when the faces around a vertex on a patch side form
         several fans (the arrays are then incomplete).
     """
+    he_next, he_prev, he_tail, he_face, v_he, f_he, face_patch, uv = out
     R = r + 1
     g = R * R
     nc_patch = 6 * r * r
