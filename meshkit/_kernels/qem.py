@@ -35,6 +35,12 @@ def _compiled(f):
     return njit(**HELPER)(f.py_func)
 
 
+# Small helpers as compiled copies rather than inlined IR: numba types and lowers them once,
+# and LLVM inlines them into every caller (they are linked in as linkonce_odr functions), so
+# the loop runs the same code for a fraction of the compile time.
+_q_eval = _compiled(q_eval)
+_merge_edges = _compiled(merge_collapsed_edges)
+
 PLACE_OPTIMAL, PLACE_MIDPOINT, PLACE_ENDPOINT = 0, 1, 2
 INF = np.inf
 
@@ -120,10 +126,19 @@ def _fixed_placement(positions, Q, placement, h, a, b, target):
     return best, hb
 
 
+# the segment fallback of the optimal placement (singular systems, far-away optima): rare, so a
+# compiled copy, not inlined into both the initial costing and the main loop (compile time)
+_segment_min_call = njit(**HELPER)(q_segment_min.py_func)
+
+
 @njit(inline="always")
 def _edge_plan(he_tail, positions, Q, vclass, feat, placement, e, target):
     """Cost, collapsing halfedge and target (written to ``target``) of edge e under the
-    feature rules; cost inf when the edge may not collapse."""
+    feature rules; cost inf when the edge may not collapse.
+
+    Inlined into the initial costing and the main loop, so it keeps one inlined quadric
+    evaluation (compile time grows with every inlined copy): the rare placements are compiled
+    helpers (:func:`_fixed_placement`, the segment minimum)."""
     h = 2 * e
     a = he_tail[h]
     b = he_tail[h + 1]
@@ -134,36 +149,45 @@ def _edge_plan(he_tail, positions, Q, vclass, feat, placement, e, target):
     b_ok = cb == SMOOTH or (cb == LINE and fe)
     if not a_ok and not b_ok:
         return INF, -1
-    if a_ok and b_ok and ca == SMOOTH and cb == SMOOTH:
-        if placement == PLACE_OPTIMAL and q_optimal(Q, a, b, target):
-            # keep the optimum near the edge: far-away minima of a nearly degenerate system
-            # are numerical, not geometric
-            mx = 0.5 * (positions[a, 0] + positions[b, 0])
-            my = 0.5 * (positions[a, 1] + positions[b, 1])
-            mz = 0.5 * (positions[a, 2] + positions[b, 2])
-            dx = positions[b, 0] - positions[a, 0]
-            dy = positions[b, 1] - positions[a, 1]
-            dz = positions[b, 2] - positions[a, 2]
-            ox = target[0] - mx
-            oy = target[1] - my
-            oz = target[2] - mz
-            if ox * ox + oy * oy + oz * oz <= 4.0 * (dx * dx + dy * dy + dz * dz):
-                return q_eval(Q, a, b, target[0], target[1], target[2]), h
-        if placement == PLACE_OPTIMAL:
+    smooth = ca == SMOOTH and cb == SMOOTH
+    if smooth:
+        if placement != PLACE_OPTIMAL:
+            return _fixed_placement(positions, Q, placement, h, a, b, target)
+        if not q_optimal(Q, a, b, target):
             # singular system (flat or cylindrical neighbourhood): the best point of the edge
-            return q_segment_min(Q, positions, a, b, target), h
-        return _fixed_placement(positions, Q, placement, h, a, b, target)
-    # one endpoint stays where it is: collapse into the better allowed one
+            return _segment_min_call(Q, positions, a, b, target), h
+        # keep the optimum near the edge: far-away minima of a nearly degenerate system are
+        # numerical, not geometric
+        mx = 0.5 * (positions[a, 0] + positions[b, 0])
+        my = 0.5 * (positions[a, 1] + positions[b, 1])
+        mz = 0.5 * (positions[a, 2] + positions[b, 2])
+        dx = positions[b, 0] - positions[a, 0]
+        dy = positions[b, 1] - positions[a, 1]
+        dz = positions[b, 2] - positions[a, 2]
+        ox = target[0] - mx
+        oy = target[1] - my
+        oz = target[2] - mz
+        if ox * ox + oy * oy + oz * oz > 4.0 * (dx * dx + dy * dy + dz * dz):
+            return _segment_min_call(Q, positions, a, b, target), h
+    # the optimum (smooth), or collapse into the better allowed endpoint (one endpoint stays
+    # where it is): one inlined q_eval for all
     cost_into_b = INF
     cost_into_a = INF
-    for k in range(2):      # one inlined q_eval for both (compile time)
-        if a_ok if k == 0 else b_ok:
+    for k in range(2):
+        if smooth:
+            x, y, z = target[0], target[1], target[2]
+        elif a_ok if k == 0 else b_ok:
             v = b if k == 0 else a
-            cv = q_eval(Q, a, b, positions[v, 0], positions[v, 1], positions[v, 2])
-            if k == 0:
-                cost_into_b = cv
-            else:
-                cost_into_a = cv
+            x, y, z = positions[v, 0], positions[v, 1], positions[v, 2]
+        else:
+            continue
+        cv = _q_eval(Q, a, b, x, y, z)
+        if smooth:
+            return cv, h
+        if k == 0:
+            cost_into_b = cv
+        else:
+            cost_into_a = cv
     if cost_into_b <= cost_into_a:
         target[0], target[1], target[2] = positions[b, 0], positions[b, 1], positions[b, 2]
         return cost_into_b, h
@@ -519,7 +543,7 @@ def init_costs(conn, surf, fe, opts, plan, valid):
         plan[e, PLAN_DROPPED] = 0.0 if ok else 1.0
 
 
-@njit(inline="always")
+@njit(**HELPER)
 def _prefetch_steps(he_next, he_tail, he_face, positions, ga, gb):
     """One step of the look-ahead walks around both endpoints of the next candidate (tails of
     ga and gb): start loading the neighbour's position and the next halfedge's lines (read
@@ -690,7 +714,7 @@ def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scrat
         for k in range(Q_SIZE):
             Q[b, k] += Q[a, k]
         # merged edges keep the features of both (the one after-collapse rule)
-        merge_collapsed_edges(feat, crease, out, hn >> 1, tp >> 1)
+        _merge_edges(feat, crease, out, hn >> 1, tp >> 1)
         for k in range(1, 3):
             if out[k] >= 0:
                 heap_remove(heap, hpos, hsize, out[k])
@@ -713,21 +737,20 @@ def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scrat
         # removed triangles if losing an edge changed their feature class (two smooth
         # endpoints have no feature edge: no class can change): one re-planning in a loop
         # rather than several copies, it is the largest part of this kernel to compile
+        # (one call site of the compiled class rule, with an int64 vertex: one specialization)
         features_involved = both_smooth == 0
         for k in range(3):
             if k == 0:
-                w = b
-                if features_involved:
-                    vclass[b] = _vertex_class_call(conn, positions, feat, sharp_vertex, NO_KINK,
-                                                   b)
+                w = np.int64(b)
             else:
                 if not features_involved:
                     break
                 w = c_v if k == 1 else d_v
                 if w < 0:
                     continue
+            if features_involved:
                 cw = _vertex_class_call(conn, positions, feat, sharp_vertex, NO_KINK, w)
-                if cw == vclass[w]:
+                if k > 0 and cw == vclass[w]:
                     continue
                 vclass[w] = cw
             # new plan and heap key for every edge at w (written out here, not an inlined
