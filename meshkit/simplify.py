@@ -355,20 +355,21 @@ class _State:
         m = self.mesh
         conn = m._conn()
         surf = qem.Surface(self.pos, self.fnormal, self.Q)
-        fe = qem.Features(self.vclass, self.feat, self.crease, self.sharp_vertex, self.uv)
+        fe = qem.Features(self.vclass, self.feat, self.crease, self.sharp_vertex)
+        # None without UVs: that specialization of the loop has no UV code (compile time)
+        uv = self.uv if self.has_uv else None
         queue = qem.Queue(self.heap, self.hpos, self.hsize)
-        opts = qem.LoopOptions(placement=int(placement), has_uv=bool(self.has_uv),
-                               max_error=float(self.max_error), cos_max=float(cos_max),
-                               min_quality=float(min_quality), cos_fold=float(_COS_FOLD),
-                               soft_quality=float(self.soft_quality))
+        opts = qem.LoopOptions(placement=int(placement), max_error=float(self.max_error),
+                               cos_max=float(cos_max), min_quality=float(min_quality),
+                               cos_fold=float(_COS_FOLD), soft_quality=float(self.soft_quality))
         qem.init_costs(conn, surf, fe, opts, self.plan, self.valid)
         heap.heapify(self.heap, self.hpos, self.hsize, self.plan[:, qem.PLAN_COST], self.valid)
         budget = max(_PROGRESS_COLLAPSES, m.n_faces // 50)
         stopped = "target"
         last_reinsert_faces = -1
         while True:
-            status = qem.collapse_loop(conn, surf, fe, queue, self.plan, opts, target, budget,
-                                       self.scratch_i, self.scratch_f, self.stats)
+            status = qem.collapse_loop(conn, surf, fe, uv, queue, self.plan, opts, target,
+                                       budget, self.scratch_i, self.scratch_f, self.stats)
             if progress is not None:
                 progress(m.n_faces, target)
             if status == qem.DONE_TARGET:

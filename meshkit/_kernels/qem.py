@@ -82,16 +82,16 @@ RS_N_NORMALS = 6       # faces in the new-normals list (-1: more than fit)
 #: (n_f, 3, unnormalized), vertex quadrics (n_v, 11; see .quadric).
 Surface = namedtuple("Surface", ["positions", "fnormal", "Q"])
 #: Feature data: vertex classes (int8), feature-edge flags (uint8), crease per edge (float64,
-#: 1-element placeholder without creases), sharp vertex tags (bool), corner UVs ((2 n_e, 2),
-#: placeholder without UVs).
-Features = namedtuple("Features", ["vclass", "feat", "crease", "sharp_vertex", "uv"])
+#: 1-element placeholder without creases), sharp vertex tags (bool). (The corner UVs are an
+#: argument of :func:`collapse_loop` of their own: None there prunes the UV code.)
+Features = namedtuple("Features", ["vclass", "feat", "crease", "sharp_vertex"])
 #: The heap (see .heap): nodes, edge -> node position, size (1-element int64).
 Queue = namedtuple("Queue", ["heap", "hpos", "hsize"])
-#: Options of the loop: placement (PLACE_*), has_uv (bool), max_error (mean squared distance,
+#: Options of the loop: placement (PLACE_*), max_error (mean squared distance,
 #: -1: none), cos_max (normal deviation bound), min_quality, cos_fold (fold-over bound),
 #: soft_quality (new triangles below it wait once).
-LoopOptions = namedtuple("LoopOptions", ["placement", "has_uv", "max_error", "cos_max",
-                                         "min_quality", "cos_fold", "soft_quality"])
+LoopOptions = namedtuple("LoopOptions", ["placement", "max_error", "cos_max", "min_quality",
+                                         "cos_fold", "soft_quality"])
 
 
 # ---------------------------------------------------------------------------------------------
@@ -572,14 +572,17 @@ _vertex_class_call = _compiled(vertex_class)
 
 
 @njit(**NOALLOC)
-def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scratch_i, scratch_f,
-                  stats):
+def collapse_loop(conn, surf, fe, uv, queue, plan, opts, target_faces, budget, scratch_i,
+                  scratch_f, stats):
     """Collapse the cheapest valid edge until the face count reaches ``target_faces``, the heap
     empties, or ``budget`` collapses were done (for progress reports; call again to go on).
     Returns DONE_TARGET, DONE_EXHAUSTED or DONE_BUDGET.
 
     ``conn``: the connectivity record (.layout.Conn); ``surf``, ``fe``, ``queue``, ``opts``:
-    a :class:`Surface`, :class:`Features`, :class:`Queue` and :class:`LoopOptions`.
+    a :class:`Surface`, :class:`Features`, :class:`Queue` and :class:`LoopOptions`. ``uv``:
+    the corner UVs ((2 n_e, 2) float64), or None for a mesh without them: numba then prunes
+    the UV code (the ``uv is not None`` branches), so that specialization never compiles it
+    (a mesh with UVs compiles its own).
     ``plan`` holds one 64-byte row per edge (PLAN_* columns). ``scratch_i`` (8 + 1024 int64)
     and ``scratch_f`` (32 + 4 * 64 float64) are laid out as the SI_* and SF_* slots say.
 
@@ -607,12 +610,10 @@ def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scrat
     feat = fe.feat
     crease = fe.crease
     sharp_vertex = fe.sharp_vertex
-    uv = fe.uv
     heap = queue.heap
     hpos = queue.hpos
     hsize = queue.hsize
     placement = opts.placement
-    has_uv = opts.has_uv
     max_error = opts.max_error
     soft_quality = opts.soft_quality
     out = scratch_i[SI_OUT:SI_OUT + 5]
@@ -694,7 +695,7 @@ def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scrat
         # corner UVs: into the tip's charts, or re-interpolated at the new position
         # (compiled helpers: meshes without UVs never call them)
         interp = False
-        if has_uv:
+        if uv is not None:
             interp = _uv_before_collapse(he_next, he_prev, he_face, positions, uv, vclass, h, a,
                                          b, plan[e, PLAN_X:PLAN_X + 3], scratch_f, walked)
         hn = he_next[h]
@@ -718,7 +719,7 @@ def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scrat
         for k in range(1, 3):
             if out[k] >= 0:
                 heap_remove(heap, hpos, hsize, out[k])
-        if has_uv:
+        if uv is not None:
             _uv_after_collapse(he_next, he_face, v_he, uv, interp, b, hn, tp, out, scratch_f)
         ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, ga_n, gb_n)
         # cached normals of the faces that moved with the survivor: those the geometry check
