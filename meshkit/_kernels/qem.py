@@ -126,19 +126,14 @@ def _fixed_placement(positions, Q, placement, h, a, b, target):
     return best, hb
 
 
-# the segment fallback of the optimal placement (singular systems, far-away optima): rare, so a
-# compiled copy, not inlined into both the initial costing and the main loop (compile time)
-_segment_min_call = njit(**HELPER)(q_segment_min.py_func)
-
-
 @njit(inline="always")
 def _edge_plan(he_tail, positions, Q, vclass, feat, placement, e, target):
     """Cost, collapsing halfedge and target (written to ``target``) of edge e under the
     feature rules; cost inf when the edge may not collapse.
 
     Inlined into the initial costing and the main loop, so it keeps one inlined quadric
-    evaluation (compile time grows with every inlined copy): the rare placements are compiled
-    helpers (:func:`_fixed_placement`, the segment minimum)."""
+    evaluation (compile time grows with every inlined copy): the fixed placements are a
+    compiled helper (:func:`_fixed_placement`)."""
     h = 2 * e
     a = he_tail[h]
     b = he_tail[h + 1]
@@ -153,22 +148,23 @@ def _edge_plan(he_tail, positions, Q, vclass, feat, placement, e, target):
     if smooth:
         if placement != PLACE_OPTIMAL:
             return _fixed_placement(positions, Q, placement, h, a, b, target)
-        if not q_optimal(Q, a, b, target):
-            # singular system (flat or cylindrical neighbourhood): the best point of the edge
-            return _segment_min_call(Q, positions, a, b, target), h
-        # keep the optimum near the edge: far-away minima of a nearly degenerate system are
-        # numerical, not geometric
-        mx = 0.5 * (positions[a, 0] + positions[b, 0])
-        my = 0.5 * (positions[a, 1] + positions[b, 1])
-        mz = 0.5 * (positions[a, 2] + positions[b, 2])
-        dx = positions[b, 0] - positions[a, 0]
-        dy = positions[b, 1] - positions[a, 1]
-        dz = positions[b, 2] - positions[a, 2]
-        ox = target[0] - mx
-        oy = target[1] - my
-        oz = target[2] - mz
-        if ox * ox + oy * oy + oz * oz > 4.0 * (dx * dx + dy * dy + dz * dz):
-            return _segment_min_call(Q, positions, a, b, target), h
+        # a singular system (flat or cylindrical neighbourhood) or a far-away optimum (the
+        # minimum of a nearly degenerate system is numerical, not geometric): the best point
+        # of the edge (one inlined copy for both; frequent on rough surfaces, so not a call)
+        on_segment = not q_optimal(Q, a, b, target)
+        if not on_segment:
+            mx = 0.5 * (positions[a, 0] + positions[b, 0])
+            my = 0.5 * (positions[a, 1] + positions[b, 1])
+            mz = 0.5 * (positions[a, 2] + positions[b, 2])
+            dx = positions[b, 0] - positions[a, 0]
+            dy = positions[b, 1] - positions[a, 1]
+            dz = positions[b, 2] - positions[a, 2]
+            ox = target[0] - mx
+            oy = target[1] - my
+            oz = target[2] - mz
+            on_segment = ox * ox + oy * oy + oz * oz > 4.0 * (dx * dx + dy * dy + dz * dz)
+        if on_segment:
+            return q_segment_min(Q, positions, a, b, target), h
     # the optimum (smooth), or collapse into the better allowed endpoint (one endpoint stays
     # where it is): one inlined q_eval for all
     cost_into_b = INF

@@ -65,6 +65,11 @@ def q_optimal(Q, a, b, out):
     return True
 
 
+# q_segment_min's evaluations: a compiled copy (numba compiles it once, LLVM inlines it), so the
+# callers that inline q_segment_min do not get four more inlined copies of q_eval's IR
+_q_eval_call = njit(cache=True, _nrt=False)(q_eval.py_func)
+
+
 @njit(inline="always")
 def q_segment_min(Q, positions, a, b, out):
     """Minimizer of Q[a] + Q[b] on the segment from a to b (into out); returns the error.
@@ -98,7 +103,7 @@ def q_segment_min(Q, positions, a, b, out):
             out[1] = ay + t * dy
             out[2] = az + t * dz
             x, y, z = out[0], out[1], out[2]
-        v = q_eval(Q, a, b, x, y, z)
+        v = _q_eval_call(Q, a, b, x, y, z)
         if k == 0:
             e0 = v
         elif k == 1:
