@@ -42,7 +42,7 @@ def node_edge(v):
     return v & EDGE_BITS
 
 
-@njit(**NOALLOC)
+@njit(inline="always")
 def sift_up(heap, hpos, i, v):
     while i > 0:
         p = (i - 1) >> 3
