@@ -38,6 +38,20 @@ def link(he_next, he_prev, a, b):
     he_prev[b] = a
 
 
+def _emit_prefetch(context, builder, aty, arr, idx):
+    """The llvm.prefetch of element ``idx`` (a list of intp values) of array ``arr``."""
+    a = context.make_array(aty)(context, builder, arr)
+    ptr = cgutils.get_item_pointer(context, builder, aty, a, idx,
+                                   wraparound=False, boundscheck=False)
+    i8p = ir.IntType(8).as_pointer()
+    i32 = ir.IntType(32)
+    fnty = ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32])
+    fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.prefetch.p0i8")
+    # read, keep in all cache levels, data cache
+    builder.call(fn, [builder.bitcast(ptr, i8p), i32(0), i32(3), i32(1)])
+    return context.get_dummy_value()
+
+
 @intrinsic
 def prefetch(typingctx, arr, i):
     """Hint the CPU to start loading ``arr[i]`` (row i of a 2-d array) into the caches; no
@@ -47,18 +61,25 @@ def prefetch(typingctx, arr, i):
 
     def codegen(context, builder, signature, args):
         aty = signature.args[0]
-        a = context.make_array(aty)(context, builder, args[0])
         intp = context.get_value_type(types.intp)
         row = context.cast(builder, args[1], signature.args[1], types.intp)
-        idx = [row] + [intp(0)] * (aty.ndim - 1)
-        ptr = cgutils.get_item_pointer(context, builder, aty, a, idx,
-                                       wraparound=False, boundscheck=False)
-        i8p = ir.IntType(8).as_pointer()
-        i32 = ir.IntType(32)
-        fnty = ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32])
-        fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.prefetch.p0i8")
-        # read, keep in all cache levels, data cache
-        builder.call(fn, [builder.bitcast(ptr, i8p), i32(0), i32(3), i32(1)])
-        return context.get_dummy_value()
+        return _emit_prefetch(context, builder, aty, args[0],
+                              [row] + [intp(0)] * (aty.ndim - 1))
 
     return types.void(arr, i), codegen
+
+
+@intrinsic
+def prefetch_at(typingctx, arr, i, j):
+    """Like :func:`prefetch`, for element (i, j) of a 2-d array: a later cache line of a row
+    wider than one line (a vertex's 128-byte position + quadric row)."""
+    if not isinstance(arr, types.Array) or arr.ndim != 2 or not (
+            isinstance(i, types.Integer) and isinstance(j, types.Integer)):
+        return None
+
+    def codegen(context, builder, signature, args):
+        idx = [context.cast(builder, args[1], signature.args[1], types.intp),
+               context.cast(builder, args[2], signature.args[2], types.intp)]
+        return _emit_prefetch(context, builder, signature.args[0], args[0], idx)
+
+    return types.void(arr, i, j), codegen

@@ -12,17 +12,14 @@ are :mod:`.quadric`'s, the priority queue is :mod:`.heap`'s.
 from collections import namedtuple
 
 import numpy as np
-from llvmlite import ir
-from numba import njit, types
-from numba.core import cgutils
-from numba.extending import intrinsic
+from numba import njit
 
 from . import NOALLOC
 from .layout import E_SLOTS, F_LIVE
 from .features import LINE, NO_KINK, SMOOTH, merge_collapsed_edges, vertex_class
 from .geom import angle_beyond, cross_at, quality, sq_edges
 from .heap import heap_pop, heap_push, heap_remove, heap_set, heap_update, node_edge
-from .nav import prefetch
+from .nav import prefetch, prefetch_at
 from .quadric import Q_AREA, Q_SIZE, q_eval, q_optimal, q_segment_min
 from .topology import can_collapse_edge, collapse_edge_unchecked
 
@@ -37,6 +34,12 @@ HELPER = {"cache": True, "_nrt": False}
 def _compiled(f):
     return njit(**HELPER)(f.py_func)
 
+
+# Small helpers as compiled copies rather than inlined IR: numba types and lowers them once,
+# and LLVM inlines them into every caller (they are linked in as linkonce_odr functions), so
+# the loop runs the same code for a fraction of the compile time.
+_q_eval = _compiled(q_eval)
+_merge_edges = _compiled(merge_collapsed_edges)
 
 PLACE_OPTIMAL, PLACE_MIDPOINT, PLACE_ENDPOINT = 0, 1, 2
 INF = np.inf
@@ -79,16 +82,16 @@ RS_N_NORMALS = 6       # faces in the new-normals list (-1: more than fit)
 #: (n_f, 3, unnormalized), vertex quadrics (n_v, 11; see .quadric).
 Surface = namedtuple("Surface", ["positions", "fnormal", "Q"])
 #: Feature data: vertex classes (int8), feature-edge flags (uint8), crease per edge (float64,
-#: 1-element placeholder without creases), sharp vertex tags (bool), corner UVs ((2 n_e, 2),
-#: placeholder without UVs).
-Features = namedtuple("Features", ["vclass", "feat", "crease", "sharp_vertex", "uv"])
+#: 1-element placeholder without creases), sharp vertex tags (bool). (The corner UVs are an
+#: argument of :func:`collapse_loop` of their own: None there prunes the UV code.)
+Features = namedtuple("Features", ["vclass", "feat", "crease", "sharp_vertex"])
 #: The heap (see .heap): nodes, edge -> node position, size (1-element int64).
 Queue = namedtuple("Queue", ["heap", "hpos", "hsize"])
-#: Options of the loop: placement (PLACE_*), has_uv (bool), max_error (mean squared distance,
+#: Options of the loop: placement (PLACE_*), max_error (mean squared distance,
 #: -1: none), cos_max (normal deviation bound), min_quality, cos_fold (fold-over bound),
 #: soft_quality (new triangles below it wait once).
-LoopOptions = namedtuple("LoopOptions", ["placement", "has_uv", "max_error", "cos_max",
-                                         "min_quality", "cos_fold", "soft_quality"])
+LoopOptions = namedtuple("LoopOptions", ["placement", "max_error", "cos_max", "min_quality",
+                                         "cos_fold", "soft_quality"])
 
 
 # ---------------------------------------------------------------------------------------------
@@ -126,7 +129,11 @@ def _fixed_placement(positions, Q, placement, h, a, b, target):
 @njit(inline="always")
 def _edge_plan(he_tail, positions, Q, vclass, feat, placement, e, target):
     """Cost, collapsing halfedge and target (written to ``target``) of edge e under the
-    feature rules; cost inf when the edge may not collapse."""
+    feature rules; cost inf when the edge may not collapse.
+
+    Inlined into the initial costing and the main loop, so it keeps one inlined quadric
+    evaluation (compile time grows with every inlined copy): the fixed placements are a
+    compiled helper (:func:`_fixed_placement`)."""
     h = 2 * e
     a = he_tail[h]
     b = he_tail[h + 1]
@@ -137,10 +144,15 @@ def _edge_plan(he_tail, positions, Q, vclass, feat, placement, e, target):
     b_ok = cb == SMOOTH or (cb == LINE and fe)
     if not a_ok and not b_ok:
         return INF, -1
-    if a_ok and b_ok and ca == SMOOTH and cb == SMOOTH:
-        if placement == PLACE_OPTIMAL and q_optimal(Q, a, b, target):
-            # keep the optimum near the edge: far-away minima of a nearly degenerate system
-            # are numerical, not geometric
+    smooth = ca == SMOOTH and cb == SMOOTH
+    if smooth:
+        if placement != PLACE_OPTIMAL:
+            return _fixed_placement(positions, Q, placement, h, a, b, target)
+        # a singular system (flat or cylindrical neighbourhood) or a far-away optimum (the
+        # minimum of a nearly degenerate system is numerical, not geometric): the best point
+        # of the edge (one inlined copy for both; frequent on rough surfaces, so not a call)
+        on_segment = not q_optimal(Q, a, b, target)
+        if not on_segment:
             mx = 0.5 * (positions[a, 0] + positions[b, 0])
             my = 0.5 * (positions[a, 1] + positions[b, 1])
             mz = 0.5 * (positions[a, 2] + positions[b, 2])
@@ -150,23 +162,28 @@ def _edge_plan(he_tail, positions, Q, vclass, feat, placement, e, target):
             ox = target[0] - mx
             oy = target[1] - my
             oz = target[2] - mz
-            if ox * ox + oy * oy + oz * oz <= 4.0 * (dx * dx + dy * dy + dz * dz):
-                return q_eval(Q, a, b, target[0], target[1], target[2]), h
-        if placement == PLACE_OPTIMAL:
-            # singular system (flat or cylindrical neighbourhood): the best point of the edge
+            on_segment = ox * ox + oy * oy + oz * oz > 4.0 * (dx * dx + dy * dy + dz * dz)
+        if on_segment:
             return q_segment_min(Q, positions, a, b, target), h
-        return _fixed_placement(positions, Q, placement, h, a, b, target)
-    # one endpoint stays where it is: collapse into the better allowed one
+    # the optimum (smooth), or collapse into the better allowed endpoint (one endpoint stays
+    # where it is): one inlined q_eval for all
     cost_into_b = INF
     cost_into_a = INF
-    for k in range(2):      # one inlined q_eval for both (compile time)
-        if a_ok if k == 0 else b_ok:
+    for k in range(2):
+        if smooth:
+            x, y, z = target[0], target[1], target[2]
+        elif a_ok if k == 0 else b_ok:
             v = b if k == 0 else a
-            cv = q_eval(Q, a, b, positions[v, 0], positions[v, 1], positions[v, 2])
-            if k == 0:
-                cost_into_b = cv
-            else:
-                cost_into_a = cv
+            x, y, z = positions[v, 0], positions[v, 1], positions[v, 2]
+        else:
+            continue
+        cv = _q_eval(Q, a, b, x, y, z)
+        if smooth:
+            return cv, h
+        if k == 0:
+            cost_into_b = cv
+        else:
+            cost_into_a = cv
     if cost_into_b <= cost_into_a:
         target[0], target[1], target[2] = positions[b, 0], positions[b, 1], positions[b, 2]
         return cost_into_b, h
@@ -522,33 +539,7 @@ def init_costs(conn, surf, fe, opts, plan, valid):
         plan[e, PLAN_DROPPED] = 0.0 if ok else 1.0
 
 
-@intrinsic
-def _prefetch_at(typingctx, arr, i, j):
-    """Like :func:`.nav.prefetch`, for element (i, j) of a 2-d array: a later cache line of a
-    row wider than one line (a vertex's 128-byte position + quadric row)."""
-    if not isinstance(arr, types.Array) or arr.ndim != 2 or not (
-            isinstance(i, types.Integer) and isinstance(j, types.Integer)):
-        return None
-
-    def codegen(context, builder, signature, args):
-        aty = signature.args[0]
-        a = context.make_array(aty)(context, builder, args[0])
-        idx = [context.cast(builder, args[1], signature.args[1], types.intp),
-               context.cast(builder, args[2], signature.args[2], types.intp)]
-        ptr = cgutils.get_item_pointer(context, builder, aty, a, idx,
-                                       wraparound=False, boundscheck=False)
-        i8p = ir.IntType(8).as_pointer()
-        i32 = ir.IntType(32)
-        fnty = ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32])
-        fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.prefetch.p0i8")
-        # read, keep in all cache levels, data cache
-        builder.call(fn, [builder.bitcast(ptr, i8p), i32(0), i32(3), i32(1)])
-        return context.get_dummy_value()
-
-    return types.void(arr, i, j), codegen
-
-
-@njit(inline="always")
+@njit(**HELPER)
 def _prefetch_steps(he_next, he_tail, he_face, positions, Q, plan, fnormal, vclass, e_next,
                     ga, gb):
     """Two steps of the look-ahead walks around both endpoints of the next candidate (tails of
@@ -570,7 +561,7 @@ def _prefetch_steps(he_next, he_tail, he_face, positions, Q, plan, fnormal, vcla
             u = he_tail[ga ^ 1]
             prefetch(vclass, u)
             prefetch(positions, u)
-            _prefetch_at(Q, u, Q_SIZE - 1)
+            prefetch_at(Q, u, Q_SIZE - 1)
             prefetch(plan, ga >> 1)
             ga = he_next[ga ^ 1]
             if ga >> 1 == e_next:     # back at the candidate's edge: this ring is done
@@ -586,7 +577,7 @@ def _prefetch_steps(he_next, he_tail, he_face, positions, Q, plan, fnormal, vcla
             u = he_tail[gb ^ 1]
             prefetch(vclass, u)
             prefetch(positions, u)
-            _prefetch_at(Q, u, Q_SIZE - 1)
+            prefetch_at(Q, u, Q_SIZE - 1)
             prefetch(plan, gb >> 1)
             gb = he_next[gb ^ 1]
             if gb >> 1 == e_next:     # back at the candidate's edge: this ring is done
@@ -603,14 +594,17 @@ _vertex_class_call = _compiled(vertex_class)
 
 
 @njit(**NOALLOC)
-def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scratch_i, scratch_f,
-                  stats):
+def collapse_loop(conn, surf, fe, uv, queue, plan, opts, target_faces, budget, scratch_i,
+                  scratch_f, stats):
     """Collapse the cheapest valid edge until the face count reaches ``target_faces``, the heap
     empties, or ``budget`` collapses were done (for progress reports; call again to go on).
     Returns DONE_TARGET, DONE_EXHAUSTED or DONE_BUDGET.
 
     ``conn``: the connectivity record (.layout.Conn); ``surf``, ``fe``, ``queue``, ``opts``:
-    a :class:`Surface`, :class:`Features`, :class:`Queue` and :class:`LoopOptions`.
+    a :class:`Surface`, :class:`Features`, :class:`Queue` and :class:`LoopOptions`. ``uv``:
+    the corner UVs ((2 n_e, 2) float64), or None for a mesh without them: numba then prunes
+    the UV code (the ``uv is not None`` branches), so that specialization never compiles it
+    (a mesh with UVs compiles its own).
     ``plan`` holds one 64-byte row per edge (PLAN_* columns). ``scratch_i`` (8 + 1024 int64)
     and ``scratch_f`` (32 + 4 * 64 float64) are laid out as the SI_* and SF_* slots say.
 
@@ -638,12 +632,10 @@ def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scrat
     feat = fe.feat
     crease = fe.crease
     sharp_vertex = fe.sharp_vertex
-    uv = fe.uv
     heap = queue.heap
     hpos = queue.hpos
     hsize = queue.hsize
     placement = opts.placement
-    has_uv = opts.has_uv
     max_error = opts.max_error
     soft_quality = opts.soft_quality
     out = scratch_i[SI_OUT:SI_OUT + 5]
@@ -706,8 +698,8 @@ def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scrat
                 prefetch(positions, b2)
                 prefetch(v_he, a2)
                 prefetch(v_he, b2)
-                ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, Q, plan, fnormal,
-                                             vclass, e_next, ga_n, gb_n)
+                ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, Q, plan,
+                                             fnormal, vclass, e_next, ga_n, gb_n)
         if not _collapse_geometry_ok(he_next, he_tail, he_face, positions, fnormal, opts, h,
                                      plan[e, PLAN_X:PLAN_X + 3], scratch_f):
             plan[e, PLAN_DROPPED] = 1.0
@@ -726,7 +718,7 @@ def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scrat
         # corner UVs: into the tip's charts, or re-interpolated at the new position
         # (compiled helpers: meshes without UVs never call them)
         interp = False
-        if has_uv:
+        if uv is not None:
             interp = _uv_before_collapse(he_next, he_prev, he_face, positions, uv, vclass, h, a,
                                          b, plan[e, PLAN_X:PLAN_X + 3], scratch_f, walked)
         hn = he_next[h]
@@ -747,11 +739,11 @@ def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scrat
         for k in range(Q_SIZE):
             Q[b, k] += Q[a, k]
         # merged edges keep the features of both (the one after-collapse rule)
-        merge_collapsed_edges(feat, crease, out, hn >> 1, tp >> 1)
+        _merge_edges(feat, crease, out, hn >> 1, tp >> 1)
         for k in range(1, 3):
             if out[k] >= 0:
                 heap_remove(heap, hpos, hsize, out[k])
-        if has_uv:
+        if uv is not None:
             _uv_after_collapse(he_next, he_face, v_he, uv, interp, b, hn, tp, out, scratch_f)
         ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, Q, plan, fnormal,
                                      vclass, e_next, ga_n, gb_n)
@@ -772,21 +764,20 @@ def collapse_loop(conn, surf, fe, queue, plan, opts, target_faces, budget, scrat
         # removed triangles if losing an edge changed their feature class (two smooth
         # endpoints have no feature edge: no class can change): one re-planning in a loop
         # rather than several copies, it is the largest part of this kernel to compile
+        # (one call site of the compiled class rule, with an int64 vertex: one specialization)
         features_involved = both_smooth == 0
         for k in range(3):
             if k == 0:
-                w = b
-                if features_involved:
-                    vclass[b] = _vertex_class_call(conn, positions, feat, sharp_vertex, NO_KINK,
-                                                   b)
+                w = np.int64(b)
             else:
                 if not features_involved:
                     break
                 w = c_v if k == 1 else d_v
                 if w < 0:
                     continue
+            if features_involved:
                 cw = _vertex_class_call(conn, positions, feat, sharp_vertex, NO_KINK, w)
-                if cw == vclass[w]:
+                if k > 0 and cw == vclass[w]:
                     continue
                 vclass[w] = cw
             # new plan and heap key for every edge at w (written out here, not an inlined
