@@ -14,6 +14,15 @@ SHARED = Path(os.environ.get("MESHKIT_SHARED", ROOT.parent / "shared"))
 DATA = SHARED / "data"
 
 
+def _flush_c_stdio():
+    try:
+        import ctypes
+
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError):
+        pass
+
+
 @contextlib.contextmanager
 def quiet_stdout():
     """Silence output written straight to file descriptor 1 (C++ libraries)."""
@@ -24,6 +33,7 @@ def quiet_stdout():
         try:
             yield
         finally:
+            _flush_c_stdio()   # what the library left in C's stdout buffer goes to null too
             os.dup2(saved, 1)
             os.close(saved)
 
