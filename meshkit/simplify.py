@@ -208,7 +208,7 @@ def simplify(mesh, *, target_faces=None, ratio=None, max_error=None, preserve_bo
     -----
     Garland & Heckbert 1997, "Surface simplification using quadric error metrics"; the link
     condition of Dey et al. 1999. The greedy loop runs in numba (meshkit/_kernels/qem.py)
-    with an indexed 8-ary heap (costs within 1.5x of each other tie and pop in edge order,
+    with a bucket queue of edges (costs within 1.5x of each other tie and pop in edge order,
     for memory locality); an edge whose collapse fails a check is set aside and tried again
     when its neighbourhood changes or when no other collapse is left.
     """
@@ -250,14 +250,6 @@ def simplify(mesh, *, target_faces=None, ratio=None, max_error=None, preserve_bo
     return (out, report) if return_report else out
 
 
-def _heap_array(n):
-    """n int64 heap nodes placed so that the eight children of every node (elements 8i+1 ..
-    8i+8) share one 64-byte cache line: element 1 starts on a line boundary."""
-    raw = np.empty(n + 8, np.int64)
-    off = ((56 - raw.ctypes.data) % 64) // 8
-    return raw[off:off + n]
-
-
 class _State:
     """Arrays of one simplification run (normalized coordinates)."""
 
@@ -265,6 +257,7 @@ class _State:
                  preserve_seams, max_error, soft_quality):
         from ._kernels import features as kf
         from ._kernels import qem
+        from ._kernels import bucketq as kb
         from ._kernels import quadric as kq
 
         self.mesh = mesh
@@ -316,9 +309,7 @@ class _State:
         self.plan = np.zeros((ne, qem.PLAN_WIDTH))
         self.valid = np.empty(ne, np.bool_)
         self.soft_quality = soft_quality
-        self.heap = _heap_array(ne)
-        self.hpos = np.empty(ne, np.int32)
-        self.hsize = np.zeros(1, np.int64)
+        self.queue = kb.allocate(ne)
         self.stats = np.zeros(4, np.int64)
         self.scratch_i = np.empty(qem.SI_WALK + 1024, np.int64)
         # small scratch (qem.SF_* slots), then (face, new normal) of up to 64 faces
@@ -350,7 +341,7 @@ class _State:
             _scatter(Q, b, cq)
 
     def run(self, target, placement, cos_max, min_quality, progress):
-        from ._kernels import flips, heap, qem
+        from ._kernels import bucketq, flips, qem
 
         m = self.mesh
         conn = m._conn()
@@ -358,12 +349,12 @@ class _State:
         fe = qem.Features(self.vclass, self.feat, self.crease, self.sharp_vertex)
         # None without UVs: that specialization of the loop has no UV code (compile time)
         uv = self.uv if self.has_uv else None
-        queue = qem.Queue(self.heap, self.hpos, self.hsize)
+        queue = self.queue
         opts = qem.LoopOptions(placement=int(placement), max_error=float(self.max_error),
                                cos_max=float(cos_max), min_quality=float(min_quality),
                                cos_fold=float(_COS_FOLD), soft_quality=float(self.soft_quality))
         qem.init_costs(conn, surf, fe, opts, self.plan, self.valid)
-        heap.heapify(self.heap, self.hpos, self.hsize, self.plan[:, qem.PLAN_COST], self.valid)
+        bucketq.fill(queue, self.plan[:, qem.PLAN_COST], self.valid)
         budget = max(_PROGRESS_COLLAPSES, m.n_faces // 50)
         stopped = "target"
         last_reinsert_faces = -1

@@ -32,9 +32,9 @@ def test_no_kernel_takes_more_than_12_parameters(name):
 
 def test_records_are_module_level_namedtuples():
     # cached kernels find their argument types again only through module-level classes
-    from meshkit._kernels import flips, layout, qem
+    from meshkit._kernels import bucketq, flips, layout, qem
 
-    for cls in (layout.Conn, flips.FlipOptions, qem.Surface, qem.Features, qem.Queue,
+    for cls in (layout.Conn, flips.FlipOptions, qem.Surface, qem.Features, bucketq.Queue,
                 qem.LoopOptions):
         module = __import__(cls.__module__, fromlist=["x"])
         assert getattr(module, cls.__name__) is cls

@@ -333,58 +333,87 @@ def test_bounds_kernel_matches_numpy_and_handles_no_points():
     assert empty.n_vertices == 0 and empty.n_faces == 0
 
 
-def test_heap_pops_in_key_order_under_updates_and_removals():
-    # the collapse loop's indexed heap, driven by random inserts, key changes (up and down),
+@pytest.mark.parametrize("ne", [500, 300_000])
+def test_queue_pops_in_key_order_under_updates_and_removals(ne):
+    # the collapse loop's bucket queue, driven by random inserts, key changes (up and down),
     # removals and pops, against a plain dict: every pop is the minimum of (key bin, edge), the
-    # bin being the float32 key rounded down to 1 or 1.5 times a power of two
+    # bin being the float32 key rounded down to 1 or 1.5 times a power of two; 300k edge slots
+    # give the bitsets four levels, keys over 70 orders of magnitude (float32 overflow to inf
+    # included) fill many buckets
     from numba import njit
 
-    from meshkit._kernels import heap as kh
-    from meshkit.simplify import _heap_array
+    from meshkit._kernels import bucketq as kb
 
     @njit
-    def drive(ops, edges, keys, heap, hpos, hsize, popped):
+    def drive(ops, edges, keys, q, popped):
         n = 0
         for k in range(ops.size):
             if ops[k] == 0:
-                kh.heap_set(heap, hpos, hsize, edges[k], keys[k])
+                kb.queue_set(q, edges[k], keys[k])
             elif ops[k] == 1:
-                kh.heap_remove(heap, hpos, hsize, edges[k])
-            elif hsize[0] > 0:
-                e = kh.node_edge(heap[0])
-                kh.heap_remove(heap, hpos, hsize, e)
-                popped[n] = e
-                n += 1
+                kb.queue_remove(q, edges[k])
+            else:
+                e = kb.top(q)
+                if e >= 0:
+                    kb.queue_remove(q, e)
+                    popped[n] = e
+                    n += 1
         return n
 
     rng = np.random.default_rng(3)
-    ne, nops = 500, 20_000
+    nops = 20_000
     ops = rng.choice(3, nops, p=[0.6, 0.15, 0.25])
+    # few distinct edges on the small queue (many updates of one edge), spread on the large one
     edges = rng.integers(0, ne, nops)
-    keys = np.where(rng.random(nops) < 0.2, 0.0, rng.exponential(1e-4, nops))
-    heap, hpos = _heap_array(ne), np.full(ne, -1, np.int32)
-    hsize, popped = np.zeros(1, np.int64), np.empty(nops, np.int64)
-    n = drive(ops, edges, keys, heap, hpos, hsize, popped)
+    keys = np.where(rng.random(nops) < 0.2, 0.0, 10.0 ** rng.uniform(-30, 40, nops))
+    q = kb.allocate(ne)
+    popped = np.empty(nops, np.int64)
+    n = drive(ops, edges, keys, q, popped)
+
+    def rounded(key):
+        k32 = float(np.float32(key))
+        if k32 == 0.0 or math.isinf(k32):
+            return k32
+        m, ex = math.frexp(k32)     # m in [0.5, 1)
+        return math.ldexp(math.floor(4.0 * m) / 4.0, ex)
 
     live, expect = {}, []
     for op, e, key in zip(ops, edges, keys):
         if op == 0:
-            if key > 0.0:
-                m, ex = math.frexp(float(np.float32(key)))     # m in [0.5, 1)
-                live[e] = math.ldexp(math.floor(4.0 * m) / 4.0, ex)
-            else:
-                live[e] = 0.0
+            live[e] = rounded(key)
         elif op == 1:
             live.pop(e, None)
         elif live:
             e_min = min(live, key=lambda x: (live[x], x))
             expect.append(e_min)
             del live[e_min]
-    assert n == len(expect) > 4000
+    assert n == len(expect) > 3000
     np.testing.assert_array_equal(popped[:n], expect)
-    assert hsize[0] == len(live)
-    assert sorted(kh.node_edge(heap[:hsize[0]])) == sorted(live)
-    assert all(hpos[e] >= 0 for e in live) and np.count_nonzero(hpos >= 0) == len(live)
+    assert q.count[0] == len(live)
+    assert set(np.flatnonzero(q.ebin >= 0)) == set(live)
+    # bulk fill orders as the inserts do; the empty queue has no top
+    q2 = kb.allocate(ne)
+    valid = rng.random(ne) < 0.5
+    kfill = 10.0 ** rng.uniform(-12, 0, ne)
+    kb.fill(q2, kfill, valid)
+    order = sorted(np.flatnonzero(valid), key=lambda x: (rounded(kfill[x]), x))
+    got = []
+
+    @njit
+    def drain(q, out):
+        n = 0
+        while True:
+            e = kb.top(q)
+            if e < 0:
+                return n
+            kb.queue_remove(q, e)
+            out[n] = e
+            n += 1
+
+    out = np.empty(ne, np.int64)
+    got = out[:drain(q2, out)]
+    np.testing.assert_array_equal(got, order)
+    assert q2.count[0] == 0 and not q2.words.any()
 
 
 @pytest.mark.parametrize("kwargs,match", [

@@ -6,7 +6,7 @@ checks here (normal deviation, triangle quality, degenerate faces) and the featu
 :mod:`.features`: a corner is never removed and never moves; a line vertex only collapses along
 its line, into the other endpoint; a smooth vertex collapses into a feature vertex at that
 vertex's position, or with a smooth neighbour at the optimal (or requested) position. Quadrics
-are :mod:`.quadric`'s, the priority queue is :mod:`.heap`'s.
+are :mod:`.quadric`'s, the priority queue is :mod:`.bucketq`'s.
 """
 
 from collections import namedtuple
@@ -18,7 +18,7 @@ from . import NOALLOC
 from .layout import E_SLOTS, F_LIVE
 from .features import LINE, NO_KINK, SMOOTH, merge_collapsed_edges, vertex_class
 from .geom import angle_beyond, cross_at, quality, sq_edges
-from .heap import heap_pop, heap_push, heap_remove, heap_set, heap_update, node_edge
+from .bucketq import leaf_word, queue_remove, queue_set, queue_update, top
 from .nav import prefetch, prefetch_at
 from .quadric import Q_AREA, Q_SIZE, q_eval, q_optimal, q_segment_min
 from .topology import can_collapse_edge, collapse_edge_unchecked
@@ -48,7 +48,7 @@ INF = np.inf
 PLAN_COST = 0          # collapse cost (inf: may not collapse)
 PLAN_X = 1             # target position x, y, z in columns 1..3
 PLAN_HALFEDGE = 4      # the halfedge that collapses (its tail moves into its tip), -1 none
-PLAN_DROPPED = 5       # 1.0: failed a check when popped, out of the heap until re-planned
+PLAN_DROPPED = 5       # 1.0: failed a check when popped, out of the queue until re-planned
 PLAN_DEFERRED = 6      # 1.0: deferred once for a poor new triangle (soft quality)
 PLAN_WIDTH = 8         # one spare column
 
@@ -85,8 +85,6 @@ Surface = namedtuple("Surface", ["positions", "fnormal", "Q"])
 #: 1-element placeholder without creases), sharp vertex tags (bool). (The corner UVs are an
 #: argument of :func:`collapse_loop` of their own: None there prunes the UV code.)
 Features = namedtuple("Features", ["vclass", "feat", "crease", "sharp_vertex"])
-#: The heap (see .heap): nodes, edge -> node position, size (1-element int64).
-Queue = namedtuple("Queue", ["heap", "hpos", "hsize"])
 #: Options of the loop: placement (PLACE_*), max_error (mean squared distance,
 #: -1: none), cos_max (normal deviation bound), min_quality, cos_fold (fold-over bound),
 #: soft_quality (new triangles below it wait once).
@@ -596,25 +594,26 @@ _vertex_class_call = _compiled(vertex_class)
 @njit(**NOALLOC)
 def collapse_loop(conn, surf, fe, uv, queue, plan, opts, target_faces, budget, scratch_i,
                   scratch_f, stats):
-    """Collapse the cheapest valid edge until the face count reaches ``target_faces``, the heap
+    """Collapse the cheapest valid edge until the face count reaches ``target_faces``, the queue
     empties, or ``budget`` collapses were done (for progress reports; call again to go on).
     Returns DONE_TARGET, DONE_EXHAUSTED or DONE_BUDGET.
 
     ``conn``: the connectivity record (.layout.Conn); ``surf``, ``fe``, ``queue``, ``opts``:
-    a :class:`Surface`, :class:`Features`, :class:`Queue` and :class:`LoopOptions`. ``uv``:
+    a :class:`Surface`, :class:`Features`, a :class:`.bucketq.Queue` and a
+    :class:`LoopOptions`. ``uv``:
     the corner UVs ((2 n_e, 2) float64), or None for a mesh without them: numba then prunes
     the UV code (the ``uv is not None`` branches), so that specialization never compiles it
     (a mesh with UVs compiles its own).
     ``plan`` holds one 64-byte row per edge (PLAN_* columns). ``scratch_i`` (8 + 1024 int64)
     and ``scratch_f`` (32 + 4 * 64 float64) are laid out as the SI_* and SF_* slots say.
 
-    Edges that fail the geometric checks when popped are marked dropped and leave the heap;
+    Edges that fail the geometric checks when popped are marked dropped and leave the queue;
     they come back when an edge of their survivor's one-ring is re-costed, or when the caller
     re-inserts all dropped edges. ``stats`` accumulates STAT_COLLAPSES, STAT_DROPPED and
     STAT_DEFERRED.
 
     The loop is bound by memory latency (rings are pointer chains at random places), so while
-    one candidate is processed the next one's (the heap's new top) data is prefetched: its
+    one candidate is processed the next one's (the queue's new top) data is prefetched: its
     plan row and halfedges right after the pop, then one more step around both of its
     endpoints at each stage. Same-process A/B on 1.3M-triangle icospheres: 0.87x the time.
     """
@@ -632,9 +631,8 @@ def collapse_loop(conn, surf, fe, uv, queue, plan, opts, target_faces, budget, s
     feat = fe.feat
     crease = fe.crease
     sharp_vertex = fe.sharp_vertex
-    heap = queue.heap
-    hpos = queue.hpos
-    hsize = queue.hsize
+    ebin = queue.ebin
+    qwords = queue.words
     placement = opts.placement
     max_error = opts.max_error
     soft_quality = opts.soft_quality
@@ -645,16 +643,15 @@ def collapse_loop(conn, surf, fe, uv, queue, plan, opts, target_faces, budget, s
     while counts[F_LIVE] > target_faces:
         if done >= budget:
             return DONE_BUDGET
-        if hsize[0] == 0:
+        e = top(queue)
+        if e < 0:
             return DONE_EXHAUSTED
-        e = node_edge(heap[0])
-        heap_pop(heap, hpos, hsize, e)
+        queue_remove(queue, e)
         # the next candidate's data starts loading while this one is processed
-        e_next = -1
         ga_n = -1
         gb_n = -1
-        if hsize[0] > 0:
-            e_next = node_edge(heap[0])
+        e_next = top(queue)
+        if e_next >= 0:
             prefetch(plan, e_next)
             prefetch(he_tail, 2 * e_next)
             prefetch(he_next, 2 * e_next)
@@ -707,12 +704,12 @@ def collapse_loop(conn, surf, fe, uv, queue, plan, opts, target_faces, budget, s
             continue
         # a collapse that would leave a poor triangle waits once, behind collapses of similar
         # error that do not (quality is part of the order, never a reason to go below target);
-        # the penalty is at least 1.5x so that the key lands in a later bin (_KEY_MASK)
+        # the penalty is at least 1.5x so that the key lands in a later bucket (bucketq.KEY_MASK)
         q_new = scratch_f[SF_RING_STATE + RS_WORST_Q]
         if q_new < soft_quality and plan[e, PLAN_DEFERRED] == 0.0:
             plan[e, PLAN_DEFERRED] = 1.0
             pen = 1.5 + 10.0 * (soft_quality - q_new) / soft_quality
-            heap_push(heap, hpos, hsize, e, (c + 1e-14) * pen)   # e was popped
+            queue_set(queue, e, (c + 1e-14) * pen)   # e was popped
             stats[STAT_DEFERRED] += 1
             continue
         # corner UVs: into the tip's charts, or re-interpolated at the new position
@@ -742,7 +739,7 @@ def collapse_loop(conn, surf, fe, uv, queue, plan, opts, target_faces, budget, s
         _merge_edges(feat, crease, out, hn >> 1, tp >> 1)
         for k in range(1, 3):
             if out[k] >= 0:
-                heap_remove(heap, hpos, hsize, out[k])
+                queue_remove(queue, out[k])
         if uv is not None:
             _uv_after_collapse(he_next, he_face, v_he, uv, interp, b, hn, tp, out, scratch_f)
         ga_n, gb_n = _prefetch_steps(he_next, he_tail, he_face, positions, Q, plan, fnormal,
@@ -780,19 +777,20 @@ def collapse_loop(conn, surf, fe, uv, queue, plan, opts, target_faces, budget, s
                 if k > 0 and cw == vclass[w]:
                     continue
                 vclass[w] = cw
-            # new plan and heap key for every edge at w (written out here, not an inlined
+            # new plan and queue key for every edge at w (written out here, not an inlined
             # helper: numba copies an inlined function's IR block by block with its whole
             # scope, so a large inlined helper costs seconds of compile)
             g0 = v_he[w]
             g = g0
             while True:
-                prefetch(hpos, g >> 1)
+                prefetch(ebin, g >> 1)
                 g = he_next[g ^ 1]
                 if g == g0:
                     break
             while True:
                 ee = g >> 1
-                prefetch(heap, hpos[ee])
+                if ebin[ee] >= 0:
+                    prefetch(qwords, leaf_word(queue, ee))
                 cc, hh = _edge_plan(he_tail, positions, Q, vclass, feat, placement, ee,
                                     plan[ee, PLAN_X:PLAN_X + 3])
                 plan[ee, PLAN_COST] = cc
@@ -801,7 +799,7 @@ def collapse_loop(conn, surf, fe, uv, queue, plan, opts, target_faces, budget, s
                 keep = hh >= 0 and cc < INF
                 if keep:
                     plan[ee, PLAN_DROPPED] = 0.0
-                heap_update(heap, hpos, hsize, ee, cc, keep)
+                queue_update(queue, ee, cc, keep)
                 g = he_next[g ^ 1]
                 if g == g0:
                     break
@@ -810,7 +808,7 @@ def collapse_loop(conn, surf, fe, uv, queue, plan, opts, target_faces, budget, s
 
 @njit(**NOALLOC)
 def reinsert_dropped(conn, surf, fe, placement, queue, plan):
-    """Put every dropped live edge back into the heap (re-costed). Returns how many."""
+    """Put every dropped live edge back into the queue (re-costed). Returns how many."""
     e_dead = conn.e_dead
     n = 0
     for e in range(conn.counts[E_SLOTS]):
@@ -822,6 +820,6 @@ def reinsert_dropped(conn, surf, fe, placement, queue, plan):
         plan[e, PLAN_COST] = c
         plan[e, PLAN_HALFEDGE] = hh
         if hh >= 0 and c < INF:
-            heap_set(queue.heap, queue.hpos, queue.hsize, e, c)
+            queue_set(queue, e, c)
             n += 1
     return n
