@@ -163,11 +163,13 @@ class AttributeTable(MutableMapping):
             self._data[name] = buf
         self._capacity = int(capacity)
 
-    def _take(self, index):
-        """Keep rows ``index`` (in that order); capacity becomes len(index)."""
-        for name, arr in self._data.items():
-            self._data[name] = arr[index]     # fancy indexing: already a new array
-        self._capacity = int(len(index))
+    def _take(self, old_to_new, n):
+        """Keep the n rows whose ``old_to_new`` entry is >= 0, in order; capacity becomes n."""
+        if self._data:      # (an empty table needs no row index)
+            index = np.flatnonzero(old_to_new >= 0)
+            for name, arr in self._data.items():
+                self._data[name] = arr[index]     # fancy indexing: already a new array
+        self._capacity = int(n)
 
     def _copy_to(self, other):
         other._capacity = self._capacity
@@ -520,10 +522,10 @@ class Mesh:
         self._v_dead = np.zeros(nv_new, np.bool_)
         self._e_dead = np.zeros(ne_new, np.bool_)
         self._f_dead = np.zeros(nf_new, np.bool_)
-        self.vertex_data._take(np.flatnonzero(vmap >= 0))
-        self.edge_data._take(np.flatnonzero(emap >= 0))
-        self.face_data._take(np.flatnonzero(fmap >= 0))
-        self.corner_data._take(np.flatnonzero(hmap >= 0))
+        tables = ((self.vertex_data, vmap, nv_new), (self.edge_data, emap, ne_new),
+                  (self.face_data, fmap, nf_new), (self.corner_data, hmap, 2 * ne_new))
+        for table, old_to_new, n in tables:
+            table._take(old_to_new, n)
         self._counts[:] = [nv_new, ne_new, nf_new] * 2
         self._touch()
         return maps
@@ -565,6 +567,8 @@ class Mesh:
         only get there by writing into the :attr:`positions` view in place); return self."""
         nv = self.n_vertex_slots
         pos = self.vertex_data.raw("position")[:nv]
+        if np.isfinite(pos).all():      # the usual case, without a per-row reduction
+            return self
         ok = np.isfinite(pos).all(axis=1) | self._v_dead[:nv]
         if not ok.all():
             i = int(np.flatnonzero(~ok)[0])
@@ -716,7 +720,7 @@ class Mesh:
         """(n_edge_slots,) bool: edges with a boundary halfedge (False for dead edges)."""
         ne = self.n_edge_slots
         hf = self._he_face[: 2 * ne].reshape(-1, 2)
-        return (hf < 0).any(axis=1) & ~self._e_dead[:ne]
+        return ((hf[:, 0] < 0) | (hf[:, 1] < 0)) & ~self._e_dead[:ne]
 
     def edge_vertices(self):
         """(n_edge_slots, 2) int32: tail of halfedge 2e and tail of 2e+1 (tip of 2e)."""

@@ -168,7 +168,7 @@ def remesh_quality(mesh, feature=None):
     ls = length[keep] if keep.any() else length
     val = mesh.valence()
     hf = mesh.he_face.reshape(-1, 2)
-    bnd_e = (hf < 0).any(axis=1)
+    bnd_e = (hf[:, 0] < 0) | (hf[:, 1] < 0)
     bnd_v = np.zeros(mesh.n_vertices, bool)
     bnd_v[ev[bnd_e].ravel()] = True
     interior = ~bnd_v

@@ -51,7 +51,7 @@ def feature_edge_flags(he_face, he_next, *, boundary=True, crease=None, uv=None,
     """
     hf = np.asarray(he_face).reshape(-1, 2)
     ne = hf.shape[0]
-    is_boundary = (hf < 0).any(axis=1)
+    is_boundary = (hf[:, 0] < 0) | (hf[:, 1] < 0)   # (a 2-wide any(axis=1) is ~10x slower)
     feat = np.zeros(ne, np.uint8)
     if boundary:
         feat[is_boundary] |= BOUNDARY

@@ -233,7 +233,7 @@ def tag_features(mesh, feature_angle):
     out = mesh.copy()
     ne, nv = out.n_edges, out.n_vertices
     hf = out.he_face.reshape(-1, 2)
-    boundary = (hf < 0).any(axis=1)
+    boundary = (hf[:, 0] < 0) | (hf[:, 1] < 0)
     n = geometry.face_normals(out)
     inner = np.flatnonzero(~boundary)
     a, b = n[hf[inner, 0]], n[hf[inner, 1]]
