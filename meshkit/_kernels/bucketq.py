@@ -1,8 +1,8 @@
 """Edge priority queue of the collapse loop: one bucket per key, a bitset of edges in each.
 
-An edge's key is its collapse cost rounded down to 1 or 1.5 times a power of two (the float32
-bits of KEY_MASK: sign, exponent and the leading mantissa bit), ties in edge order. So the keys
-take at most 1024 values: the queue keeps one bucket per value and, in each, the set of its
+An edge's key is its collapse cost (>= 0) rounded down to 1 or 1.5 times a power of two (the
+float32 bits of KEY_MASK: exponent and the leading mantissa bit), ties in edge order. So the keys
+take at most 512 values: the queue keeps one bucket per value and, in each, the set of its
 edges as a hierarchical bitset (64-bit words; level 0 has one bit per edge, each level above one
 bit per non-zero word of the level below, up to one word). The smallest entry is the first edge
 of the first non-empty bucket. An update touches one word per level and stops at the first that
@@ -16,11 +16,12 @@ the input's face order: consecutive collapses then touch nearby memory instead o
 (see KEY_MASK).
 
 Arrays (a :class:`Queue`): ``words`` (uint64) holds bucket k's levels at ``k * stride +
-lev[1 + l]`` and, after the 1024 buckets, the 16 summary words (bit k: bucket k is non-empty)
+lev[1 + l]`` and, after the 512 buckets, the 8 summary words (bit k: bucket k is non-empty)
 and one word over those (bit i: summary word i is non-zero);
 ``ebin[e]`` is edge e's bucket (-1: absent); ``count[0]`` the number of entries; ``lev`` is
-``[n_levels, offsets of levels 0.., stride]`` (:func:`layout`). Untouched buckets cost virtual
-memory only (the words are zero pages until written).
+``[n_levels, offsets of levels 0.., stride]`` (:func:`layout`). Level 0 takes 8 bytes per 64 edges
+in each of the 512 buckets (64 bytes per edge in all: 32 MB for 491k edges, 1 GB for 15M), but
+untouched buckets cost virtual memory only (the words are zero pages until written).
 """
 
 from collections import namedtuple
@@ -31,7 +32,7 @@ from numba.cpython.unsafe.numbers import trailing_zeros
 
 from . import NOALLOC
 
-# Bits of a float32 key that order the queue: sign, exponent and the leading mantissa bit, i.e.
+# Bits of a float32 key (>= 0) that order the queue: exponent and the leading mantissa bit, i.e.
 # costs in [1, 1.5) and [1.5, 2) times a power of two tie, and ties pop in edge order. Edges
 # are numbered along the input's faces, so the loop then sweeps through memory instead of
 # jumping to a random place for every collapse: same-process A/B against exact float32 keys,
@@ -39,9 +40,9 @@ from . import NOALLOC
 # 1% within +-6% on bunny, armadillo, nefertiti, spot, bun_zipper and a noisy sphere (better as
 # often as worse), fandisk +13% at 10% (still 0.72x pymeshlab's) and -7% at 1%. No mantissa
 # bit (power-of-two bins) was 0.65-0.85x but cost ~10% of mean Hausdorff; two bits ~0.95x.
-KEY_MASK = np.uint32(0xFFC00000)
+KEY_MASK = np.uint32(0x7FC00000)
 
-N_BUCKETS = 1024
+N_BUCKETS = 512
 _SUMMARY_WORDS = N_BUCKETS // 64
 
 Queue = namedtuple("Queue", ["words", "ebin", "count", "lev"])
@@ -71,10 +72,9 @@ def allocate(n_edges):
 
 @njit(inline="always")
 def bucket(key):
-    """Bucket of a key: its 10 leading float32 bits with the sign bit flipped, so that buckets
-    order as the bit patterns do as signed integers (for keys >= 0, as the keys)."""
-    return np.int64(((np.float32(key).view(np.uint32) & KEY_MASK) >> np.uint32(22))
-                    ^ np.uint32(512))
+    """Bucket of a key >= 0 (the loop's costs are; a negative key counts as its magnitude):
+    its exponent and leading mantissa bit, which order as the keys do (NaN last)."""
+    return np.int64((np.float32(key).view(np.uint32) & KEY_MASK) >> np.uint32(22))
 
 
 @njit(inline="always")
