@@ -354,8 +354,13 @@ class _State:
 
         m = self.mesh
         conn = m._conn()
-        surf = qem.Surface(self.pos, self.fnormal, self.Q)
-        fe = qem.Features(self.vclass, self.feat, self.crease, self.sharp_vertex)
+        surf = qem.Surface(self.pos, self.fnormal, self.Q, self.vclass)
+        # None without feature edges, sharp vertices and creases: that specialization of the
+        # kernels has no feature code (compile time); every vertex of an edge is smooth then
+        has_features = (self.feat.any() or self.sharp_vertex.any()
+                        or np.any(self.crease != 0.0))
+        fe = (qem.Features(self.feat, self.crease, self.sharp_vertex) if has_features
+              else None)
         # None without UVs: that specialization of the loop has no UV code (compile time)
         uv = self.uv if self.has_uv else None
         queue = qem.Queue(self.heap, self.hpos, self.hsize)

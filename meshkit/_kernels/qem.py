@@ -20,7 +20,7 @@ from .features import LINE, NO_KINK, SMOOTH, merge_collapsed_edges, vertex_class
 from .geom import angle_beyond, cross_at, quality, sq_edges
 from .heap import heap_pop, heap_push, heap_remove, heap_set, heap_update, node_edge
 from .nav import prefetch, prefetch_at
-from .quadric import Q_AREA, Q_SIZE, q_eval, q_optimal, q_segment_min
+from .quadric import Q_AREA, Q_SIZE, q_eval, q_optimal
 from .topology import can_collapse_edge, collapse_edge_unchecked
 
 # Compile time (numba's type inference dominates it): the main loop inlines its helpers at
@@ -79,12 +79,16 @@ RS_FIRST_NN = 5        # |first normal|^2
 RS_N_NORMALS = 6       # faces in the new-normals list (-1: more than fit)
 
 #: What the loop works on, in normalized coordinates: vertex positions (n_v, 3), face normals
-#: (n_f, 3, unnormalized), vertex quadrics (n_v, 11; see .quadric).
-Surface = namedtuple("Surface", ["positions", "fnormal", "Q"])
-#: Feature data: vertex classes (int8), feature-edge flags (uint8), crease per edge (float64,
-#: 1-element placeholder without creases), sharp vertex tags (bool). (The corner UVs are an
-#: argument of :func:`collapse_loop` of their own: None there prunes the UV code.)
-Features = namedtuple("Features", ["vclass", "feat", "crease", "sharp_vertex"])
+#: (n_f, 3, unnormalized), vertex quadrics (n_v, 11; see .quadric), vertex classes (int8; every
+#: vertex with an edge SMOOTH when there are no features).
+Surface = namedtuple("Surface", ["positions", "fnormal", "Q", "vclass"])
+#: Feature data: feature-edge flags (uint8), crease per edge (float64, 1-element placeholder
+#: without creases), sharp vertex tags (bool). The kernels take None instead for a mesh without
+#: feature edges, sharp vertices and creases: numba then prunes the feature code (the
+#: ``fe is None`` branches), so that specialization never compiles it (a mesh with features
+#: compiles its own). (The corner UVs are an argument of :func:`collapse_loop` of their own, for
+#: the same reason.)
+Features = namedtuple("Features", ["feat", "crease", "sharp_vertex"])
 #: The heap (see .heap): nodes, edge -> node position, size (1-element int64).
 Queue = namedtuple("Queue", ["heap", "hpos", "hsize"])
 #: Options of the loop: placement (PLACE_*), max_error (mean squared distance,
@@ -98,32 +102,102 @@ LoopOptions = namedtuple("LoopOptions", ["placement", "max_error", "cos_max", "m
 # features
 # ---------------------------------------------------------------------------------------------
 
-@njit(**HELPER)
-def _fixed_placement(positions, Q, placement, h, a, b, target):
-    """Plan of an edge between two smooth vertices under PLACE_MIDPOINT or PLACE_ENDPOINT: the
-    best endpoint (b, then a) or the midpoint. A compiled helper, off the default path, so
-    the inlined plan stays small."""
-    best = INF
-    hb = h
-    for k in range(3):
-        if k == 2 and placement == PLACE_ENDPOINT:
-            break
-        if k < 2 and placement == PLACE_MIDPOINT:
-            continue
+@njit(inline="always")
+def _segment_plan(Q, positions, placement, h, a, b, target):
+    """(cost, collapsing halfedge) of the edge of h = a -> b between two smooth vertices at a
+    point of the edge, written to ``target``: under PLACE_OPTIMAL the minimizer of Q[a] + Q[b]
+    on the segment (the error along a + t (b - a) is a parabola in t, through its values at
+    t = 0, 1/2 and 1), under PLACE_MIDPOINT the midpoint, under PLACE_ENDPOINT the better
+    endpoint (b, then a: then b moves into a, halfedge h ^ 1). One inlined loop with one
+    quadric evaluation for all (compile time: the fixed placements are no function of their
+    own)."""
+    ax, ay, az = positions[a, 0], positions[a, 1], positions[a, 2]
+    dx = positions[b, 0] - ax
+    dy = positions[b, 1] - ay
+    dz = positions[b, 2] - az
+    fixed = placement != PLACE_OPTIMAL
+    e0 = e1 = em = v = 0.0
+    for k in range(4):
         if k == 0:
-            x, y, z = positions[b, 0], positions[b, 1], positions[b, 2]
+            x, y, z = ax, ay, az
         elif k == 1:
-            x, y, z = positions[a, 0], positions[a, 1], positions[a, 2]
+            if fixed:
+                x, y, z = positions[b, 0], positions[b, 1], positions[b, 2]
+            else:
+                x, y, z = ax + dx, ay + dy, az + dz
+        elif k == 2:
+            if fixed:
+                x = 0.5 * (positions[a, 0] + positions[b, 0])
+                y = 0.5 * (positions[a, 1] + positions[b, 1])
+                z = 0.5 * (positions[a, 2] + positions[b, 2])
+            else:
+                x, y, z = ax + 0.5 * dx, ay + 0.5 * dy, az + 0.5 * dz
         else:
-            x = 0.5 * (positions[a, 0] + positions[b, 0])
-            y = 0.5 * (positions[a, 1] + positions[b, 1])
-            z = 0.5 * (positions[a, 2] + positions[b, 2])
-        c = q_eval(Q, a, b, x, y, z)
-        if c < best:
-            best = c
-            target[0], target[1], target[2] = x, y, z
-            hb = h + 1 if k == 1 else h   # k == 1: b moves into a
-    return best, hb
+            if placement == PLACE_MIDPOINT:
+                target[0] = 0.5 * (positions[a, 0] + positions[b, 0])
+                target[1] = 0.5 * (positions[a, 1] + positions[b, 1])
+                target[2] = 0.5 * (positions[a, 2] + positions[b, 2])
+                return em, h
+            if placement == PLACE_ENDPOINT:
+                if e0 < e1:
+                    target[0], target[1], target[2] = ax, ay, az
+                    return e0, h ^ 1
+                target[0], target[1], target[2] = positions[b, 0], positions[b, 1], positions[b, 2]
+                return e1, h
+            # f(t) = alpha t^2 + beta t + e0 through f(0), f(1/2), f(1)
+            alpha = 2.0 * (e0 + e1) - 4.0 * em
+            beta = e1 - e0 - alpha
+            t = 0.5
+            if alpha > 0.0:
+                t = min(max(-beta / (2.0 * alpha), 0.0), 1.0)
+            elif e0 < e1:
+                t = 0.0
+            else:
+                t = 1.0
+            target[0] = ax + t * dx
+            target[1] = ay + t * dy
+            target[2] = az + t * dz
+            x, y, z = target[0], target[1], target[2]
+        v = _q_eval(Q, a, b, x, y, z)
+        if k == 0:
+            e0 = v
+        elif k == 1:
+            e1 = v
+        elif k == 2:
+            em = v
+    return v, h
+
+
+@njit(inline="always")
+def _smooth_plan(positions, Q, placement, h, a, b, target):
+    """(cost, collapsing halfedge) of the edge of h = a -> b between two smooth vertices, its
+    target written to ``target``: the quadric's optimum, or a point of the edge
+    (:func:`_segment_plan`) under the fixed placements and when the optimum is not usable."""
+    # a singular system (flat or cylindrical neighbourhood) or a far-away optimum (the
+    # minimum of a nearly degenerate system is numerical, not geometric): the best point
+    # of the edge (one inlined copy for both; frequent on rough surfaces, so not a call)
+    on_segment = placement != PLACE_OPTIMAL or not q_optimal(Q, a, b, target)
+    if not on_segment:
+        mx = 0.5 * (positions[a, 0] + positions[b, 0])
+        my = 0.5 * (positions[a, 1] + positions[b, 1])
+        mz = 0.5 * (positions[a, 2] + positions[b, 2])
+        dx = positions[b, 0] - positions[a, 0]
+        dy = positions[b, 1] - positions[a, 1]
+        dz = positions[b, 2] - positions[a, 2]
+        ox = target[0] - mx
+        oy = target[1] - my
+        oz = target[2] - mz
+        on_segment = ox * ox + oy * oy + oz * oz > 4.0 * (dx * dx + dy * dy + dz * dz)
+    if on_segment:
+        return _segment_plan(Q, positions, placement, h, a, b, target)
+    return _q_eval(Q, a, b, target[0], target[1], target[2]), h
+
+
+@njit(inline="always")
+def _smooth_edge_plan(he_tail, positions, Q, placement, e, target):
+    """:func:`_edge_plan` of a mesh without features (every vertex of an edge is smooth)."""
+    h = 2 * e
+    return _smooth_plan(positions, Q, placement, h, he_tail[h], he_tail[h + 1], target)
 
 
 @njit(inline="always")
@@ -131,9 +205,8 @@ def _edge_plan(he_tail, positions, Q, vclass, feat, placement, e, target):
     """Cost, collapsing halfedge and target (written to ``target``) of edge e under the
     feature rules; cost inf when the edge may not collapse.
 
-    Inlined into the initial costing and the main loop, so it keeps one inlined quadric
-    evaluation (compile time grows with every inlined copy): the fixed placements are a
-    compiled helper (:func:`_fixed_placement`)."""
+    Inlined into the initial costing and the main loop (compile time grows with every inlined
+    copy: the endpoint costs share one quadric evaluation)."""
     h = 2 * e
     a = he_tail[h]
     b = he_tail[h + 1]
@@ -144,46 +217,19 @@ def _edge_plan(he_tail, positions, Q, vclass, feat, placement, e, target):
     b_ok = cb == SMOOTH or (cb == LINE and fe)
     if not a_ok and not b_ok:
         return INF, -1
-    smooth = ca == SMOOTH and cb == SMOOTH
-    if smooth:
-        if placement != PLACE_OPTIMAL:
-            return _fixed_placement(positions, Q, placement, h, a, b, target)
-        # a singular system (flat or cylindrical neighbourhood) or a far-away optimum (the
-        # minimum of a nearly degenerate system is numerical, not geometric): the best point
-        # of the edge (one inlined copy for both; frequent on rough surfaces, so not a call)
-        on_segment = not q_optimal(Q, a, b, target)
-        if not on_segment:
-            mx = 0.5 * (positions[a, 0] + positions[b, 0])
-            my = 0.5 * (positions[a, 1] + positions[b, 1])
-            mz = 0.5 * (positions[a, 2] + positions[b, 2])
-            dx = positions[b, 0] - positions[a, 0]
-            dy = positions[b, 1] - positions[a, 1]
-            dz = positions[b, 2] - positions[a, 2]
-            ox = target[0] - mx
-            oy = target[1] - my
-            oz = target[2] - mz
-            on_segment = ox * ox + oy * oy + oz * oz > 4.0 * (dx * dx + dy * dy + dz * dz)
-        if on_segment:
-            return q_segment_min(Q, positions, a, b, target), h
-    # the optimum (smooth), or collapse into the better allowed endpoint (one endpoint stays
-    # where it is): one inlined q_eval for all
+    if ca == SMOOTH and cb == SMOOTH:
+        return _smooth_plan(positions, Q, placement, h, a, b, target)
+    # collapse into the better allowed endpoint (one endpoint stays where it is)
     cost_into_b = INF
     cost_into_a = INF
     for k in range(2):
-        if smooth:
-            x, y, z = target[0], target[1], target[2]
-        elif a_ok if k == 0 else b_ok:
+        if a_ok if k == 0 else b_ok:
             v = b if k == 0 else a
-            x, y, z = positions[v, 0], positions[v, 1], positions[v, 2]
-        else:
-            continue
-        cv = _q_eval(Q, a, b, x, y, z)
-        if smooth:
-            return cv, h
-        if k == 0:
-            cost_into_b = cv
-        else:
-            cost_into_a = cv
+            cv = _q_eval(Q, a, b, positions[v, 0], positions[v, 1], positions[v, 2])
+            if k == 0:
+                cost_into_b = cv
+            else:
+                cost_into_a = cv
     if cost_into_b <= cost_into_a:
         target[0], target[1], target[2] = positions[b, 0], positions[b, 1], positions[b, 2]
         return cost_into_b, h
@@ -505,28 +551,33 @@ def _face_normals_at(he_next, he_prev, he_tail, he_face, v_he, positions, fnorma
 
 
 _edge_plan_call = _compiled(_edge_plan)
+_smooth_edge_plan_call = _compiled(_smooth_edge_plan)
 
 
 @njit(**NOALLOC)
 def init_costs(conn, surf, fe, opts, plan, valid):
     """Cost, target and collapsing halfedge of every live edge; ``valid`` marks the edges that
     may collapse and whose error (mean squared distance) is within ``opts.max_error``, the
-    others are marked dropped (PLAN_DROPPED). The plan is inlined here (not the compiled
-    copy): a third of this pass's time was the call (~170 -> ~115 ms at 2M edges)."""
+    others are marked dropped (PLAN_DROPPED). ``fe``: a :class:`Features`, or None (no
+    features). The plan is inlined here (not the compiled copy): a third of this pass's time
+    was the call (~170 -> ~115 ms at 2M edges)."""
     he_tail = conn.he_tail
     e_dead = conn.e_dead
     positions = surf.positions
     Q = surf.Q
-    vclass = fe.vclass
-    feat = fe.feat
+    vclass = surf.vclass
     placement = opts.placement
     max_error = opts.max_error
     for e in range(conn.counts[E_SLOTS]):
         if e_dead[e]:
             valid[e] = False
             continue
-        c, hh = _edge_plan(he_tail, positions, Q, vclass, feat, placement, e,
-                           plan[e, PLAN_X:PLAN_X + 3])
+        if fe is None:
+            c, hh = _smooth_edge_plan(he_tail, positions, Q, placement, e,
+                                      plan[e, PLAN_X:PLAN_X + 3])
+        else:
+            c, hh = _edge_plan(he_tail, positions, Q, vclass, fe.feat, placement, e,
+                               plan[e, PLAN_X:PLAN_X + 3])
         plan[e, PLAN_COST] = c
         plan[e, PLAN_HALFEDGE] = hh
         ok = hh >= 0 and c < INF
@@ -601,7 +652,8 @@ def collapse_loop(conn, surf, fe, uv, queue, plan, opts, target_faces, budget, s
     Returns DONE_TARGET, DONE_EXHAUSTED or DONE_BUDGET.
 
     ``conn``: the connectivity record (.layout.Conn); ``surf``, ``fe``, ``queue``, ``opts``:
-    a :class:`Surface`, :class:`Features`, :class:`Queue` and :class:`LoopOptions`. ``uv``:
+    a :class:`Surface`, :class:`Features` (or None: no features, that specialization has no
+    feature code), :class:`Queue` and :class:`LoopOptions`. ``uv``:
     the corner UVs ((2 n_e, 2) float64), or None for a mesh without them: numba then prunes
     the UV code (the ``uv is not None`` branches), so that specialization never compiles it
     (a mesh with UVs compiles its own).
@@ -628,10 +680,7 @@ def collapse_loop(conn, surf, fe, uv, queue, plan, opts, target_faces, budget, s
     positions = surf.positions
     fnormal = surf.fnormal
     Q = surf.Q
-    vclass = fe.vclass
-    feat = fe.feat
-    crease = fe.crease
-    sharp_vertex = fe.sharp_vertex
+    vclass = surf.vclass
     heap = queue.heap
     hpos = queue.hpos
     hsize = queue.hsize
@@ -672,7 +721,9 @@ def collapse_loop(conn, surf, fe, uv, queue, plan, opts, target_faces, budget, s
             continue
         a = he_tail[h]
         b = he_tail[h ^ 1]
-        both_smooth = 1 if (vclass[a] == SMOOTH and vclass[b] == SMOOTH) else 0
+        both_smooth = 1     # without features, every vertex of an edge is smooth
+        if fe is not None:
+            both_smooth = 1 if (vclass[a] == SMOOTH and vclass[b] == SMOOTH) else 0
         x = plan[e, PLAN_X]
         y = plan[e, PLAN_X + 1]
         z = plan[e, PLAN_X + 2]
@@ -739,7 +790,8 @@ def collapse_loop(conn, surf, fe, uv, queue, plan, opts, target_faces, budget, s
         for k in range(Q_SIZE):
             Q[b, k] += Q[a, k]
         # merged edges keep the features of both (the one after-collapse rule)
-        _merge_edges(feat, crease, out, hn >> 1, tp >> 1)
+        if fe is not None:
+            _merge_edges(fe.feat, fe.crease, out, hn >> 1, tp >> 1)
         for k in range(1, 3):
             if out[k] >= 0:
                 heap_remove(heap, hpos, hsize, out[k])
@@ -765,7 +817,9 @@ def collapse_loop(conn, surf, fe, uv, queue, plan, opts, target_faces, budget, s
         # endpoints have no feature edge: no class can change): one re-planning in a loop
         # rather than several copies, it is the largest part of this kernel to compile
         # (one call site of the compiled class rule, with an int64 vertex: one specialization)
-        features_involved = both_smooth == 0
+        features_involved = False
+        if fe is not None:
+            features_involved = both_smooth == 0
         for k in range(3):
             if k == 0:
                 w = np.int64(b)
@@ -775,11 +829,13 @@ def collapse_loop(conn, surf, fe, uv, queue, plan, opts, target_faces, budget, s
                 w = c_v if k == 1 else d_v
                 if w < 0:
                     continue
-            if features_involved:
-                cw = _vertex_class_call(conn, positions, feat, sharp_vertex, NO_KINK, w)
-                if k > 0 and cw == vclass[w]:
-                    continue
-                vclass[w] = cw
+            if fe is not None:
+                if features_involved:
+                    cw = _vertex_class_call(conn, positions, fe.feat, fe.sharp_vertex, NO_KINK,
+                                            w)
+                    if k > 0 and cw == vclass[w]:
+                        continue
+                    vclass[w] = cw
             # new plan and heap key for every edge at w (written out here, not an inlined
             # helper: numba copies an inlined function's IR block by block with its whole
             # scope, so a large inlined helper costs seconds of compile)
@@ -793,8 +849,12 @@ def collapse_loop(conn, surf, fe, uv, queue, plan, opts, target_faces, budget, s
             while True:
                 ee = g >> 1
                 prefetch(heap, hpos[ee])
-                cc, hh = _edge_plan(he_tail, positions, Q, vclass, feat, placement, ee,
-                                    plan[ee, PLAN_X:PLAN_X + 3])
+                if fe is None:
+                    cc, hh = _smooth_edge_plan(he_tail, positions, Q, placement, ee,
+                                               plan[ee, PLAN_X:PLAN_X + 3])
+                else:
+                    cc, hh = _edge_plan(he_tail, positions, Q, vclass, fe.feat, placement, ee,
+                                        plan[ee, PLAN_X:PLAN_X + 3])
                 plan[ee, PLAN_COST] = cc
                 plan[ee, PLAN_HALFEDGE] = hh
                 plan[ee, PLAN_DEFERRED] = 0.0
@@ -817,8 +877,12 @@ def reinsert_dropped(conn, surf, fe, placement, queue, plan):
         if e_dead[e] or plan[e, PLAN_DROPPED] == 0.0:
             continue
         plan[e, PLAN_DROPPED] = 0.0
-        c, hh = _edge_plan_call(conn.he_tail, surf.positions, surf.Q, fe.vclass, fe.feat,
-                                placement, e, plan[e, PLAN_X:PLAN_X + 3])
+        if fe is None:
+            c, hh = _smooth_edge_plan_call(conn.he_tail, surf.positions, surf.Q, placement, e,
+                                           plan[e, PLAN_X:PLAN_X + 3])
+        else:
+            c, hh = _edge_plan_call(conn.he_tail, surf.positions, surf.Q, surf.vclass, fe.feat,
+                                    placement, e, plan[e, PLAN_X:PLAN_X + 3])
         plan[e, PLAN_COST] = c
         plan[e, PLAN_HALFEDGE] = hh
         if hh >= 0 and c < INF:

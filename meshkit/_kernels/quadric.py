@@ -65,54 +65,6 @@ def q_optimal(Q, a, b, out):
     return True
 
 
-# q_segment_min's evaluations: a compiled copy (numba compiles it once, LLVM inlines it), so the
-# callers that inline q_segment_min do not get four more inlined copies of q_eval's IR
-_q_eval_call = njit(cache=True, _nrt=False)(q_eval.py_func)
-
-
-@njit(inline="always")
-def q_segment_min(Q, positions, a, b, out):
-    """Minimizer of Q[a] + Q[b] on the segment from a to b (into out); returns the error.
-    The error along a + t (b - a) is a parabola in t."""
-    ax, ay, az = positions[a, 0], positions[a, 1], positions[a, 2]
-    dx = positions[b, 0] - ax
-    dy = positions[b, 1] - ay
-    dz = positions[b, 2] - az
-    # the error at t = 0, 1, 1/2, then at the minimizer: one inlined q_eval in a loop (compile
-    # time) rather than four copies
-    e0 = e1 = em = v = 0.0
-    for k in range(4):
-        if k == 0:
-            x, y, z = ax, ay, az
-        elif k == 1:
-            x, y, z = ax + dx, ay + dy, az + dz
-        elif k == 2:
-            x, y, z = ax + 0.5 * dx, ay + 0.5 * dy, az + 0.5 * dz
-        else:
-            # f(t) = alpha t^2 + beta t + e0 through f(0), f(1/2), f(1)
-            alpha = 2.0 * (e0 + e1) - 4.0 * em
-            beta = e1 - e0 - alpha
-            t = 0.5
-            if alpha > 0.0:
-                t = min(max(-beta / (2.0 * alpha), 0.0), 1.0)
-            elif e0 < e1:
-                t = 0.0
-            else:
-                t = 1.0
-            out[0] = ax + t * dx
-            out[1] = ay + t * dy
-            out[2] = az + t * dz
-            x, y, z = out[0], out[1], out[2]
-        v = _q_eval_call(Q, a, b, x, y, z)
-        if k == 0:
-            e0 = v
-        elif k == 1:
-            e1 = v
-        elif k == 2:
-            em = v
-    return v
-
-
 @njit(**NOALLOC)
 def setup_vertex_data(he_next, he_tail, f_he, f_dead, p_in, center, scale, regularization,
                       pos, Q, fnormal):
