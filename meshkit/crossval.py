@@ -763,6 +763,108 @@ def implementations(operation, against=None):
     return names
 
 
+def _run_row(operation, name, job, reference, samples):
+    """Run implementation ``name`` on ``job`` and measure its Hausdorff distance to the
+    reference: (vertices, faces ((n, k) int64 array, or a list for mixed polygons), seconds,
+    max, mean)."""
+    ov, of, dt = ADAPTERS[(operation, name)](job)
+    ov = np.asarray(ov, np.float64)
+    if isinstance(of, np.ndarray) or (len(of) and len({len(x) for x in of}) == 1):
+        of = np.asarray(of, np.int64).reshape(len(of), -1) if len(of) else \
+            np.zeros((0, 3), np.int64)
+    hmax, hmean = hausdorff(reference, (ov, triangles(of)), samples=samples)
+    return ov, of, dt, hmax, hmean
+
+
+# meshkit's first kernel of each operation whose first use compiles for seconds (numba's
+# on-disk cache is empty on the first run after installing)
+_FIRST_KERNEL = {"simplify": ("qem", "collapse_loop"), "remesh": ("remesh", "split_long")}
+
+
+def _compiles_first(operation):
+    """True when meshkit's kernels of ``operation`` are not in numba's cache yet (so its row
+    spends seconds compiling). False when unknown."""
+    if operation not in _FIRST_KERNEL or os.environ.get("NUMBA_DISABLE_JIT", "0") != "0":
+        return False
+    try:
+        import importlib
+
+        module, function = _FIRST_KERNEL[operation]
+        kernel = getattr(importlib.import_module(f"meshkit._kernels.{module}"), function)
+        return not os.path.exists(kernel._cache._cache_file._index_path)
+    except Exception:   # noqa: BLE001 - numba internals moved: run the rows in order
+        return False
+
+
+class _SideRows:
+    """The rows of ``names`` computed by :func:`_run_row` in another Python process (started
+    at once, read by :meth:`result`), so that they run while this process compiles meshkit's
+    kernels. Anything going wrong there (the process cannot start, a library raises) makes
+    :meth:`result` compute the rows here instead, with the same errors as without it."""
+
+    def __init__(self, operation, names, job, reference, samples):
+        import pickle
+        import sys
+
+        self.args = (operation, names, job, reference, samples)
+        self.results = None
+        self.tmp = tempfile.mkdtemp(prefix="meshkit-compare-")
+        self.out = os.path.join(self.tmp, "rows.pickle")
+        src = os.path.join(self.tmp, "job.pickle")
+        root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+        code = ("import pickle, sys; sys.path.insert(0, sys.argv[1]); "
+                "from meshkit.crossval import _side_main; _side_main(sys.argv[2], sys.argv[3])")
+        try:
+            with open(src, "wb") as fh:
+                pickle.dump(self.args, fh, protocol=pickle.HIGHEST_PROTOCOL)
+            # stdout to nowhere: nothing a library prints can get into this one's (--json)
+            self.proc = subprocess.Popen([sys.executable, "-c", code, root, src, self.out],
+                                         stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL)
+        except Exception:   # noqa: BLE001 - no second process: compute the rows here
+            self.proc = None
+
+    def close(self):
+        """Stop the process if its rows were not read (this one failed first) and clean up."""
+        if self.proc is not None and self.proc.poll() is None:
+            self.proc.kill()
+            self.proc.wait()
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
+    def result(self, name):
+        if self.results is None:
+            import pickle
+
+            rows = None
+            if self.proc is not None and self.proc.wait() == 0:
+                try:
+                    with open(self.out, "rb") as fh:
+                        rows = pickle.load(fh)
+                except Exception:   # noqa: BLE001
+                    rows = None
+            shutil.rmtree(self.tmp, ignore_errors=True)
+            if rows is None:
+                operation, names, job, reference, samples = self.args
+                rows = {n: _run_row(operation, n, job, reference, samples) for n in names}
+            self.results = rows
+        return self.results[name]
+
+
+def _side_main(src, out):
+    """The other process of :class:`_SideRows`: compute the rows, write them to ``out``
+    (nothing when a library raises: the caller then computes them itself)."""
+    import pickle
+
+    try:
+        with open(src, "rb") as fh:
+            operation, names, job, reference, samples = pickle.load(fh)
+        rows = {n: _run_row(operation, n, job, reference, samples) for n in names}
+    except Exception:   # noqa: BLE001 - the caller runs them again and reports the error
+        raise SystemExit(1) from None
+    with open(out + ".part", "wb") as fh:
+        pickle.dump(rows, fh, protocol=pickle.HIGHEST_PROTOCOL)
+    os.replace(out + ".part", out)
+
+
 def compare(mesh, operation="simplify", against=None, *, samples=100_000, **params):
     """Run ``operation`` through meshkit and the libraries named in ``against``.
 
@@ -826,26 +928,38 @@ def compare(mesh, operation="simplify", against=None, *, samples=100_000, **para
                 raise InvalidInputError(reason)
             names.remove(name)          # by default, leave out what cannot run this input
     rows, outputs = [], {}
-    for name in names:
-        ov, of, dt = ADAPTERS[(operation, name)](job)
-        ov = np.asarray(ov, np.float64)
-        if isinstance(of, np.ndarray) or (len(of) and len({len(x) for x in of}) == 1):
-            of = np.asarray(of, np.int64).reshape(len(of), -1) if len(of) else \
-                np.zeros((0, 3), np.int64)
-        tris = triangles(of)
-        hmax, hmean = hausdorff(reference, (ov, tris), samples=samples)
-        ov = ov * scale
-        outputs[name] = (ov, of)
-        min_ang, sliv, nm, fold = face_list_quality(ov, of)
-        row = Row(name, dt, len(of), hmax, hmean, min_ang, sliv, nm, fold)
-        base = SAME_RULES.get((operation, name))
-        if base in outputs:
-            row.extra["max dev"] = max_vertex_deviation(_used(ov, of), _used(*outputs[base]),
-                                                        diag)
-        if operation == "remesh":
-            mean, cv, v6 = edge_statistics(ov, of)
-            row.extra.update({"valence 6": v6, "edge CV": cv,
-                              "edge/target": mean / (params["edge_length"] * scale)})
-        rows.append(row)
+    # the first run compiles meshkit's kernels: the libraries' rows meanwhile run in a process
+    # of their own (the same functions, so the same rows; only the timing overlaps)
+    others = [n for n in names if not n.startswith("meshkit")]
+    side = (_SideRows(operation, others, job, reference, samples)
+            if others and _compiles_first(operation) else None)
+    try:
+        for name in names:
+            if side is not None and name in others:
+                ov, of, dt, hmax, hmean = side.result(name)
+            else:
+                ov, of, dt, hmax, hmean = _run_row(operation, name, job, reference, samples)
+            rows.append(_row(operation, name, ov * scale, of, dt, hmax, hmean, outputs, diag,
+                             params, scale))
+    finally:
+        if side is not None:
+            side.close()
     shown = {k: (round(v, 6) if isinstance(v, float) else v) for k, v in params.items()}
     return Comparison(operation, int(work.n_faces), rows, shown)
+
+
+def _row(operation, name, ov, of, dt, hmax, hmean, outputs, diag, params, scale):
+    """The Row of one implementation's output (``ov`` rescaled by ``scale``, as the
+    comparison's metrics are computed); ``outputs`` collects the outputs so far."""
+    outputs[name] = (ov, of)
+    min_ang, sliv, nm, fold = face_list_quality(ov, of)
+    row = Row(name, dt, len(of), hmax, hmean, min_ang, sliv, nm, fold)
+    base = SAME_RULES.get((operation, name))
+    if base in outputs:
+        row.extra["max dev"] = max_vertex_deviation(_used(ov, of), _used(*outputs[base]),
+                                                    diag)
+    if operation == "remesh":
+        mean, cv, v6 = edge_statistics(ov, of)
+        row.extra.update({"valence 6": v6, "edge CV": cv,
+                          "edge/target": mean / (params["edge_length"] * scale)})
+    return row

@@ -5,6 +5,8 @@ distance at most 1.1x pymeshlab's, no non-manifold edge, fewer triangles under 1
 fast-simplification (or none when it has none), and no fold-over.
 """
 
+import os
+
 import numpy as np
 import pytest
 
@@ -174,3 +176,47 @@ def test_crossval_page_is_the_generators_output():
                 assert f"**{title}**" in page, title
     assert "../shared/golden/opensubdiv-random" in page or not (
         bench_crossval.SHARED / "golden" / "opensubdiv-random").exists()
+
+
+@pytest.mark.parametrize("operation, params", [("simplify", {"ratio": 0.2}),
+                                               ("remesh", {"iterations": 2})])
+def test_library_rows_in_a_second_process_are_the_same_rows(monkeypatch, operation, params):
+    # on the first run (meshkit's kernels not compiled yet) the libraries' rows run in another
+    # process meanwhile: the rows must be those of running them here, in the same order
+    mesh = shapes.icosphere(3)
+    here = crossval.compare(mesh, operation, samples=2000, **params)
+    started = []
+    real = crossval._SideRows
+
+    class Recorded(real):
+        def __init__(self, *args):
+            super().__init__(*args)
+            started.append(self.proc)
+
+    monkeypatch.setattr(crossval, "_compiles_first", lambda operation: True)
+    monkeypatch.setattr(crossval, "_SideRows", Recorded)
+    there = crossval.compare(mesh, operation, samples=2000, **params)
+    assert started and started[0] is not None and started[0].returncode == 0
+    assert [r.name for r in there.rows] == [r.name for r in here.rows]
+    for a, b in zip(here.rows, there.rows):
+        da, db = a.as_dict(), b.as_dict()
+        da.pop("seconds"), db.pop("seconds")
+        assert da == pytest.approx(db, nan_ok=True), a.name
+
+
+def test_library_rows_fall_back_to_this_process(monkeypatch):
+    # the second process failing (here: it cannot unpickle the job) changes nothing but time
+    mesh = shapes.icosphere(2)
+    here = crossval.compare(mesh, "simplify", ratio=0.3, samples=500)
+    monkeypatch.setattr(crossval, "_compiles_first", lambda operation: True)
+    real_init = crossval._SideRows.__init__
+
+    def broken(self, *args):
+        real_init(self, *args)
+        with open(os.path.join(self.tmp, "job.pickle"), "wb") as fh:
+            fh.write(b"not a pickle")
+
+    monkeypatch.setattr(crossval._SideRows, "__init__", broken)
+    there = crossval.compare(mesh, "simplify", ratio=0.3, samples=500)
+    assert [(r.name, r.faces, r.hausdorff_max) for r in there.rows] == \
+        [(r.name, r.faces, r.hausdorff_max) for r in here.rows]
