@@ -901,6 +901,14 @@ def compare(mesh, operation="simplify", against=None, *, samples=100_000, **para
         Bad parameters (checked before anything runs, by the operation's own validator, with
         its message; ``operation`` and ``samples`` by :data:`OPTIONS`), an unknown or
         unavailable library.
+
+    Notes
+    -----
+    On the first run after installing, meshkit's simplify and remesh kernels are not in
+    numba's on-disk cache yet and its row spends seconds compiling them; the other libraries'
+    rows then run meanwhile in a second Python process (the same adapter and measuring
+    functions, so the same rows; only their ``seconds`` are measured beside the compile).
+    If that process cannot run, they run here afterwards.
     """
     # every option first, before the mesh is touched or a kernel imported
     samples = OPTIONS.check({"operation": operation, "samples": samples})["samples"]
