@@ -108,57 +108,64 @@ def _segment_plan(Q, positions, placement, h, a, b, target):
     point of the edge, written to ``target``: under PLACE_OPTIMAL the minimizer of Q[a] + Q[b]
     on the segment (the error along a + t (b - a) is a parabola in t, through its values at
     t = 0, 1/2 and 1), under PLACE_MIDPOINT the midpoint, under PLACE_ENDPOINT the better
-    endpoint (b, then a: then b moves into a, halfedge h ^ 1). Straight-line code around calls
-    of the compiled quadric evaluation: the smallest IR to inline (compile time), and the fixed
-    placements are no function of their own."""
-    ax = positions[a, 0]
-    ay = positions[a, 1]
-    az = positions[a, 2]
-    bx = positions[b, 0]
-    by = positions[b, 1]
-    bz = positions[b, 2]
-    e0 = _q_eval(Q, a, b, ax, ay, az)
-    if placement != PLACE_OPTIMAL:
-        if placement == PLACE_MIDPOINT:
-            x = 0.5 * (ax + bx)
-            y = 0.5 * (ay + by)
-            z = 0.5 * (az + bz)
-            target[0] = x
-            target[1] = y
-            target[2] = z
-            return _q_eval(Q, a, b, x, y, z), h
-        e1 = _q_eval(Q, a, b, bx, by, bz)
-        if e0 < e1:
-            target[0] = ax
-            target[1] = ay
-            target[2] = az
-            return e0, h ^ 1
-        target[0] = bx
-        target[1] = by
-        target[2] = bz
-        return e1, h
-    dx = bx - ax
-    dy = by - ay
-    dz = bz - az
-    e1 = _q_eval(Q, a, b, ax + dx, ay + dy, az + dz)
-    em = _q_eval(Q, a, b, ax + 0.5 * dx, ay + 0.5 * dy, az + 0.5 * dz)
-    # f(t) = alpha t^2 + beta t + e0 through f(0), f(1/2), f(1)
-    alpha = 2.0 * (e0 + e1) - 4.0 * em
-    beta = e1 - e0 - alpha
-    t = 0.5
-    if alpha > 0.0:
-        t = min(max(-beta / (2.0 * alpha), 0.0), 1.0)
-    elif e0 < e1:
-        t = 0.0
-    else:
-        t = 1.0
-    x = ax + t * dx
-    y = ay + t * dy
-    z = az + t * dz
-    target[0] = x
-    target[1] = y
-    target[2] = z
-    return _q_eval(Q, a, b, x, y, z), h
+    endpoint (b, then a: then b moves into a, halfedge h ^ 1). One inlined loop with one
+    quadric evaluation for all (compile time: the fixed placements are no function of their
+    own)."""
+    ax, ay, az = positions[a, 0], positions[a, 1], positions[a, 2]
+    dx = positions[b, 0] - ax
+    dy = positions[b, 1] - ay
+    dz = positions[b, 2] - az
+    fixed = placement != PLACE_OPTIMAL
+    e0 = e1 = em = v = 0.0
+    for k in range(4):
+        if k == 0:
+            x, y, z = ax, ay, az
+        elif k == 1:
+            if fixed:
+                x, y, z = positions[b, 0], positions[b, 1], positions[b, 2]
+            else:
+                x, y, z = ax + dx, ay + dy, az + dz
+        elif k == 2:
+            if fixed:
+                x = 0.5 * (positions[a, 0] + positions[b, 0])
+                y = 0.5 * (positions[a, 1] + positions[b, 1])
+                z = 0.5 * (positions[a, 2] + positions[b, 2])
+            else:
+                x, y, z = ax + 0.5 * dx, ay + 0.5 * dy, az + 0.5 * dz
+        else:
+            if placement == PLACE_MIDPOINT:
+                target[0] = 0.5 * (positions[a, 0] + positions[b, 0])
+                target[1] = 0.5 * (positions[a, 1] + positions[b, 1])
+                target[2] = 0.5 * (positions[a, 2] + positions[b, 2])
+                return em, h
+            if placement == PLACE_ENDPOINT:
+                if e0 < e1:
+                    target[0], target[1], target[2] = ax, ay, az
+                    return e0, h ^ 1
+                target[0], target[1], target[2] = positions[b, 0], positions[b, 1], positions[b, 2]
+                return e1, h
+            # f(t) = alpha t^2 + beta t + e0 through f(0), f(1/2), f(1)
+            alpha = 2.0 * (e0 + e1) - 4.0 * em
+            beta = e1 - e0 - alpha
+            t = 0.5
+            if alpha > 0.0:
+                t = min(max(-beta / (2.0 * alpha), 0.0), 1.0)
+            elif e0 < e1:
+                t = 0.0
+            else:
+                t = 1.0
+            target[0] = ax + t * dx
+            target[1] = ay + t * dy
+            target[2] = az + t * dz
+            x, y, z = target[0], target[1], target[2]
+        v = _q_eval(Q, a, b, x, y, z)
+        if k == 0:
+            e0 = v
+        elif k == 1:
+            e1 = v
+        elif k == 2:
+            em = v
+    return v, h
 
 
 @njit(inline="always")
