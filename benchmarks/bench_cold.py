@@ -17,7 +17,9 @@ Compile seconds come from numba's event API (``numba.core.event``, ``"numba:comp
 one per dispatcher and signature compiled; cache loads raise none). A kernel's compile includes
 the compiles of the kernels it calls, so each kernel is reported with its *self* time (its own
 event minus the events nested in it) and its inclusive time; the process's compile total is the
-sum of the outermost events. ``view`` runs off-screen (``--screenshot``); ``demo`` and ``batch``
+sum of the outermost events, in the measured process only: what the second process of
+meshkit/_ahead.py compiles meanwhile (simplify, remesh and compare on a first run) is not in
+it, only in the wall time. ``view`` runs off-screen (``--screenshot``); ``demo`` and ``batch``
 are not run: they are compositions of the verbs measured here (``batch`` compiles the simplify
 kernels in every worker process).
 """
@@ -269,7 +271,8 @@ def measure(quick=False, out=sys.stdout):
     rows = []
     verbs = [v for v in VERBS if not quick or v[0] in QUICK_VERBS]
     print("cold start: a fresh process per line, empty NUMBA_CACHE_DIR "
-          f"(load average {os.getloadavg()[0]:.2f} at start)", file=out)
+          f"(load average {os.getloadavg()[0]:.2f} at start; compile s: in that process, not "
+          "in the second one compiling ahead)", file=out)
     print(f"{'case':12} {'wall s':>7} {'compile s':>9} {'target':>8}  verdict  command", file=out)
     print("-" * 100, file=out)
     for name, args, target in verbs:

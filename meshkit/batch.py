@@ -520,6 +520,8 @@ class _Worker:
         env = dict(os.environ)
         for var in _THREAD_VARIABLES:
             env[var] = str(threads)
+        # the workers already use the cores: no second process compiling ahead in each
+        env["MESHKIT_COMPILE_AHEAD"] = "0"
         # the child imports meshkit from where this process did
         pkg_root = str(Path(__file__).resolve().parents[1])
         env["PYTHONPATH"] = os.pathsep.join([pkg_root] + [p for p in
@@ -664,6 +666,7 @@ def _dask_task(task, timeout, threads):
     of it that is killed (and replaced on the next task) when the file overruns."""
     if timeout is None:
         _limit_threads(threads)
+        os.environ["MESHKIT_COMPILE_AHEAD"] = "0"   # the cluster's workers use the cores
         return process_file(task)
     w = getattr(_LOCAL, "worker", None)
     if w is None or w.proc.poll() is not None:

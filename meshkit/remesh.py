@@ -355,16 +355,48 @@ def remesh(mesh, *, edge_length=None, iterations=10, preserve_boundary=True,
         rep.quality["edge_mean"] /= scale   # the other measures are scale-free
         return (out, rep) if return_report else out
     run = _prepare(mesh, opts)
-    for it in range(opts.iterations):
-        _iteration(run)
-        if progress is not None:
-            progress(it + 1, opts.iterations)
-    if opts.iterations:
-        for _ in range(_RELAX):
-            _relax(run)
-        _clean_up(run)
-    out, report = _finish(run, t_start, report=return_report)
+    # first run: another process compiles the later stages' kernels meanwhile
+    with _start_ahead(run) as run.ahead:
+        for it in range(opts.iterations):
+            _iteration(run)
+            if progress is not None:
+                progress(it + 1, opts.iterations)
+        if opts.iterations:
+            for _ in range(_RELAX):
+                _relax(run)
+            _clean_up(run)
+        out, report = _finish(run, t_start, report=return_report)
     return (out, report) if return_report else out
+
+
+def _start_ahead(run):
+    """The second process of :mod:`._ahead` on a first run (numba's cache empty): it compiles
+    the kernels of the stages from :func:`_smooth_and_project` on (:func:`_compile_stages`)
+    while this one compiles those of the splits, collapses and flips."""
+    from . import _ahead
+    from ._kernels import remesh as kr
+
+    pos, _, feat, _, vclass, _ = run.arrays()
+    return _ahead.start("meshkit.remesh:_compile_stages", {}, kr.tangential_smooth,
+                        (run.mesh._conn(), pos, feat, vclass, 1.0, pos))
+
+
+def _compile_stages():
+    """Run the stages of :func:`remesh` from :func:`_smooth_and_project` on, once each, on a
+    tiny mesh (the default options): their kernels get compiled. :mod:`._ahead` does this in
+    a second process on a first run."""
+    from . import shapes
+
+    mesh = shapes.icosphere(1)
+    opts = RemeshOptions.from_arguments(
+        edge_length=None, iterations=1, preserve_boundary=True, feature_angle=None,
+        preserve_creases=True, project=True, adaptive=False, progress=None,
+        return_report=True)
+    run = _prepare(mesh, opts)
+    _smooth_and_project(run)
+    _rescale_sizing(run)
+    _clean_up(run)
+    _finish(run, time.perf_counter())
 
 
 # -- the stages -------------------------------------------------------------------------------
@@ -391,6 +423,7 @@ class _Run:
         self.ibuf = np.zeros(4, np.int64)
         self.val = self.bnd = None  # valences and boundary flags per vertex slot
         self.stats = {"splits": 0, "collapses": 0, "valence_collapses": 0, "flips": 0}
+        self.ahead = None           # the second process compiling later stages (first run)
 
     def arrays(self):
         """The raw (capacity-long) attribute buffers the kernels work on: positions, sizing,
@@ -578,6 +611,8 @@ def _smooth_and_project(run):
     :data:`_UNFOLD_ROUNDS` rounds."""
     from ._kernels import remesh as kr
 
+    if run.ahead is not None:
+        run.ahead.wait()    # it compiled the kernels from here on (first run)
     m = run.mesh
     m._touch()
     pos = run.arrays()[0]

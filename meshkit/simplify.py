@@ -250,6 +250,40 @@ def simplify(mesh, *, target_faces=None, ratio=None, max_error=None, preserve_bo
     return (out, report) if return_report else out
 
 
+def _tiny(uv=False, features=False):
+    """A closed 80-triangle icosphere; with ``uv``, corner UVs without seams (so no feature
+    edges from them); with ``features``, one crease edge."""
+    from . import shapes
+
+    mesh = shapes.icosphere(1)
+    if uv:
+        mesh.corner_data["uv"] = np.ascontiguousarray(
+            mesh.positions[mesh.he_tail][:, :2] * 0.5 + 0.5)
+    if features:
+        crease = np.zeros(mesh.n_edges)
+        crease[0] = 1.0
+        mesh.edge_data["crease"] = crease
+    return mesh
+
+
+def _compile_stages(uv=False, features=False):
+    """Run the stages of :func:`simplify` but the collapse loop on a tiny mesh of a kind (with
+    corner UVs or not, with features or not; the default options): their kernels get
+    compiled for that kind. :mod:`._ahead` does this in a second process on a first run.
+
+    First one collapse: the loop's link-condition check is a kernel of its own (the other
+    process may find it compiled when it gets there) and the compaction only runs on a mesh
+    with removed elements."""
+    mesh = _tiny(uv, features)
+    work = mesh.copy()
+    if work.can_collapse_edge(0):
+        work.collapse_edge(0)
+    state = _State(mesh, True, 10.0, True, True, None, 0.3)
+    state.run(mesh.n_faces // 2, _PLACEMENTS["optimal"], 0.5, 0.15, None, loop=False)
+    state.mesh = work
+    state.finish()
+
+
 class _State:
     """Arrays of one simplification run (normalized coordinates)."""
 
@@ -340,7 +374,10 @@ class _State:
             _scatter(Q, a, cq)
             _scatter(Q, b, cq)
 
-    def run(self, target, placement, cos_max, min_quality, progress):
+    def run(self, target, placement, cos_max, min_quality, progress, loop=True):
+        """The initial costs, the collapse loop down to ``target`` faces, the flips of flat
+        slivers. Without ``loop``, everything but the loop (:func:`_compile_stages`)."""
+        from . import _ahead
         from ._kernels import bucketq, flips, qem
 
         m = self.mesh
@@ -358,14 +395,23 @@ class _State:
         opts = qem.LoopOptions(placement=int(placement), max_error=float(self.max_error),
                                cos_max=float(cos_max), min_quality=float(min_quality),
                                cos_fold=float(_COS_FOLD), soft_quality=float(self.soft_quality))
+        loop_args = (conn, surf, fe, uv, queue, self.plan, opts, target)
+        scratch = (self.scratch_i, self.scratch_f, self.stats)
+        if loop:
+            # first run: another process compiles the other stages' kernels meanwhile
+            with _ahead.start("meshkit.simplify:_compile_stages", {"uv": bool(self.has_uv),
+                                           "features": bool(has_features)},
+                              qem.collapse_loop, loop_args + (0,) + scratch) as ahead:
+                if ahead.proc is not None:
+                    qem.collapse_loop(*loop_args, 0, *scratch)   # budget 0: compiles only
+                    ahead.wait()
         qem.init_costs(conn, surf, fe, opts, self.plan, self.valid)
         bucketq.fill(queue, self.plan[:, qem.PLAN_COST], self.valid)
         budget = max(_PROGRESS_COLLAPSES, m.n_faces // 50)
         stopped = "target"
         last_reinsert_faces = -1
-        while True:
-            status = qem.collapse_loop(conn, surf, fe, uv, queue, self.plan, opts, target,
-                                       budget, self.scratch_i, self.scratch_f, self.stats)
+        while loop:
+            status = qem.collapse_loop(*loop_args, budget, *scratch)
             if progress is not None:
                 progress(m.n_faces, target)
             if status == qem.DONE_TARGET:
@@ -382,6 +428,8 @@ class _State:
                     stopped = ("max_error" if self.max_error >= 0 else
                                "no valid collapse left")
                     break
+        if not loop:
+            qem.reinsert_dropped(conn, surf, fe, opts.placement, queue, self.plan)
         # slivers left in flat regions: flip them into better triangles (the surface is the same)
         flat = flips.FlipOptions(cos_dihedral=_COS_FLAT, cos_gate=-1.0, eps=1e-9,
                                  orient=flips.ORIENT_EACH, max_passes=_FLAT_FLIP_SWEEPS,

@@ -19,7 +19,7 @@ PACKAGES = {"meshkit": "meshkit", "cli": "meshkit_cli"}
 #: Layers from the bottom up; a module may import modules of its own layer or of a lower one.
 #: Patterns are matched against dotted module names (a package is its ``__init__``).
 LAYERS = [
-    ("base", ["meshkit.errors", "meshkit._optional", "meshkit._options"]),
+    ("base", ["meshkit.errors", "meshkit._optional", "meshkit._options", "meshkit._ahead"]),
     ("kernels", ["meshkit._kernels", "meshkit._kernels.*"]),
     ("construction", ["meshkit.build", "meshkit.triangulate"]),
     ("mesh", ["meshkit.mesh"]),
