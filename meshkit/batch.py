@@ -665,9 +665,11 @@ def _dask_task(task, timeout, threads):
     """A Dask task: process one file in the Dask worker; with a time limit, in a child process
     of it that is killed (and replaced on the next task) when the file overruns."""
     if timeout is None:
+        from . import _ahead
+
         _limit_threads(threads)
-        os.environ["MESHKIT_COMPILE_AHEAD"] = "0"   # the cluster's workers use the cores
-        return process_file(task)
+        with _ahead.off():      # the cluster's workers use the cores
+            return process_file(task)
     w = getattr(_LOCAL, "worker", None)
     if w is None or w.proc.poll() is not None:
         w = _LOCAL.worker = _Worker(threads)

@@ -376,6 +376,8 @@ def _start_ahead(run):
     from . import _ahead
     from ._kernels import remesh as kr
 
+    if not run.opts.iterations:
+        return _ahead.Ahead()   # no stage after the first one would use it
     pos, _, feat, _, vclass, _ = run.arrays()
     return _ahead.start("meshkit.remesh:_compile_stages", {}, kr.tangential_smooth,
                         (run.mesh._conn(), pos, feat, vclass, 1.0, pos))
@@ -396,6 +398,8 @@ def _compile_stages():
     _smooth_and_project(run)
     _rescale_sizing(run)
     _clean_up(run)
+    if run.mesh.can_collapse_edge(0):
+        run.mesh.collapse_edge(0)   # so that the compaction has something to remove
     _finish(run, time.perf_counter())
 
 

@@ -250,15 +250,11 @@ def simplify(mesh, *, target_faces=None, ratio=None, max_error=None, preserve_bo
     return (out, report) if return_report else out
 
 
-def _tiny(uv=False, features=False):
-    """A closed 80-triangle icosphere; with ``uv``, corner UVs without seams (so no feature
-    edges from them); with ``features``, one crease edge."""
+def _tiny(features=False):
+    """A closed 80-triangle icosphere; with ``features``, one crease edge."""
     from . import shapes
 
     mesh = shapes.icosphere(1)
-    if uv:
-        mesh.corner_data["uv"] = np.ascontiguousarray(
-            mesh.positions[mesh.he_tail][:, :2] * 0.5 + 0.5)
     if features:
         crease = np.zeros(mesh.n_edges)
         crease[0] = 1.0
@@ -266,15 +262,15 @@ def _tiny(uv=False, features=False):
     return mesh
 
 
-def _compile_stages(uv=False, features=False):
-    """Run the stages of :func:`simplify` but the collapse loop on a tiny mesh of a kind (with
-    corner UVs or not, with features or not; the default options): their kernels get
-    compiled for that kind. :mod:`._ahead` does this in a second process on a first run.
+def _compile_stages(features=False):
+    """Run the stages of :func:`simplify` but the collapse loop on a tiny mesh with features
+    or without (the default options): their kernels get compiled for that kind (UVs change
+    only the loop's). :mod:`._ahead` does this in a second process on a first run.
 
     First one collapse: the loop's link-condition check is a kernel of its own (the other
     process may find it compiled when it gets there) and the compaction only runs on a mesh
     with removed elements."""
-    mesh = _tiny(uv, features)
+    mesh = _tiny(features)
     work = mesh.copy()
     if work.can_collapse_edge(0):
         work.collapse_edge(0)
@@ -398,10 +394,11 @@ class _State:
         loop_args = (conn, surf, fe, uv, queue, self.plan, opts, target)
         scratch = (self.scratch_i, self.scratch_f, self.stats)
         if loop:
-            # first run: another process compiles the other stages' kernels meanwhile
-            with _ahead.start("meshkit.simplify:_compile_stages", {"uv": bool(self.has_uv),
-                                           "features": bool(has_features)},
-                              qem.collapse_loop, loop_args + (0,) + scratch) as ahead:
+            # first run: another process compiles the other stages' kernels (which depend on
+            # features, not on UVs) while this one compiles the loop
+            with _ahead.start("meshkit.simplify:_compile_stages",
+                              {"features": bool(has_features)}, qem.init_costs,
+                              (conn, surf, fe, opts, self.plan, self.valid)) as ahead:
                 if ahead.proc is not None:
                     qem.collapse_loop(*loop_args, 0, *scratch)   # budget 0: compiles only
                     ahead.wait()

@@ -1,7 +1,9 @@
 """Compiling ahead on a first run (meshkit/_ahead.py): on an empty numba cache a second
 process compiles the later stages' kernels of simplify and remesh, this process loads them
-from the cache instead of compiling them, and the result is the one of a warm run."""
+from the cache instead of compiling them, the result is the one of a run without the second
+process, and a warm cache starts no second process."""
 
+import importlib
 import json
 import os
 import subprocess
@@ -15,9 +17,9 @@ from meshkit import _ahead
 
 from .conftest import BUNDLED
 
-# one cold run in a fresh process: which kernels this process compiled (numba's compile
-# events; a kernel loaded from the cache has none), and the result
-_COLD = r"""
+# one run in a fresh process: which kernels this process compiled (numba's compile events; a
+# kernel loaded from the cache has none), how many second processes it started, the result
+_RUN = r"""
 import json, sys
 from numba.core import event
 compiled = set()
@@ -31,6 +33,13 @@ class L(event.Listener):
 event.register("numba:compile", L())
 import numpy as np
 import meshkit as mk
+from meshkit import _ahead
+started = []
+real_popen = _ahead.subprocess.Popen
+def popen(*a, **k):
+    started.append(a[0][3])
+    return real_popen(*a, **k)
+_ahead.subprocess.Popen = popen
 mesh = mk.read(sys.argv[2])
 if sys.argv[1] == "simplify":
     out = mk.simplify(mesh, ratio=0.1)
@@ -39,94 +48,120 @@ else:
 v, f = out.to_faces()
 np.save(sys.argv[3] + "_v.npy", v)
 np.save(sys.argv[3] + "_f.npy", np.asarray(f))
-json.dump(sorted(compiled), open(sys.argv[3] + ".json", "w"))
+json.dump({"compiled": sorted(compiled), "started": started}, open(sys.argv[3] + ".json", "w"))
 """
 
 
-def _cold_run(tmp_path, operation, mesh, ahead=True):
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache"),
-           _ahead.ENV: "1" if ahead else "0"}
+def _fresh_run(tmp_path, operation, mesh, tag):
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache"), _ahead.ENV: "1"}
     root = os.path.dirname(os.path.dirname(os.path.abspath(mk.__file__)))
     env["PYTHONPATH"] = os.pathsep.join([root, env.get("PYTHONPATH", "")])
-    stem = str(tmp_path / operation)
-    r = subprocess.run([sys.executable, "-c", _COLD, operation, str(mesh), stem], env=env,
-                       capture_output=True, text=True, timeout=600)
+    stem = str(tmp_path / f"{operation}_{tag}")
+    r = subprocess.run([sys.executable, "-c", _RUN, operation, str(mesh), stem], env=env,
+                       capture_output=True, text=True, timeout=900)
     assert r.returncode == 0, r.stderr[-3000:]
     with open(stem + ".json") as fh:
-        compiled = set(json.load(fh))
-    return compiled, np.load(stem + "_v.npy"), np.load(stem + "_f.npy")
+        info = json.load(fh)
+    return set(info["compiled"]), info["started"], np.load(stem + "_v.npy"), \
+        np.load(stem + "_f.npy")
 
 
-def test_simplify_first_run_loads_the_later_kernels(tmp_path):
-    path = BUNDLED / "bumpy_torus.obj"
-    compiled, v, f = _cold_run(tmp_path, "simplify", path)
-    # this process compiled the loop; the other one the costing, flips and compaction
-    assert "collapse_loop" in compiled
+def _names(*kernels):
+    return [k.py_func.__qualname__ for k in kernels]
+
+
+def _check(tmp_path, monkeypatch, operation, path, run, here, ahead):
+    compiled, started, v, f = _fresh_run(tmp_path, operation, path, "cold")
+    assert len(started) == 1
+    for name in here:
+        assert name in compiled, (name, sorted(compiled))
+    for name in ahead:
+        assert name not in compiled, (name, sorted(compiled))
+    # the same as without a second process
+    monkeypatch.setenv(_ahead.ENV, "0")
+    wv, wf = run(mk.read(path)).to_faces()
+    assert np.array_equal(v, wv) and np.array_equal(f, np.asarray(wf))
+    # on the cache the first run filled: no second process, nothing compiled
+    compiled, started, v2, f2 = _fresh_run(tmp_path, operation, path, "warm")
+    assert started == [] and compiled == set()
+    assert np.array_equal(v2, v) and np.array_equal(f2, f)
+
+
+def test_simplify_first_run(tmp_path, monkeypatch):
     from meshkit._kernels import bucketq, flips, qem, topology
-    assert all(callable(k) for k in (qem.init_costs, flips.delaunay_flips,
-                                     topology.compact_connectivity, bucketq.fill))
-    for name in ("init_costs", "delaunay_flips", "compact_connectivity", "fill"):
-        assert name not in compiled, (name, sorted(compiled))
-    wv, wf = mk.simplify(mk.read(path), ratio=0.1).to_faces()
-    assert np.array_equal(v, wv) and np.array_equal(f, np.asarray(wf))
+
+    # this process compiles the loop, the other one the costing, flips and compaction
+    _check(tmp_path, monkeypatch, "simplify", BUNDLED / "bumpy_torus.obj",
+           lambda m: mk.simplify(m, ratio=0.1),
+           here=_names(qem.collapse_loop),
+           ahead=_names(qem.init_costs, bucketq.fill, flips.delaunay_flips,
+                        topology.compact_connectivity))
 
 
-def test_remesh_first_run_loads_the_later_kernels(tmp_path):
-    path = BUNDLED / "cube_creases.obj"
-    compiled, v, f = _cold_run(tmp_path, "remesh", path)
-    assert "split_long" in compiled and "valence_flips" in compiled
-    from meshkit._kernels import flips, remesh as kr
-    assert all(callable(k) for k in (kr.tangential_smooth, kr.undo_folds,
-                                     flips.delaunay_flips))
-    for name in ("tangential_smooth", "undo_folds", "delaunay_flips"):
-        assert name not in compiled, (name, sorted(compiled))
-    wv, wf = mk.remesh(mk.read(path), edge_length=0.1, feature_angle=40,
-                       iterations=2).to_faces()
-    assert np.array_equal(v, wv) and np.array_equal(f, np.asarray(wf))
+def test_remesh_first_run(tmp_path, monkeypatch):
+    from meshkit._kernels import flips, remesh as kr, topology
+
+    _check(tmp_path, monkeypatch, "remesh", BUNDLED / "cube_creases.obj",
+           lambda m: mk.remesh(m, edge_length=0.1, feature_angle=40, iterations=2),
+           here=_names(kr.split_long, flips.valence_flips),
+           ahead=_names(kr.tangential_smooth, kr.undo_folds, flips.delaunay_flips,
+                        topology.compact_connectivity))
 
 
-@pytest.mark.parametrize("kind", [{"uv": False, "features": False},
-                                  {"uv": True, "features": False},
-                                  {"uv": False, "features": True},
-                                  {"uv": True, "features": True}])
-def test_tiny_mesh_has_the_kind_asked_for(kind):
-    """The second process's mesh makes simplify take the specialization of the mesh at hand:
-    UVs without seams (no feature from them), one crease edge for features."""
-    from meshkit._kernels import features as kf
+@pytest.mark.parametrize("features", [False, True])
+def test_simplify_stages_run_on_the_tiny_mesh(features):
+    """What the second process runs (its errors are not shown anywhere), for both kinds; the
+    tiny mesh takes simplify's feature specialization exactly when asked to."""
+    simplify = importlib.import_module("meshkit.simplify")   # the module, not the function
 
-    from meshkit.simplify import _tiny
-
-    mesh = _tiny(**kind)
-    assert ("uv" in mesh.corner_data) == kind["uv"]
+    mesh = simplify._tiny(features)
     hf = mesh.he_face.reshape(-1, 2)
-    uv = mesh.corner_data["uv"] if kind["uv"] else None
-    crease = mesh.edge_data["crease"] if kind["features"] else None
-    feat = kf.feature_edge_flags(mesh.he_face, mesh.he_next, boundary=True,
-                                 crease=None if crease is None else np.asarray(crease),
-                                 uv=None if uv is None else np.ascontiguousarray(uv))
-    assert (hf < 0).sum() == 0
-    assert bool(feat.any()) == kind["features"]
-    mk.simplify(mesh, ratio=0.5)    # and it simplifies (the stages run on it)
+    assert (hf < 0).sum() == 0 and (("crease" in mesh.edge_data) == features)
+    simplify._compile_stages(features)
+
+
+def test_remesh_stages_run_on_the_tiny_mesh():
+    importlib.import_module("meshkit.remesh")._compile_stages()
+
+
+def _uncompiled_args():
+    """Arguments of remesh's edge_lengths kernel with float32 positions: a signature no
+    meshkit code compiles."""
+    from meshkit._kernels import remesh as kr
+
+    mesh = mk.shapes.icosphere(1)
+    pos32 = np.asarray(mesh.vertex_data.raw("position"), np.float32)
+    return kr.edge_lengths, (mesh._conn(), pos32, np.empty(mesh.n_edges))
 
 
 def test_cached_tells_compiled_signatures():
     from meshkit._kernels import remesh as kr
 
     mesh = mk.shapes.icosphere(1)
-    lengths = np.empty(mesh.n_edges)
-    kr.edge_lengths(mesh._conn(), mesh.vertex_data.raw("position"), lengths)
-    assert _ahead.cached(kr.edge_lengths, (mesh._conn(), mesh.vertex_data.raw("position"),
-                                           lengths))
-    # a signature nobody compiled: float32 positions
-    pos32 = np.asarray(mesh.vertex_data.raw("position"), np.float32)
-    assert not _ahead.cached(kr.edge_lengths, (mesh._conn(), pos32, lengths))
+    args = (mesh._conn(), mesh.vertex_data.raw("position"), np.empty(mesh.n_edges))
+    kr.edge_lengths(*args)
+    assert _ahead.cached(kr.edge_lengths, args)
+    assert not _ahead.cached(*_uncompiled_args())
 
 
 def test_no_second_process_when_switched_off(monkeypatch):
-    from meshkit._kernels import remesh as kr
-
-    mesh = mk.shapes.icosphere(1)
-    pos32 = np.asarray(mesh.vertex_data.raw("position"), np.float32)
-    args = (mesh._conn(), pos32, np.empty(mesh.n_edges))
+    probe, args = _uncompiled_args()
+    with _ahead.off():
+        assert _ahead.start("meshkit.remesh:_compile_stages", {}, probe, args).proc is None
     monkeypatch.setenv(_ahead.ENV, "0")
-    assert _ahead.start("remesh", {}, kr.edge_lengths, args).proc is None
+    assert _ahead.start("meshkit.remesh:_compile_stages", {}, probe, args).proc is None
+
+
+def test_a_failing_second_process_costs_nothing_else(monkeypatch):
+    """A second process that fails (here: its stages cannot be imported) ends the wait;
+    only one runs at a time."""
+    monkeypatch.setattr(_ahead, "_usable", lambda: True)
+    probe, args = _uncompiled_args()
+    a = _ahead.start("meshkit.no_such_module:f", {}, probe, args)
+    assert a.proc is not None
+    assert _ahead.start("meshkit.no_such_module:f", {}, probe, args).proc is None
+    a.wait()
+    assert a.proc is None
+    b = _ahead.start("meshkit.no_such_module:f", {}, probe, args)
+    assert b.proc is not None
+    b.close()
