@@ -55,6 +55,13 @@ def corpus_dir(tmp_path_factory):
     mk.Mesh.from_faces(np.eye(3), [[0, 1, 2]]).validate()
     ngon = np.column_stack([np.cos(np.arange(6)), np.sin(np.arange(6)), np.zeros(6)])
     mk.simplify(mk.Mesh.from_faces(ngon, [np.arange(6)]), ratio=0.5)
+    # the simplification loop has a version per kind of mesh: without and with corner UVs,
+    # each without and with features (above: neither, features only)
+    uv = shapes.icosphere(1)
+    uv.corner_data["uv"] = np.ascontiguousarray(uv.positions[uv.he_tail][:, :2])
+    mk.simplify(uv, ratio=0.5)
+    uv.edge_data["crease"] = np.eye(1, uv.n_edges)[0]
+    mk.simplify(uv, ratio=0.5)
     d = tmp_path_factory.mktemp("corpus")
     for name, ext, data, _ in CASES:
         (d / f"{name}.{ext}").write_bytes(data)
