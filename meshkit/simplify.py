@@ -276,6 +276,8 @@ def _compile_stages(features=False):
         work.collapse_edge(0)
     state = _State(mesh, True, 10.0, True, True, None, 0.3)
     state.run(mesh.n_faces // 2, _PLACEMENTS["optimal"], 0.5, 0.15, None, loop=False)
+    # finish on the copy with the collapse: same slots as the state's arrays, and something
+    # for the compaction to remove
     state.mesh = work
     state.finish()
 
